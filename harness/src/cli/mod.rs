@@ -1,0 +1,59 @@
+//! The `mannhil` command line: argument parsing, exit codes, and one module
+//! per subcommand.
+
+mod exit;
+mod paper;
+mod simulate;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+pub use exit::CliError;
+
+/// mannhil: a hardware-in-the-loop harness for memory-augmented neural-network
+/// (MANN) adaptive controllers.
+///
+/// It runs the MANN model-reference adaptive controller of Muthirayan &
+/// Khargonekar and its plain-NN baselines against the paper's Boeing-747 plant,
+/// offline (`simulate`, `paper`) or as two pinned processes over iceoryx2 shared
+/// memory with every step timed.
+///
+/// Exit codes: 0 success, 1 a run failed or a budget was exceeded, 2 bad input
+/// (the message names the key or value), 3 the harness itself failed.
+#[derive(Debug, Parser)]
+#[command(name = "mannhil", version, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one scenario's closed loop offline, in one process (no IPC).
+    ///
+    /// Writes trajectory.csv and metrics.json (SPEC §5) and prints a summary.
+    /// Example: mannhil simulate configs/ex1_mann_n4.toml --set controller.seed=3
+    Simulate(simulate::SimulateArgs),
+    /// Reproduce the paper's experiments over many seeds, beside the paper's numbers.
+    ///
+    /// Runs examples 1–4 for NN(N), the parameter-matched NN(N+1), MANN(N), both
+    /// ablations and the w_regressor variant, prints the table, writes it as
+    /// Markdown and JSON and draws α(t) around each abrupt change as SVG.
+    Paper(paper::PaperArgs),
+}
+
+/// Parses the arguments, runs the subcommand and maps its outcome to an exit code.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let outcome = match cli.command {
+        Command::Simulate(args) => simulate::run(args),
+        Command::Paper(args) => paper::run(args),
+    };
+    match outcome {
+        Ok(code) => code,
+        Err(error) => error.report(),
+    }
+}

@@ -1,0 +1,97 @@
+//! `mannhil simulate`: one scenario's closed loop, offline.
+
+use std::fs::File;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+
+use super::CliError;
+use crate::closed_loop::run_closed_loop;
+use crate::config::ScenarioConfig;
+use crate::output::{self, describe_scenario, progress_bar};
+use crate::record::TrajectoryWriter;
+use crate::scenario::Scenario;
+
+/// Arguments of `mannhil simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The scenario config (TOML; see configs/README.md for every key).
+    pub config: PathBuf,
+    /// Override a config key, e.g. --set controller.N=5 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Output directory [default: runs/<config name>].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs the subcommand.
+pub fn run(args: SimulateArgs) -> Result<ExitCode, CliError> {
+    let config = ScenarioConfig::load(&args.config, &args.overrides).map_err(CliError::input)?;
+    let mut scenario = Scenario::build(&config).map_err(CliError::input)?;
+    let out = args
+        .out
+        .unwrap_or_else(|| output::default_dir("simulate", &args.config));
+    std::fs::create_dir_all(&out)
+        .with_context(|| format!("cannot create {}", out.display()))
+        .map_err(CliError::harness)?;
+    std::fs::write(out.join("config.toml"), config.to_toml_string()).map_err(CliError::harness)?;
+    let trajectory_path = out.join("trajectory.csv");
+    let file = File::create(&trajectory_path)
+        .with_context(|| format!("cannot create {}", trajectory_path.display()))
+        .map_err(CliError::harness)?;
+    let (n, m) = (scenario.plant.model().n(), scenario.plant.model().m());
+    let mut writer = TrajectoryWriter::new(file, n, m).map_err(CliError::harness)?;
+
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let flag = interrupted.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(CliError::harness)?;
+
+    let steps = config.steps();
+    let bar = progress_bar(steps, "simulating");
+    let started = Instant::now();
+    let (metrics, outcome) = run_closed_loop(
+        &mut scenario,
+        steps,
+        config.plant.output_index,
+        |row| -> anyhow::Result<()> {
+            writer.write(row)?;
+            let tick = (row.t * config.run.rate_hz).round() as u64;
+            if tick % 1000 == 0 {
+                bar.set_position(tick);
+                if interrupted.load(Ordering::Relaxed) {
+                    anyhow::bail!("interrupted by Ctrl-C");
+                }
+            }
+            Ok(())
+        },
+    );
+    let elapsed = started.elapsed();
+    bar.finish_and_clear();
+    writer.flush().map_err(CliError::harness)?;
+    output::write_json(&out.join("metrics.json"), &metrics).map_err(CliError::harness)?;
+
+    println!("mannhil simulate  {}", args.config.display());
+    println!("{}", describe_scenario(&config));
+    println!("{}", output::metrics_summary(&metrics));
+    println!(
+        "  {} steps in {:.2} s ({:.0} steps/s); wrote {}/{{trajectory.csv,metrics.json,config.toml}}",
+        metrics.steps,
+        elapsed.as_secs_f64(),
+        metrics.steps as f64 / elapsed.as_secs_f64(),
+        out.display()
+    );
+    outcome.map_err(CliError::failed)?;
+    if metrics.diverged {
+        return Err(CliError::failed(anyhow::anyhow!(
+            "the closed loop diverged at t = {} s",
+            metrics.diverged_at_s.unwrap_or(f64::NAN)
+        )));
+    }
+    Ok(ExitCode::SUCCESS)
+}

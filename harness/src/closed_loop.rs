@@ -1,0 +1,53 @@
+//! The closed loop in one process (SPEC §1–§3): the reference every
+//! real-time run is compared against.
+
+use controller::AdaptiveControl;
+
+use crate::record::{Metrics, MetricsAccumulator, TickRow};
+use crate::scenario::Scenario;
+
+/// Runs `steps` ticks of the loop: read `x_k`, `s_k`, compute and apply `u_k`,
+/// integrate one period. `on_tick` sees every row (SPEC §5 values at the start
+/// of the tick) before the plant moves; an error from it stops the loop and is
+/// returned beside the metrics of the ticks run so far. Stops early, marked
+/// diverged, when the state leaves the SPEC §3 bounds.
+pub fn run_closed_loop<E>(
+    scenario: &mut Scenario,
+    steps: u64,
+    output_index: usize,
+    mut on_tick: impl FnMut(&TickRow<'_>) -> Result<(), E>,
+) -> (Metrics, Result<(), E>) {
+    let Scenario {
+        plant,
+        controller,
+        command,
+    } = scenario;
+    let h = plant.period();
+    let mut metrics = MetricsAccumulator::new(output_index, plant.uncertainty().change_times(), h);
+    let mut x_ref = vec![0.0; controller.n()];
+    for _ in 0..steps {
+        let t = plant.time();
+        let s = command.value(t);
+        let f = plant.uncertainty_now();
+        x_ref.copy_from_slice(controller.x_ref());
+        controller.step(plant.state(), s);
+        let row = TickRow {
+            t,
+            x: plant.state(),
+            x_ref: &x_ref,
+            s,
+            u: controller.u(),
+            u_ad: controller.u_ad(),
+            f,
+        };
+        let keep_going = metrics.observe(t, row.x, &x_ref, s);
+        if let Err(e) = on_tick(&row) {
+            return (metrics.finish(), Err(e));
+        }
+        if !keep_going {
+            break;
+        }
+        plant.advance(controller.u(), s);
+    }
+    (metrics.finish(), Ok(()))
+}

@@ -1,0 +1,162 @@
+//! Scenario configuration: the TOML file of SPEC §5, `--set key=value`
+//! overrides, and validation with errors that name the key and the value.
+//!
+//! Loading goes file → TOML table → overrides → typed [`ScenarioConfig`]
+//! (unknown keys and wrong types rejected, with the key's dotted path) →
+//! range checks ([`ScenarioConfig::validate`]).
+
+mod overrides;
+mod sections;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+pub use overrides::apply_override;
+pub use sections::{
+    ClockMode, CommandKind, CommandSection, ControllerSection, PlantModel, PlantSection,
+    RunSection, StallPolicy, WaitMode,
+};
+
+/// Why a configuration was rejected. Every variant names the key or file.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("cannot read config {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML.
+    #[error("{path} is not valid TOML: {message}")]
+    Syntax {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message, with line and column.
+        message: String,
+    },
+    /// A `--set` argument is not of the form `section.key=value`.
+    #[error("--set {0:?} must look like section.key=value (e.g. controller.N=5)")]
+    Override(String),
+    /// A key is unknown or its value has the wrong type.
+    #[error("{key}: {message}")]
+    Key {
+        /// The dotted path of the key, e.g. `controller.N`.
+        key: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A value is out of its allowed range (or not finite).
+    #[error("{key} {requirement}, got {value}")]
+    Range {
+        /// The dotted path of the key.
+        key: String,
+        /// What it must satisfy, e.g. "must be >= 1".
+        requirement: String,
+        /// The value given.
+        value: String,
+    },
+}
+
+/// A whole scenario: the plant, the command, the controller and how to run it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioConfig {
+    /// The plant and its uncertainty.
+    #[serde(default)]
+    pub plant: PlantSection,
+    /// The reference command `s(t)`.
+    #[serde(default)]
+    pub command: CommandSection,
+    /// The adaptive controller and its gains.
+    #[serde(default)]
+    pub controller: ControllerSection,
+    /// Rate, duration and the real-time settings.
+    #[serde(default)]
+    pub run: RunSection,
+    /// The directory the config file was read from; relative paths inside the
+    /// config (`controller.init_weights`, `command.file`) resolve against it.
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+}
+
+impl Default for ScenarioConfig {
+    fn default() -> ScenarioConfig {
+        ScenarioConfig {
+            plant: PlantSection::default(),
+            command: CommandSection::default(),
+            controller: ControllerSection::default(),
+            run: RunSection::default(),
+            base_dir: PathBuf::from("."),
+        }
+    }
+}
+
+impl ScenarioConfig {
+    /// Reads `path`, applies each `key=value` of `overrides` in order, and
+    /// validates the result.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<ScenarioConfig, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let base_dir = path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
+        Self::from_toml_str(&text, overrides, path, base_dir)
+    }
+
+    /// Parses TOML text (named `origin` in errors), applies overrides, validates.
+    pub fn from_toml_str(
+        text: &str,
+        overrides: &[String],
+        origin: &Path,
+        base_dir: PathBuf,
+    ) -> Result<ScenarioConfig, ConfigError> {
+        let mut table: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| ConfigError::Syntax {
+                    path: origin.to_path_buf(),
+                    message: e.to_string(),
+                })?;
+        for item in overrides {
+            apply_override(&mut table, item)?;
+        }
+        let mut config: ScenarioConfig =
+            serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+                ConfigError::Key {
+                    key: e.path().to_string(),
+                    message: e.into_inner().message().to_string(),
+                }
+            })?;
+        config.base_dir = base_dir;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// The control period `h = 1 / run.rate_hz`, s.
+    pub fn period(&self) -> f64 {
+        1.0 / self.run.rate_hz
+    }
+
+    /// The number of ticks in a run: `round(duration_s · rate_hz)`.
+    pub fn steps(&self) -> u64 {
+        (self.run.duration_s * self.run.rate_hz).round() as u64
+    }
+
+    /// Resolves a path written in the config against the config's directory.
+    pub fn resolve(&self, path: &Path) -> PathBuf {
+        if path.is_absolute() {
+            path.to_path_buf()
+        } else {
+            self.base_dir.join(path)
+        }
+    }
+
+    /// The config as TOML text, for the run directory (what was actually run).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string_pretty(self).expect("a validated config serialises")
+    }
+}

@@ -1,0 +1,257 @@
+//! The four sections of a scenario config, with the SPEC §5 keys and defaults.
+//! `configs/README.md` documents every key for users.
+
+use std::path::PathBuf;
+
+use controller::{ControllerKind, WRegressor};
+use serde::{Deserialize, Serialize};
+
+/// Which plant closes the loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantModel {
+    /// The paper's Boeing-747 longitudinal model (SPEC §1).
+    B747,
+    /// A generic linear plant given by `plant.a`, `plant.b`, `plant.b_r`.
+    Linear,
+    /// An external simulator speaking the wire protocol (`docs/protocol.md`).
+    External,
+}
+
+/// `[plant]`: the model, its uncertainty and the integrator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantSection {
+    /// `"b747"`, `"linear"` or `"external"`.
+    pub model: PlantModel,
+    /// The paper's uncertainty example 1–4, or 0 for none.
+    pub example: u32,
+    /// RK4 sub-steps per control period.
+    pub substeps: usize,
+    /// `A` (n×n, list of rows), only with `model = "linear"`.
+    pub a: Option<Vec<Vec<f64>>>,
+    /// `B` (n×m, list of rows), only with `model = "linear"`.
+    pub b: Option<Vec<Vec<f64>>>,
+    /// `B_r` (n), only with `model = "linear"`.
+    pub b_r: Option<Vec<f64>>,
+    /// Initial state `x_0` (n); zero when absent.
+    pub x0: Option<Vec<f64>>,
+    /// Index of the state that tracks the command (α for the B747), for the metrics.
+    pub output_index: usize,
+}
+
+impl Default for PlantSection {
+    fn default() -> PlantSection {
+        PlantSection {
+            model: PlantModel::B747,
+            example: 1,
+            substeps: 10,
+            a: None,
+            b: None,
+            b_r: None,
+            x0: None,
+            output_index: 1,
+        }
+    }
+}
+
+/// The shape of the command signal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CommandKind {
+    /// A step of `amplitude_deg` at `start_s`.
+    Step,
+    /// A square wave of `amplitude_deg` and `period_s`.
+    Square,
+    /// A sine of `amplitude_deg` and `frequency_hz`.
+    Sine,
+    /// A piecewise-constant schedule read from the CSV `file` (`t_s,amplitude_deg`).
+    Csv,
+}
+
+/// `[command]`: the reference signal `s(t)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CommandSection {
+    /// `"step"`, `"square"`, `"sine"` or `"csv"`.
+    pub kind: CommandKind,
+    /// Height of the step / square / sine, degrees.
+    pub amplitude_deg: f64,
+    /// When the step is applied, s.
+    pub start_s: f64,
+    /// Period of the square wave, s.
+    pub period_s: f64,
+    /// Frequency of the sine, Hz.
+    pub frequency_hz: f64,
+    /// The CSV schedule for `kind = "csv"`.
+    pub file: Option<PathBuf>,
+}
+
+impl Default for CommandSection {
+    fn default() -> CommandSection {
+        CommandSection {
+            kind: CommandKind::Step,
+            amplitude_deg: 3.0,
+            start_s: 0.0,
+            period_s: 10.0,
+            frequency_hz: 0.1,
+            file: None,
+        }
+    }
+}
+
+/// `[controller]`: SPEC §2's knobs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerSection {
+    /// `"mann"` or `"nn"`.
+    pub kind: ControllerKind,
+    /// Hidden neurons `N`.
+    #[serde(rename = "N")]
+    pub n_hidden: usize,
+    /// Memory locations `n_s` (MANN only).
+    pub n_s: usize,
+    /// Weight of the write vector in Memory Write (`0` = the paper's ablation).
+    pub c_w: f64,
+    /// Weight of the third (error) term in Memory Write (`0` = the ablation).
+    pub w_q: f64,
+    /// Regressor of the `Ŵ` update: `"sigma"` (the paper) or `"sigma_plus_memory"`.
+    pub w_regressor: WRegressor,
+    /// Learning rate of `Ŵ`, `b̂_w`.
+    pub gamma_w: f64,
+    /// Learning rate of `V̂`, `b̂_v`.
+    pub gamma_v: f64,
+    /// e-modification gain `κ`.
+    pub kappa: f64,
+    /// Robustifying gain `k_z`.
+    pub k_z: f64,
+    /// Bound `Z_m` in the robustifying term.
+    #[serde(rename = "Z_m")]
+    pub z_m: f64,
+    /// LQR state weight: `Q = K_v I`.
+    #[serde(rename = "K_v")]
+    pub k_v: f64,
+    /// LQR input weight: `R = K_r I`.
+    #[serde(rename = "K_r")]
+    pub k_r: f64,
+    /// Lower clamp of `u`, when set.
+    pub u_min: Option<f64>,
+    /// Upper clamp of `u`, when set.
+    pub u_max: Option<f64>,
+    /// Seed of the initial weights.
+    pub seed: u64,
+    /// Initial weights in the SPEC §2 JSON schema, replacing the seeded ones.
+    pub init_weights: Option<PathBuf>,
+}
+
+impl Default for ControllerSection {
+    fn default() -> ControllerSection {
+        ControllerSection {
+            kind: ControllerKind::Mann,
+            n_hidden: 4,
+            n_s: 1,
+            c_w: 0.75,
+            w_q: 1.0,
+            w_regressor: WRegressor::Sigma,
+            gamma_w: 10.0,
+            gamma_v: 10.0,
+            kappa: 0.0,
+            k_z: 0.0,
+            z_m: 0.0,
+            k_v: 1.0,
+            k_r: 1.0,
+            u_min: None,
+            u_max: None,
+            seed: 0,
+            init_weights: None,
+        }
+    }
+}
+
+/// How the plant paces the loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClockMode {
+    /// The plant wakes on absolute `CLOCK_MONOTONIC` ticks at `rate_hz`.
+    Realtime,
+    /// The plant waits for each control: deterministic, as fast as possible.
+    Lockstep,
+}
+
+/// How each side waits for the other's message.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WaitMode {
+    /// Busy-poll on a pinned core (the default at >= 1 kHz).
+    Poll,
+    /// Block on an iceoryx2 event (low rates, shared cores).
+    Event,
+}
+
+/// What the plant does after a stall longer than a period.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StallPolicy {
+    /// Skip the ticks whose time has passed (counted as missed), resume on the next one.
+    Skip,
+    /// Run the missed ticks back to back until on schedule again.
+    CatchUp,
+}
+
+/// `[run]`: rate, duration and the real-time settings (ignored by `simulate`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunSection {
+    /// Loop rate, Hz (`h = 1 / rate_hz`).
+    pub rate_hz: f64,
+    /// Simulated duration, s.
+    pub duration_s: f64,
+    /// `"realtime"` or `"lockstep"`.
+    pub clock: ClockMode,
+    /// `"poll"` or `"event"`.
+    pub wait: WaitMode,
+    /// CPU core of the plant process.
+    pub plant_core: usize,
+    /// CPU core of the controller process.
+    pub controller_core: usize,
+    /// Ask for SCHED_FIFO and mlockall (warn and go on where denied).
+    pub realtime_priority: bool,
+    /// SCHED_FIFO priority when `realtime_priority` is set.
+    pub fifo_priority: i32,
+    /// Deadline of a control after its tick, in periods.
+    pub deadline_periods: f64,
+    /// The controller's compute budget (step total), in periods.
+    pub budget_periods: f64,
+    /// `"skip"` or `"catch_up"` after a stall.
+    pub on_stall: StallPolicy,
+    /// Abort the run after this many consecutive misses (0 = never).
+    pub abort_after_misses: u64,
+    /// Sleep until this long before a tick, then spin, µs.
+    pub spin_us: f64,
+    /// How long to wait for the other process at start, s.
+    pub startup_timeout_s: f64,
+    /// Silence after which the peer counts as gone, ms.
+    pub peer_timeout_ms: f64,
+}
+
+impl Default for RunSection {
+    fn default() -> RunSection {
+        RunSection {
+            rate_hz: 1000.0,
+            duration_s: 50.0,
+            clock: ClockMode::Realtime,
+            wait: WaitMode::Poll,
+            plant_core: 0,
+            controller_core: 1,
+            realtime_priority: false,
+            fifo_priority: 80,
+            deadline_periods: 1.0,
+            budget_periods: 1.0,
+            on_stall: StallPolicy::Skip,
+            abort_after_misses: 0,
+            spin_us: 150.0,
+            startup_timeout_s: 10.0,
+            peer_timeout_ms: 200.0,
+        }
+    }
+}

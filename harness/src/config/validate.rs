@@ -1,0 +1,193 @@
+//! Range checks of a parsed config; every error names the key and the value.
+
+use super::{CommandKind, ConfigError, PlantModel, ScenarioConfig};
+
+fn range(key: &str, requirement: &str, value: impl ToString) -> ConfigError {
+    ConfigError::Range {
+        key: key.to_string(),
+        requirement: requirement.to_string(),
+        value: value.to_string(),
+    }
+}
+
+fn finite(key: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(range(key, "must be finite", value))
+    }
+}
+
+fn non_negative(key: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(range(key, "must be finite and >= 0", value))
+    }
+}
+
+fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(range(key, "must be finite and > 0", value))
+    }
+}
+
+fn at_least_one(key: &str, value: usize) -> Result<(), ConfigError> {
+    if value >= 1 {
+        Ok(())
+    } else {
+        Err(range(key, "must be >= 1", value))
+    }
+}
+
+impl ScenarioConfig {
+    /// Checks every value against its allowed range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_plant()?;
+        self.validate_command()?;
+        self.validate_controller()?;
+        self.validate_run()
+    }
+
+    fn validate_plant(&self) -> Result<(), ConfigError> {
+        let p = &self.plant;
+        if p.example > 4 {
+            return Err(range(
+                "plant.example",
+                "must be 0 (none), 1, 2, 3 or 4",
+                p.example,
+            ));
+        }
+        at_least_one("plant.substeps", p.substeps)?;
+        let linear_keys = [
+            ("plant.a", p.a.is_some()),
+            ("plant.b", p.b.is_some()),
+            ("plant.b_r", p.b_r.is_some()),
+        ];
+        match p.model {
+            PlantModel::Linear => {
+                for (key, present) in linear_keys {
+                    if !present {
+                        return Err(range(
+                            key,
+                            "is required with plant.model = \"linear\"",
+                            "nothing",
+                        ));
+                    }
+                }
+            }
+            PlantModel::B747 => {
+                for (key, present) in linear_keys {
+                    if present {
+                        return Err(range(
+                            key,
+                            "is only used with plant.model = \"linear\" or \"external\"",
+                            "a value",
+                        ));
+                    }
+                }
+            }
+            PlantModel::External => {
+                let given = linear_keys.iter().filter(|(_, present)| *present).count();
+                if given != 0 && given != 3 {
+                    return Err(range(
+                        "plant.a",
+                        "and plant.b, plant.b_r must be given together (the external plant's nominal model)",
+                        format!("{given} of the 3"),
+                    ));
+                }
+            }
+        }
+        for (key, values) in [("plant.a", p.a.as_ref()), ("plant.b", p.b.as_ref())] {
+            for v in values.into_iter().flatten().flatten() {
+                finite(key, *v)?;
+            }
+        }
+        for (key, values) in [("plant.b_r", p.b_r.as_ref()), ("plant.x0", p.x0.as_ref())] {
+            for v in values.into_iter().flatten() {
+                finite(key, *v)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_command(&self) -> Result<(), ConfigError> {
+        let c = &self.command;
+        finite("command.amplitude_deg", c.amplitude_deg)?;
+        non_negative("command.start_s", c.start_s)?;
+        positive("command.period_s", c.period_s)?;
+        positive("command.frequency_hz", c.frequency_hz)?;
+        if c.kind == CommandKind::Csv && c.file.is_none() {
+            return Err(range(
+                "command.file",
+                "is required with command.kind = \"csv\"",
+                "nothing",
+            ));
+        }
+        Ok(())
+    }
+
+    fn validate_controller(&self) -> Result<(), ConfigError> {
+        let c = &self.controller;
+        at_least_one("controller.N", c.n_hidden)?;
+        at_least_one("controller.n_s", c.n_s)?;
+        for (key, value) in [
+            ("controller.c_w", c.c_w),
+            ("controller.w_q", c.w_q),
+            ("controller.gamma_w", c.gamma_w),
+            ("controller.gamma_v", c.gamma_v),
+            ("controller.kappa", c.kappa),
+            ("controller.k_z", c.k_z),
+            ("controller.Z_m", c.z_m),
+        ] {
+            non_negative(key, value)?;
+        }
+        positive("controller.K_v", c.k_v)?;
+        positive("controller.K_r", c.k_r)?;
+        for (key, value) in [("controller.u_min", c.u_min), ("controller.u_max", c.u_max)] {
+            if let Some(v) = value {
+                finite(key, v)?;
+            }
+        }
+        if let (Some(lo), Some(hi)) = (c.u_min, c.u_max) {
+            if lo >= hi {
+                return Err(range(
+                    "controller.u_min",
+                    &format!("must be < controller.u_max ({hi})"),
+                    lo,
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_run(&self) -> Result<(), ConfigError> {
+        let r = &self.run;
+        if !(r.rate_hz.is_finite() && r.rate_hz > 0.0 && r.rate_hz <= 1.0e6) {
+            return Err(range("run.rate_hz", "must be in (0, 1e6]", r.rate_hz));
+        }
+        positive("run.duration_s", r.duration_s)?;
+        if self.steps() == 0 {
+            return Err(range(
+                "run.duration_s",
+                "must last at least one period (1 / run.rate_hz)",
+                r.duration_s,
+            ));
+        }
+        if !(1..=99).contains(&r.fifo_priority) {
+            return Err(range(
+                "run.fifo_priority",
+                "must be in 1..=99",
+                r.fifo_priority,
+            ));
+        }
+        positive("run.deadline_periods", r.deadline_periods)?;
+        positive("run.budget_periods", r.budget_periods)?;
+        non_negative("run.spin_us", r.spin_us)?;
+        positive("run.startup_timeout_s", r.startup_timeout_s)?;
+        positive("run.peer_timeout_ms", r.peer_timeout_ms)?;
+        Ok(())
+    }
+}

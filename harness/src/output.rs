@@ -1,0 +1,90 @@
+//! Small helpers shared by the subcommands' output: run directories, JSON
+//! files, progress bars and one-line summaries.
+
+use std::path::{Path, PathBuf};
+
+use controller::ControllerKind;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::config::ScenarioConfig;
+use crate::record::Metrics;
+
+/// `runs/<command>-<config file stem>`.
+pub fn default_dir(command: &str, config: &Path) -> PathBuf {
+    let stem = config
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scenario".into());
+    PathBuf::from("runs").join(format!("{command}-{stem}"))
+}
+
+/// Writes `value` as pretty JSON to `path`.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(value)?;
+    std::fs::write(path, text + "\n")
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))
+}
+
+/// A progress bar on stderr when it is a terminal, hidden otherwise.
+pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({per_sec}, eta {eta})")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    bar
+}
+
+/// The controller as the paper names it, e.g. `MANN N=4 n_s=1`.
+pub fn controller_label(config: &ScenarioConfig) -> String {
+    let c = &config.controller;
+    match c.kind {
+        ControllerKind::Mann => format!("MANN N={} n_s={}", c.n_hidden, c.n_s),
+        ControllerKind::Nn => format!("NN N={}", c.n_hidden),
+    }
+}
+
+/// Two lines describing what a config runs.
+pub fn describe_scenario(config: &ScenarioConfig) -> String {
+    let c = &config.controller;
+    let extras = match c.kind {
+        ControllerKind::Mann => format!(
+            ", c_w={}, w_q={}, w_regressor={:?}",
+            c.c_w, c.w_q, c.w_regressor
+        ),
+        ControllerKind::Nn => String::new(),
+    };
+    format!(
+        "  controller  {} (γ_w={}, γ_v={}{extras}), seed {}\n  plant       {:?}, example {}, {} RK4 sub-steps, {} Hz, {} s",
+        controller_label(config),
+        c.gamma_w,
+        c.gamma_v,
+        c.seed,
+        config.plant.model,
+        config.plant.example,
+        config.plant.substeps,
+        config.run.rate_hz,
+        config.run.duration_s,
+    )
+}
+
+fn seconds(value: Option<f64>) -> String {
+    value.map_or_else(|| "never".into(), |s| format!("{s:.3} s"))
+}
+
+/// The SPEC §3 metrics in a few lines.
+pub fn metrics_summary(metrics: &Metrics) -> String {
+    let mut text = format!(
+        "  peak deviation      {:.4}°  (after the first change)\n  settling time       {} after the first change, {} after the second\n  max tracking error  {:.6}",
+        metrics.peak_deviation_deg,
+        seconds(metrics.settling_time_s),
+        seconds(metrics.settling_time_2_s),
+        metrics.max_tracking_error,
+    );
+    if let Some(t) = metrics.diverged_at_s {
+        text.push_str(&format!("\n  DIVERGED at t = {t} s"));
+    }
+    text
+}

@@ -1,0 +1,184 @@
+//! `mannhil paper`: the paper's experiments over many seeds, summarised beside
+//! the paper's numbers and SPEC §3's independent reference values.
+
+mod plot;
+mod reference;
+mod scenarios;
+mod stats;
+mod table;
+
+use std::path::Path;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+pub use plot::plot_alpha;
+pub use reference::{PAPER, REFERENCE, Reference};
+pub use scenarios::{PaperScenario, SCENARIOS};
+pub use stats::Summary;
+pub use table::{markdown, reductions};
+
+use crate::closed_loop::run_closed_loop;
+use crate::config::ScenarioConfig;
+use crate::record::Metrics;
+use crate::scenario::Scenario;
+
+/// The controller's place in the comparison.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    /// NN controller (I): the plain NN with the MANN's `N`.
+    NnI,
+    /// NN controller (II): the plain NN with `N + 1` neurons, parameter-matched to MANN.
+    NnII,
+    /// The MANN controller.
+    Mann,
+    /// MANN without the first update term of Memory Write (`c_w = 0`).
+    MannNoCw,
+    /// MANN without the third term of Memory Write (`w_q = 0`).
+    MannNoWq,
+    /// MANN with the `w_regressor = "sigma_plus_memory"` variant.
+    MannSigmaPlusMemory,
+}
+
+impl Role {
+    /// The row label in the tables.
+    pub fn label(self) -> &'static str {
+        match self {
+            Role::NnI => "NN (I)",
+            Role::NnII => "NN (II), parameter-matched",
+            Role::Mann => "MANN",
+            Role::MannNoCw => "MANN, c_w = 0 (ablation)",
+            Role::MannNoWq => "MANN, w_q = 0 (ablation)",
+            Role::MannSigmaPlusMemory => "MANN, w_regressor = sigma_plus_memory",
+        }
+    }
+}
+
+/// The outcome of one scenario over all seeds.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenarioResult {
+    /// The paper's example.
+    pub example: u32,
+    /// The controller's role.
+    pub role: Role,
+    /// The config it ran (`configs/<name>.toml`).
+    pub config: &'static str,
+    /// Hidden neurons `N`.
+    pub n_hidden: usize,
+    /// The metrics of each seed, in seed order `0..K`.
+    pub seeds: Vec<Metrics>,
+    /// Median and IQR of the peak deviation, degrees.
+    pub peak_deviation_deg: Summary,
+    /// Median and IQR of the first settling time, s (unsettled seeds excluded).
+    pub settling_time_s: Summary,
+    /// Median and IQR of the second settling time, s (unsettled seeds excluded).
+    pub settling_time_2_s: Summary,
+}
+
+/// The α(t) series of seed 0, kept for the plots.
+#[derive(Debug, Clone)]
+pub struct AlphaSeries {
+    /// The paper's example.
+    pub example: u32,
+    /// The controller's role.
+    pub role: Role,
+    /// `(t, α − s)` in (s, degrees) for every tick.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Why the experiments could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum PaperError {
+    /// An embedded config was rejected (a build of a broken configs/ file).
+    #[error("embedded config {name}: {message}")]
+    Config {
+        /// The config's name.
+        name: &'static str,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+fn scenario_config(scenario: &PaperScenario, seed: u64) -> Result<ScenarioConfig, PaperError> {
+    let fail = |message: String| PaperError::Config {
+        name: scenario.name,
+        message,
+    };
+    ScenarioConfig::from_toml_str(
+        scenario.toml,
+        &[format!("controller.seed={seed}")],
+        Path::new(scenario.name),
+        Path::new("configs").to_path_buf(),
+    )
+    .map_err(|e| fail(e.to_string()))
+}
+
+/// Runs every scenario of `SCENARIOS` for seeds `0..seeds` on all cores,
+/// calling `progress` after each finished run. Returns the per-scenario
+/// results and the seed-0 α(t) series of NN (I), NN (II) and MANN.
+pub fn run_experiments(
+    seeds: u64,
+    progress: impl Fn() + Sync,
+) -> Result<(Vec<ScenarioResult>, Vec<AlphaSeries>), PaperError> {
+    let jobs: Vec<(usize, u64)> = (0..SCENARIOS.len())
+        .flat_map(|i| (0..seeds).map(move |seed| (i, seed)))
+        .collect();
+    let runs: Vec<(usize, u64, Metrics, Option<AlphaSeries>)> = jobs
+        .par_iter()
+        .map(|&(i, seed)| {
+            let scenario = &SCENARIOS[i];
+            let config = scenario_config(scenario, seed)?;
+            let mut built = Scenario::build(&config).map_err(|e| PaperError::Config {
+                name: scenario.name,
+                message: e.to_string(),
+            })?;
+            let keep = seed == 0 && matches!(scenario.role, Role::NnI | Role::NnII | Role::Mann);
+            let mut points = Vec::new();
+            let (metrics, _) = run_closed_loop(
+                &mut built,
+                config.steps(),
+                config.plant.output_index,
+                |row| -> Result<(), std::convert::Infallible> {
+                    if keep {
+                        points.push((
+                            row.t,
+                            (row.x[config.plant.output_index] - row.s).to_degrees(),
+                        ));
+                    }
+                    Ok(())
+                },
+            );
+            progress();
+            let series = keep.then(|| AlphaSeries {
+                example: scenario.example,
+                role: scenario.role,
+                points,
+            });
+            Ok((i, seed, metrics, series))
+        })
+        .collect::<Result<_, PaperError>>()?;
+    let mut results: Vec<ScenarioResult> = Vec::with_capacity(SCENARIOS.len());
+    for (i, scenario) in SCENARIOS.iter().enumerate() {
+        let mut seeds_metrics: Vec<(u64, Metrics)> = runs
+            .iter()
+            .filter(|r| r.0 == i)
+            .map(|r| (r.1, r.2.clone()))
+            .collect();
+        seeds_metrics.sort_by_key(|r| r.0);
+        let metrics: Vec<Metrics> = seeds_metrics.into_iter().map(|r| r.1).collect();
+        let n_hidden = scenario_config(scenario, 0)?.controller.n_hidden;
+        results.push(ScenarioResult {
+            example: scenario.example,
+            role: scenario.role,
+            config: scenario.name,
+            n_hidden,
+            peak_deviation_deg: Summary::of(metrics.iter().map(|m| Some(m.peak_deviation_deg))),
+            settling_time_s: Summary::of(metrics.iter().map(|m| m.settling_time_s)),
+            settling_time_2_s: Summary::of(metrics.iter().map(|m| m.settling_time_2_s)),
+            seeds: metrics,
+        });
+    }
+    let series = runs.into_iter().filter_map(|r| r.3).collect();
+    Ok((results, series))
+}

@@ -1,0 +1,220 @@
+//! A scenario built from its config: the plant, the command and the controller,
+//! ready to step. Shared by `simulate`, `paper` and the real-time processes.
+
+use std::path::PathBuf;
+
+use controller::{Controller, ControllerParams, Design, Weights};
+use nalgebra::{DMatrix, DVector};
+use plant::{Command, LinearModel, Plant, Uncertainty};
+
+use crate::config::{CommandKind, PlantModel, ScenarioConfig};
+
+/// Why a valid config still could not be turned into a runnable scenario.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The plant matrices, uncertainty or command were rejected.
+    #[error("plant: {0}")]
+    Plant(#[from] plant::PlantError),
+    /// The LQR / reference-model design failed.
+    #[error("controller design: {0}")]
+    Design(#[from] controller::DesignError),
+    /// The initial weights file does not fit the controller.
+    #[error("controller.init_weights {path}: {message}")]
+    Weights {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The controller could not be built from its parts.
+    #[error("controller: {0}")]
+    Controller(#[from] controller::ControllerError),
+    /// The command schedule file could not be read.
+    #[error("command.file {path}: {message}")]
+    CommandFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A config vector has the wrong length.
+    #[error("{key} must have {expected} entries, got {got}")]
+    Length {
+        /// The dotted key.
+        key: &'static str,
+        /// The length required by the model.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
+}
+
+/// The parts of a closed loop, built and checked.
+pub struct Scenario {
+    /// The plant integrator at its initial state.
+    pub plant: Plant,
+    /// The adaptive controller at its initial weights.
+    pub controller: Controller,
+    /// The command signal.
+    pub command: Command,
+}
+
+impl Scenario {
+    /// Builds the plant, command and controller a config describes.
+    pub fn build(config: &ScenarioConfig) -> Result<Scenario, ScenarioError> {
+        let model = nominal_model(config)?;
+        let (n, m) = (model.n(), model.m());
+        let h = config.period();
+        let uncertainty = match config.plant.example {
+            0 => Uncertainty::zero(),
+            k => Uncertainty::example(k)?,
+        };
+        let design = Design::new(
+            &model.a,
+            &model.b,
+            &DMatrix::from_column_slice(n, 1, model.b_r.as_slice()),
+            config.controller.k_v,
+            config.controller.k_r,
+            h,
+        )?;
+        let x0 = match &config.plant.x0 {
+            Some(x0) if x0.len() != n => {
+                return Err(ScenarioError::Length {
+                    key: "plant.x0",
+                    expected: n,
+                    got: x0.len(),
+                });
+            }
+            Some(x0) => x0.clone(),
+            None => vec![0.0; n],
+        };
+        let mut plant = Plant::new(model, uncertainty, config.plant.substeps, h)?;
+        plant.set_state(&x0);
+        let params = controller_params(config);
+        let weights = initial_weights(config, n, m)?;
+        let controller = Controller::new(&params, design, weights, &x0)?;
+        let command = command(config)?;
+        command.validate()?;
+        Ok(Scenario {
+            plant,
+            controller,
+            command,
+        })
+    }
+}
+
+/// The model the controller is designed for (and, unless the plant is
+/// external, the model that is simulated).
+pub fn nominal_model(config: &ScenarioConfig) -> Result<LinearModel, ScenarioError> {
+    let p = &config.plant;
+    match (&p.a, &p.b, &p.b_r) {
+        (Some(a), Some(b), Some(b_r)) => Ok(LinearModel::new(
+            rows_to_matrix("plant.a", a)?,
+            rows_to_matrix("plant.b", b)?,
+            DVector::from_column_slice(b_r),
+        )?),
+        _ if p.model == PlantModel::Linear => unreachable!("validated: linear needs a, b, b_r"),
+        _ => Ok(LinearModel::b747()),
+    }
+}
+
+fn rows_to_matrix(key: &'static str, rows: &[Vec<f64>]) -> Result<DMatrix<f64>, ScenarioError> {
+    let ncols = rows.first().map_or(0, Vec::len);
+    if let Some(bad) = rows.iter().find(|r| r.len() != ncols) {
+        return Err(ScenarioError::Length {
+            key,
+            expected: ncols,
+            got: bad.len(),
+        });
+    }
+    Ok(DMatrix::from_row_iterator(
+        rows.len(),
+        ncols,
+        rows.iter().flatten().copied(),
+    ))
+}
+
+/// The controller gains of a config.
+pub fn controller_params(config: &ScenarioConfig) -> ControllerParams {
+    let c = &config.controller;
+    ControllerParams {
+        kind: c.kind,
+        n_hidden: c.n_hidden,
+        n_s: c.n_s,
+        c_w: c.c_w,
+        w_q: c.w_q,
+        w_regressor: c.w_regressor,
+        gamma_w: c.gamma_w,
+        gamma_v: c.gamma_v,
+        kappa: c.kappa,
+        k_z: c.k_z,
+        z_m: c.z_m,
+        u_min: c.u_min,
+        u_max: c.u_max,
+    }
+}
+
+fn initial_weights(config: &ScenarioConfig, n: usize, m: usize) -> Result<Weights, ScenarioError> {
+    let c = &config.controller;
+    match &c.init_weights {
+        None => Ok(Weights::seeded(n, m, c.n_hidden, c.n_s, c.seed)),
+        Some(file) => {
+            let path = config.resolve(file);
+            let text = std::fs::read_to_string(&path).map_err(|e| ScenarioError::Weights {
+                path: path.clone(),
+                message: e.to_string(),
+            })?;
+            Weights::from_json_str(&text, n, m, c.n_hidden, c.n_s).map_err(|e| {
+                ScenarioError::Weights {
+                    path,
+                    message: e.to_string(),
+                }
+            })
+        }
+    }
+}
+
+fn command(config: &ScenarioConfig) -> Result<Command, ScenarioError> {
+    let c = &config.command;
+    let amplitude = c.amplitude_deg.to_radians();
+    Ok(match c.kind {
+        CommandKind::Step => Command::Step {
+            amplitude,
+            start: c.start_s,
+        },
+        CommandKind::Square => Command::Square {
+            amplitude,
+            period: c.period_s,
+        },
+        CommandKind::Sine => Command::Sine {
+            amplitude,
+            frequency: c.frequency_hz,
+        },
+        CommandKind::Csv => {
+            let file = c.file.as_ref().expect("validated: csv needs command.file");
+            Command::Schedule(read_schedule(&config.resolve(file))?)
+        }
+    })
+}
+
+/// Reads a `t_s,amplitude_deg` CSV schedule into `(t, rad)` points.
+fn read_schedule(path: &std::path::Path) -> Result<Vec<(f64, f64)>, ScenarioError> {
+    let fail = |message: String| ScenarioError::CommandFile {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mut reader = csv::Reader::from_path(path).map_err(|e| fail(e.to_string()))?;
+    let headers = reader.headers().map_err(|e| fail(e.to_string()))?.clone();
+    if headers.iter().collect::<Vec<_>>() != ["t_s", "amplitude_deg"] {
+        return Err(fail(format!(
+            "header must be exactly `t_s,amplitude_deg`, got `{}`",
+            headers.iter().collect::<Vec<_>>().join(",")
+        )));
+    }
+    let mut points = Vec::new();
+    for (line, record) in reader.deserialize::<(f64, f64)>().enumerate() {
+        let (t, deg) = record.map_err(|e| fail(format!("row {}: {e}", line + 2)))?;
+        points.push((t, deg.to_radians()));
+    }
+    Ok(points)
+}
