@@ -1,1 +1,121 @@
-//! Helpers shared by the end-to-end tests.
+//! Helpers shared by the end-to-end tests in `tests/`: where the real
+//! `mannhil` binary is, where the repository and its `shared/` fixtures are,
+//! and running the binary with a bounded time.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+/// The repository root (this package's manifest directory).
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The `shared/` folder that sits beside the checkout (SPEC, paper, fixtures).
+pub fn shared() -> PathBuf {
+    let dir = repo().join("../shared");
+    assert!(
+        dir.join("SPEC.md").is_file(),
+        "the shared/ folder with SPEC.md and fixtures must sit beside the checkout, at {}",
+        dir.display()
+    );
+    dir
+}
+
+/// A config in `configs/`.
+pub fn config(name: &str) -> PathBuf {
+    repo().join("configs").join(name)
+}
+
+/// The `mannhil` binary, built once per test process in this test's profile.
+pub fn mannhil() -> &'static Path {
+    static BINARY: OnceLock<PathBuf> = OnceLock::new();
+    BINARY.get_or_init(|| {
+        let release = !cfg!(debug_assertions);
+        let mut build = Command::new(env!("CARGO"));
+        build.args(["build", "-q", "-p", "harness", "--bin", "mannhil"]);
+        if release {
+            build.arg("--release");
+        }
+        let status = build
+            .current_dir(repo())
+            .status()
+            .expect("cargo must be runnable");
+        assert!(status.success(), "building mannhil failed");
+        let target = std::env::var_os("CARGO_TARGET_DIR")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| repo().join("target"));
+        target
+            .join(if release { "release" } else { "debug" })
+            .join("mannhil")
+    })
+}
+
+/// Runs `mannhil ARGS` in the repository root and waits at most `limit`,
+/// killing it (and failing the test) if it takes longer.
+pub fn run(args: &[&str], limit: Duration) -> Output {
+    let mut child = Command::new(mannhil())
+        .args(args)
+        .current_dir(repo())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("mannhil starts");
+    let started = Instant::now();
+    loop {
+        if child.try_wait().expect("wait on mannhil").is_some() {
+            return child.wait_with_output().expect("collect mannhil output");
+        }
+        if started.elapsed() > limit {
+            child.kill().ok();
+            let output = child.wait_with_output().expect("collect mannhil output");
+            panic!(
+                "mannhil {args:?} took longer than {limit:?}\nstdout:\n{}\nstderr:\n{}",
+                String::from_utf8_lossy(&output.stdout),
+                String::from_utf8_lossy(&output.stderr)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Text of stdout and stderr.
+pub fn text(output: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
+/// Compares two SPEC §5 trajectory CSVs: same header and rows, every value
+/// within `tolerance`. Returns the largest difference and where it was.
+pub fn compare_trajectories(a: &str, b: &str, tolerance: f64) -> (f64, String) {
+    let mut a_lines = a.lines();
+    let mut b_lines = b.lines();
+    let header = a_lines.next().expect("a has a header");
+    assert_eq!(header, b_lines.next().expect("b has a header"), "headers differ");
+    let columns: Vec<&str> = header.split(',').collect();
+    let (mut worst, mut at) = (0.0f64, String::new());
+    let mut rows = 0;
+    loop {
+        match (a_lines.next(), b_lines.next()) {
+            (None, None) => break,
+            (Some(ra), Some(rb)) => {
+                for ((va, vb), col) in ra.split(',').zip(rb.split(',')).zip(&columns) {
+                    let (va, vb): (f64, f64) = (va.parse().unwrap(), vb.parse().unwrap());
+                    let d = (va - vb).abs();
+                    assert!(d <= tolerance, "row {rows} column {col}: {va} vs {vb} (|Δ| = {d:e})");
+                    if d > worst {
+                        worst = d;
+                        at = format!("row {rows} column {col}");
+                    }
+                }
+                rows += 1;
+            }
+            _ => panic!("the trajectories differ in length after {rows} rows"),
+        }
+    }
+    (worst, at)
+}

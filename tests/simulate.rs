@@ -1,0 +1,93 @@
+//! `mannhil simulate` end to end: the fixture, determinism, the files it writes.
+
+use std::time::Duration;
+
+use mannhil_e2e::{compare_trajectories, config, run, shared, text};
+
+const LIMIT: Duration = Duration::from_secs(120);
+
+#[test]
+fn example_one_mann_reproduces_the_oracle_fixture_to_1e9() {
+    let out = tempfile::tempdir().unwrap();
+    let init = shared().join("fixtures/oracle/ex1_mann_N4_init.json");
+    let output = run(
+        &[
+            "simulate",
+            config("ex1_mann_n4.toml").to_str().unwrap(),
+            "--set",
+            "run.duration_s=12",
+            "--set",
+            &format!("controller.init_weights={:?}", init.to_str().unwrap()),
+            "--out",
+            out.path().to_str().unwrap(),
+        ],
+        LIMIT,
+    );
+    assert!(output.status.success(), "{:?}", text(&output));
+    let ours = std::fs::read_to_string(out.path().join("trajectory.csv")).unwrap();
+    let oracle =
+        std::fs::read_to_string(shared().join("fixtures/oracle/ex1_mann_N4_12s.csv")).unwrap();
+    let (worst, at) = compare_trajectories(&ours, &oracle, 1e-9);
+    eprintln!("largest difference from the oracle: {worst:e} at {at}");
+}
+
+#[test]
+fn the_same_seed_gives_the_same_bytes_and_another_seed_does_not() {
+    let dirs: Vec<_> = (0..3).map(|_| tempfile::tempdir().unwrap()).collect();
+    for (dir, seed) in dirs.iter().zip([7, 7, 8]) {
+        let output = run(
+            &[
+                "simulate",
+                config("ex2_mann_n5.toml").to_str().unwrap(),
+                "--set",
+                "run.duration_s=8",
+                "--set",
+                &format!("controller.seed={seed}"),
+                "--out",
+                dir.path().to_str().unwrap(),
+            ],
+            LIMIT,
+        );
+        assert!(output.status.success(), "{:?}", text(&output));
+    }
+    let read = |i: usize| std::fs::read(dirs[i].path().join("trajectory.csv")).unwrap();
+    assert_eq!(read(0), read(1), "seed 7 twice must give identical bytes");
+    assert_ne!(read(0), read(2), "seeds 7 and 8 must differ");
+}
+
+#[test]
+fn simulate_writes_spec_metrics_and_a_summary() {
+    let out = tempfile::tempdir().unwrap();
+    let output = run(
+        &[
+            "simulate",
+            config("ex1_nn_n4.toml").to_str().unwrap(),
+            "--out",
+            out.path().to_str().unwrap(),
+        ],
+        LIMIT,
+    );
+    let (stdout, stderr) = text(&output);
+    assert!(output.status.success(), "{stdout}\n{stderr}");
+    assert!(stdout.contains("peak deviation"), "{stdout}");
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("metrics.json")).unwrap())
+            .unwrap();
+    for key in [
+        "peak_deviation_deg",
+        "settling_time_s",
+        "settling_time_2_s",
+        "max_tracking_error",
+        "diverged",
+    ] {
+        assert!(metrics.get(key).is_some(), "metrics.json lacks {key}: {metrics}");
+    }
+    let peak = metrics["peak_deviation_deg"].as_f64().unwrap();
+    assert!(peak > 0.1 && peak < 2.0, "implausible peak {peak}");
+    assert_eq!(metrics["diverged"], false);
+    let rows = std::fs::read_to_string(out.path().join("trajectory.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 50_001, "header plus one row per tick of 50 s at 1 kHz");
+}
