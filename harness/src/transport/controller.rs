@@ -1,0 +1,134 @@
+//! The controller's end of a run: receives states, publishes controls,
+//! answers the handshake.
+
+use core::time::Duration;
+
+use super::error::{OpenError, ReceiveError, SendError};
+use super::handshake::Handshake;
+use super::link::{Direction, Link, Published, WaitMode};
+use super::peer::PeerStatus;
+use super::services::{RunId, ServiceNames};
+use super::wire::{ControlMsg, Hello, HelloAck, StateMsg, StepHeader};
+
+/// Configures and opens a [`ControllerEndpoint`].
+#[derive(Debug, Clone)]
+pub struct ControllerEndpointBuilder {
+    run_id: RunId,
+    mode: WaitMode,
+}
+
+impl ControllerEndpointBuilder {
+    /// How [`ControllerEndpoint::wait_state`] waits (default [`WaitMode::Poll`]).
+    pub fn wait(mut self, mode: WaitMode) -> Self {
+        self.mode = mode;
+        self
+    }
+
+    /// Creates the node and opens (or creates) all services of the run.
+    pub fn open_or_create(self) -> Result<ControllerEndpoint, OpenError> {
+        let names = ServiceNames::new(self.run_id);
+        let node = super::node::create_node("mannhil-controller")?;
+        let hello = Handshake::open(
+            &node,
+            ("hello_ack", &names.hello_ack),
+            ("hello", &names.hello),
+        )?;
+        let link = Link::open(
+            node,
+            self.run_id.0,
+            self.mode,
+            Direction {
+                leaf: "control",
+                event_leaf: "control_event",
+                step: &names.control,
+                event: &names.control_event,
+            },
+            Direction {
+                leaf: "state",
+                event_leaf: "state_event",
+                step: &names.state,
+                event: &names.state_event,
+            },
+        )?;
+        Ok(ControllerEndpoint {
+            run_id: self.run_id,
+            mode: self.mode,
+            hello,
+            link,
+        })
+    }
+}
+
+/// The controller's iceoryx2 node with its subscriber of `state` and
+/// publisher of `control` (plus the event pair in [`WaitMode::Event`]).
+pub struct ControllerEndpoint {
+    run_id: RunId,
+    mode: WaitMode,
+    hello: Handshake<HelloAck, Hello>,
+    link: Link<ControlMsg, StateMsg>,
+}
+
+impl ControllerEndpoint {
+    /// A builder for the endpoint of run `run_id`.
+    pub fn builder(run_id: RunId) -> ControllerEndpointBuilder {
+        ControllerEndpointBuilder {
+            run_id,
+            mode: WaitMode::Poll,
+        }
+    }
+
+    /// The run this endpoint belongs to.
+    pub fn run_id(&self) -> RunId {
+        self.run_id
+    }
+
+    /// The wait mode it was opened with.
+    pub fn wait_mode(&self) -> WaitMode {
+        self.mode
+    }
+
+    /// Waits up to `timeout` for the plant's offer.
+    pub fn wait_hello(&self, timeout: Duration) -> Result<Option<Hello>, ReceiveError> {
+        self.hello.wait(timeout)
+    }
+
+    /// Answers the plant's offer.
+    pub fn send_hello_ack(&self, ack: &HelloAck) -> Result<(), SendError> {
+        self.hello.send(*ack)
+    }
+
+    /// Waits for the next state until the `CLOCK_MONOTONIC` time
+    /// `deadline_ns`; `None` if the deadline passed first.
+    pub fn wait_state(
+        &mut self,
+        deadline_ns: u64,
+    ) -> Result<Option<(StepHeader, StateMsg)>, ReceiveError> {
+        self.link.wait(deadline_ns)
+    }
+
+    /// The oldest pending state, copied out, if any.
+    pub fn try_receive_state(&mut self) -> Result<Option<(StepHeader, StateMsg)>, ReceiveError> {
+        self.link.try_receive()
+    }
+
+    /// Loans a control sample and lets `fill` write it in place (zeroed
+    /// before). The endpoint sets the header's `protocol_version`, `run_id`,
+    /// `seq`, `publish_ns` and the payload's `control_publish_ns`. No allocation.
+    pub fn publish_control(
+        &mut self,
+        fill: impl FnOnce(&mut StepHeader, &mut ControlMsg),
+    ) -> Result<Published, SendError> {
+        self.link
+            .publish(fill, |msg, publish_ns| msg.control_publish_ns = publish_ns)
+    }
+
+    /// What is known about the plant; cheap once it was seen.
+    pub fn peer_status(&mut self) -> PeerStatus {
+        self.link.peer_status()
+    }
+
+    /// Whether the plant is (still) there: not [`PeerStatus::Gone`].
+    pub fn peer_alive(&mut self) -> bool {
+        self.peer_status() != PeerStatus::Gone
+    }
+}

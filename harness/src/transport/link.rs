@@ -1,0 +1,258 @@
+//! The machinery both endpoints share: one outbound and one inbound step
+//! service, the optional event pair, sequence numbering and the peer watch.
+
+use core::time::Duration;
+
+use iceoryx2::node::Node;
+use iceoryx2::prelude::ipc;
+
+use super::error::{OpenError, ReceiveError, SendError};
+use super::peer::{PeerStatus, PeerWatch};
+use super::services::{
+    EventListener, EventNotifier, EventService, StepPublisher, StepService, StepSubscriber, Wire,
+    open_event, open_step,
+};
+use super::wire::{PROTOCOL_VERSION, StepHeader};
+use crate::clock::now_ns;
+
+/// How a receiver waits for the next message.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum WaitMode {
+    /// Busy-spin on the subscriber (lowest latency, burns the core).
+    #[default]
+    Poll,
+    /// Block on an iceoryx2 listener that the sender notifies after each
+    /// publish (frees the core, costs a cross-core wake-up). Both peers must
+    /// use the same mode.
+    Event,
+}
+
+/// Spins between two clock reads while polling for a message.
+const POLLS_PER_CLOCK_READ: u32 = 16;
+
+/// What a publish did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Published {
+    /// The sequence number the message was sent with.
+    pub seq: u64,
+    /// `CLOCK_MONOTONIC` time just before it was sent.
+    pub publish_ns: u64,
+}
+
+/// Names of one direction: the step service and its event service.
+pub(crate) struct Direction<'a> {
+    pub(crate) leaf: &'static str,
+    pub(crate) event_leaf: &'static str,
+    pub(crate) step: &'a str,
+    pub(crate) event: &'a str,
+}
+
+struct Events {
+    notifier: EventNotifier,
+    listener: EventListener,
+}
+
+/// A bidirectional step link sending `Out` and receiving `In`.
+pub(crate) struct Link<Out: Wire, In: Wire> {
+    run_id: u64,
+    next_seq: u64,
+    out_leaf: &'static str,
+    out_event_leaf: &'static str,
+    in_leaf: &'static str,
+    in_event_leaf: &'static str,
+    publisher: StepPublisher<Out>,
+    subscriber: StepSubscriber<In>,
+    events: Option<Events>,
+    peer: PeerWatch,
+    _out_service: StepService<Out>,
+    in_service: StepService<In>,
+    _event_services: Vec<EventService>,
+    node: Node<ipc::Service>,
+}
+
+impl<Out, In> Link<Out, In>
+where
+    Out: Wire + Default,
+    In: Wire,
+{
+    /// Opens both directions on `node`.
+    pub(crate) fn open(
+        node: Node<ipc::Service>,
+        run_id: u64,
+        mode: WaitMode,
+        out: Direction<'_>,
+        inbound: Direction<'_>,
+    ) -> Result<Self, OpenError> {
+        let out_service = open_step::<Out>(&node, out.step)?;
+        let in_service = open_step::<In>(&node, inbound.step)?;
+        let publisher = out_service
+            .publisher_builder()
+            .max_loaned_samples(1)
+            .create()
+            .map_err(|source| OpenError::Publisher {
+                name: out.step.to_owned(),
+                source,
+            })?;
+        let subscriber =
+            in_service
+                .subscriber_builder()
+                .create()
+                .map_err(|source| OpenError::Subscriber {
+                    name: inbound.step.to_owned(),
+                    source,
+                })?;
+        let (events, event_services) = match mode {
+            WaitMode::Poll => (None, Vec::new()),
+            WaitMode::Event => {
+                let out_events = open_event(&node, out.event)?;
+                let in_events = open_event(&node, inbound.event)?;
+                let notifier = out_events.notifier_builder().create().map_err(|source| {
+                    OpenError::Notifier {
+                        name: out.event.to_owned(),
+                        source,
+                    }
+                })?;
+                let listener = in_events.listener_builder().create().map_err(|source| {
+                    OpenError::Listener {
+                        name: inbound.event.to_owned(),
+                        source,
+                    }
+                })?;
+                (
+                    Some(Events { notifier, listener }),
+                    vec![out_events, in_events],
+                )
+            }
+        };
+        Ok(Self {
+            run_id,
+            next_seq: 0,
+            out_leaf: out.leaf,
+            out_event_leaf: out.event_leaf,
+            in_leaf: inbound.leaf,
+            in_event_leaf: inbound.event_leaf,
+            publisher,
+            subscriber,
+            events,
+            peer: PeerWatch::new(*node.id()),
+            _out_service: out_service,
+            in_service,
+            _event_services: event_services,
+            node,
+        })
+    }
+
+    /// Loans a sample, lets `fill` write header and payload in place, stamps
+    /// the header (`protocol_version`, `run_id`, `seq`, `publish_ns`) and
+    /// `stamp(payload, publish_ns)`, sends and, in event mode, notifies.
+    pub(crate) fn publish(
+        &mut self,
+        fill: impl FnOnce(&mut StepHeader, &mut Out),
+        stamp: impl FnOnce(&mut Out, u64),
+    ) -> Result<Published, SendError> {
+        let service = self.out_leaf;
+        let mut sample = self
+            .publisher
+            .loan_uninit()
+            .map_err(|source| SendError::Loan { service, source })?;
+        let seq = self.next_seq;
+        let mut header = StepHeader {
+            protocol_version: PROTOCOL_VERSION,
+            run_id: self.run_id,
+            seq,
+            ..StepHeader::default()
+        };
+        let payload = sample.payload_mut().write(Out::default());
+        fill(&mut header, payload);
+        header.protocol_version = PROTOCOL_VERSION;
+        header.run_id = self.run_id;
+        header.seq = seq;
+        let publish_ns = now_ns();
+        header.publish_ns = publish_ns;
+        stamp(payload, publish_ns);
+        *sample.user_header_mut() = header;
+        // SAFETY: the payload was fully written by `write` above.
+        let sample = unsafe { sample.assume_init() };
+        sample
+            .send()
+            .map_err(|source| SendError::Send { service, source })?;
+        self.next_seq += 1;
+        if let Some(events) = &self.events {
+            events
+                .notifier
+                .notify()
+                .map_err(|source| SendError::Notify {
+                    service: self.out_event_leaf,
+                    source,
+                })?;
+        }
+        Ok(Published { seq, publish_ns })
+    }
+
+    /// Takes the oldest pending message, if any, and copies it out.
+    pub(crate) fn try_receive(&mut self) -> Result<Option<(StepHeader, In)>, ReceiveError> {
+        let service = self.in_leaf;
+        let Some(sample) = self
+            .subscriber
+            .receive()
+            .map_err(|source| ReceiveError::Receive { service, source })?
+        else {
+            return Ok(None);
+        };
+        let header = *sample.user_header();
+        if header.protocol_version != PROTOCOL_VERSION {
+            return Err(ReceiveError::ProtocolVersion {
+                service,
+                got: header.protocol_version,
+                expected: PROTOCOL_VERSION,
+            });
+        }
+        Ok(Some((header, *sample.payload())))
+    }
+
+    /// Waits for the next message until the `CLOCK_MONOTONIC` time
+    /// `deadline_ns`; `None` when the deadline passed first.
+    pub(crate) fn wait(
+        &mut self,
+        deadline_ns: u64,
+    ) -> Result<Option<(StepHeader, In)>, ReceiveError> {
+        if self.events.is_none() {
+            return self.spin(deadline_ns);
+        }
+        loop {
+            if let Some(msg) = self.try_receive()? {
+                return Ok(Some(msg));
+            }
+            let now = now_ns();
+            if now >= deadline_ns {
+                return Ok(None);
+            }
+            let service = self.in_event_leaf;
+            if let Some(events) = &self.events {
+                events
+                    .listener
+                    .timed_wait(|_| {}, Duration::from_nanos(deadline_ns - now))
+                    .map_err(|source| ReceiveError::Wait { service, source })?;
+            }
+        }
+    }
+
+    fn spin(&mut self, deadline_ns: u64) -> Result<Option<(StepHeader, In)>, ReceiveError> {
+        loop {
+            for _ in 0..POLLS_PER_CLOCK_READ {
+                if let Some(msg) = self.try_receive()? {
+                    return Ok(Some(msg));
+                }
+                core::hint::spin_loop();
+            }
+            if now_ns() >= deadline_ns {
+                return self.try_receive();
+            }
+        }
+    }
+
+    /// The peer's status; about a microsecond once the peer was seen.
+    pub(crate) fn peer_status(&mut self) -> PeerStatus {
+        self.peer.status(&self.in_service, self.node.config())
+    }
+}
