@@ -1,7 +1,16 @@
-//! stub
+//! The mannhil harness: configs, the offline closed loop, the real-time
+//! processes over iceoryx2, timing, deadline monitoring and reports.
 
+pub mod cli;
 pub mod clock;
+pub mod closed_loop;
+pub mod config;
 pub mod floor;
 pub mod host;
+pub mod output;
+pub mod paper;
 pub mod realtime;
+pub mod record;
+pub mod run;
+pub mod scenario;
 pub mod transport;

@@ -1,8 +1,10 @@
 //! The `mannhil` command line: argument parsing, exit codes, and one module
 //! per subcommand.
 
+mod child;
 mod exit;
 mod paper;
+mod run;
 mod simulate;
 
 use std::process::ExitCode;
@@ -43,6 +45,21 @@ pub enum Command {
     /// ablations and the w_regressor variant, prints the table, writes it as
     /// Markdown and JSON and draws α(t) around each abrupt change as SVG.
     Paper(paper::PaperArgs),
+    /// Run one scenario in real time: plant and controller as two processes
+    /// pinned to their own cores, exchanging state and control through iceoryx2.
+    ///
+    /// Writes report.json (latency percentiles of every SPEC §4 row, deadline
+    /// misses by cause, processes, host), latency.hlog (HdrHistogram log),
+    /// trajectory.csv and metrics.json. Ctrl-C stops both processes and still
+    /// writes everything gathered, marked incomplete.
+    /// Example: mannhil run configs/ex1_mann_n4.toml --set run.duration_s=5
+    Run(run::RunArgs),
+    /// The plant process of a run (started by `mannhil run`).
+    #[command(hide = true)]
+    Plant(child::ChildArgs),
+    /// The controller process of a run (started by `mannhil run`).
+    #[command(hide = true)]
+    Controller(child::ChildArgs),
 }
 
 /// Parses the arguments, runs the subcommand and maps its outcome to an exit code.
@@ -51,6 +68,9 @@ pub fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::Paper(args) => paper::run(args),
+        Command::Run(args) => run::run(args),
+        Command::Plant(args) => child::plant(args),
+        Command::Controller(args) => child::controller(args),
     };
     match outcome {
         Ok(code) => code,

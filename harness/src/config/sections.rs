@@ -228,6 +228,9 @@ pub struct RunSection {
     pub abort_after_misses: u64,
     /// Sleep until this long before a tick, then spin, µs.
     pub spin_us: f64,
+    /// A pause of at least this long in a busy-poll loop counts as the host
+    /// taking the CPU away (a stall), µs.
+    pub stall_us: f64,
     /// How long to wait for the other process at start, s.
     pub startup_timeout_s: f64,
     /// Silence after which the peer counts as gone, ms.
@@ -250,6 +253,7 @@ impl Default for RunSection {
             on_stall: StallPolicy::Skip,
             abort_after_misses: 0,
             spin_us: 150.0,
+            stall_us: 50.0,
             startup_timeout_s: 10.0,
             peer_timeout_ms: 200.0,
         }

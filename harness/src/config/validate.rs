@@ -186,6 +186,7 @@ impl ScenarioConfig {
         positive("run.deadline_periods", r.deadline_periods)?;
         positive("run.budget_periods", r.budget_periods)?;
         non_negative("run.spin_us", r.spin_us)?;
+        positive("run.stall_us", r.stall_us)?;
         positive("run.startup_timeout_s", r.startup_timeout_s)?;
         positive("run.peer_timeout_ms", r.peer_timeout_ms)?;
         Ok(())

@@ -1,0 +1,97 @@
+//! `mannhil run`: a real-time run of one scenario (the parent process).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use clap::{Args, ValueEnum};
+
+use super::CliError;
+use crate::config::{PlantModel, ScenarioConfig};
+use crate::output::{self, describe_scenario, write_json};
+use crate::run::{PlantChoice, RunRequest, orchestrate};
+use crate::scenario::Scenario;
+
+/// `--plant`: which plant closes the loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PlantArg {
+    /// The built-in plant process (the config's `plant.model`).
+    Builtin,
+    /// An external simulator speaking docs/protocol.md attaches instead.
+    External,
+}
+
+/// Arguments of `mannhil run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The scenario config (TOML; see configs/README.md).
+    pub config: PathBuf,
+    /// Override a config key, e.g. --set run.rate_hz=5000 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Run directory [default: runs/run-<config name>].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Use an external plant instead of the built-in one (same as plant.model = "external").
+    #[arg(long, value_enum)]
+    pub plant: Option<PlantArg>,
+}
+
+/// Runs the subcommand.
+pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
+    let config = ScenarioConfig::load(&args.config, &args.overrides).map_err(CliError::input)?;
+    Scenario::build(&config).map_err(CliError::input)?;
+    let plant = match (args.plant, config.plant.model) {
+        (Some(PlantArg::External), _) | (None, PlantModel::External) => PlantChoice::External,
+        _ => PlantChoice::Builtin,
+    };
+    let out = args
+        .out
+        .unwrap_or_else(|| output::default_dir("run", &args.config));
+    std::fs::create_dir_all(&out).map_err(CliError::harness)?;
+    for stale in [
+        "plant.json",
+        "controller.json",
+        "report.json",
+        "trajectory.csv",
+        "metrics.json",
+        "latency.hlog",
+    ] {
+        let _ = std::fs::remove_file(out.join(stale));
+    }
+    std::fs::write(out.join("config.toml"), config.to_toml_string()).map_err(CliError::harness)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(CliError::harness)?;
+    println!("mannhil run  {}", args.config.display());
+    println!("{}", describe_scenario(&config));
+    let report = orchestrate(&RunRequest {
+        config_path: &args.config,
+        overrides: &args.overrides,
+        config: &config,
+        out: &out,
+        plant,
+        stop: stop.clone(),
+    })
+    .map_err(CliError::harness)?;
+    write_json(&out.join("report.json"), &report).map_err(CliError::harness)?;
+    if let Ok(text) = std::fs::read_to_string(out.join("metrics.json")) {
+        if let Ok(metrics) = serde_json::from_str(&text) {
+            println!("{}", output::metrics_summary(&metrics));
+        }
+    }
+    print!("{}", report.summary());
+    println!(
+        "  wrote {}/{{report.json,trajectory.csv,metrics.json,latency.hlog,config.toml}}",
+        out.display()
+    );
+    if report.complete {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        Err(CliError::failed(anyhow::anyhow!(
+            "the run is incomplete: {}",
+            report.errors.join("; ")
+        )))
+    }
+}

@@ -1,0 +1,172 @@
+//! The SPEC §4 latency rows as HdrHistograms (ns, 3 significant digits),
+//! their SPEC §5 summaries, and the HdrHistogram interval log they are saved in.
+
+use std::io::Write;
+use std::time::Duration;
+
+use hdrhistogram::Histogram;
+use hdrhistogram::serialization::V2Serializer;
+use hdrhistogram::serialization::interval_log::{IntervalLogWriterBuilder, Tag};
+use serde::{Deserialize, Serialize};
+
+/// The highest latency a histogram holds, ns (larger values are clamped to it).
+pub const HIGHEST_NS: u64 = 60_000_000_000;
+
+/// Each SPEC §4 row, in report order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Row {
+    /// Scheduled tick time → the plant's actual wake-up.
+    WakeJitter,
+    /// Plant publishes `x_k` → the controller has received it.
+    StateOneWay,
+    /// Controller received `x_k` → `u_k` published.
+    Compute,
+    /// The Memory Read part of the step.
+    MemRead,
+    /// The forward pass and control law.
+    Forward,
+    /// The Memory Write part of the step.
+    MemWrite,
+    /// The NN gradient update (and reference model).
+    NnGrad,
+    /// Controller received `x_k` → all updates done.
+    StepTotal,
+    /// Plant publishes `x_k` → the plant has received `u_k`.
+    RoundTrip,
+}
+
+impl Row {
+    /// Every row, in report order.
+    pub const ALL: [Row; 9] = [
+        Row::WakeJitter,
+        Row::StateOneWay,
+        Row::Compute,
+        Row::MemRead,
+        Row::Forward,
+        Row::MemWrite,
+        Row::NnGrad,
+        Row::StepTotal,
+        Row::RoundTrip,
+    ];
+
+    /// The snake_case name of SPEC §5.
+    pub fn name(self) -> &'static str {
+        match self {
+            Row::WakeJitter => "wake_jitter",
+            Row::StateOneWay => "state_one_way",
+            Row::Compute => "compute",
+            Row::MemRead => "mem_read",
+            Row::Forward => "forward",
+            Row::MemWrite => "mem_write",
+            Row::NnGrad => "nn_grad",
+            Row::StepTotal => "step_total",
+            Row::RoundTrip => "round_trip",
+        }
+    }
+}
+
+/// The SPEC §5 summary of one histogram.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LatencySummary {
+    /// Values recorded.
+    pub count: u64,
+    /// Mean, ns.
+    pub mean: f64,
+    /// Median, ns.
+    pub p50: u64,
+    /// 90th percentile, ns.
+    pub p90: u64,
+    /// 99th percentile, ns.
+    pub p99: u64,
+    /// 99.9th percentile, ns.
+    pub p999: u64,
+    /// 99.99th percentile, ns.
+    pub p9999: u64,
+    /// Largest value, ns.
+    pub max: u64,
+}
+
+impl LatencySummary {
+    /// Summarises `h`.
+    pub fn of(h: &Histogram<u64>) -> LatencySummary {
+        LatencySummary {
+            count: h.len(),
+            mean: h.mean(),
+            p50: h.value_at_quantile(0.5),
+            p90: h.value_at_quantile(0.9),
+            p99: h.value_at_quantile(0.99),
+            p999: h.value_at_quantile(0.999),
+            p9999: h.value_at_quantile(0.9999),
+            max: h.max(),
+        }
+    }
+}
+
+/// One histogram per SPEC §4 row; recording never allocates.
+#[derive(Debug, Clone)]
+pub struct LatencySet {
+    histograms: Vec<Histogram<u64>>,
+}
+
+impl Default for LatencySet {
+    fn default() -> LatencySet {
+        LatencySet::new()
+    }
+}
+
+impl LatencySet {
+    /// Empty histograms, 1 ns to [`HIGHEST_NS`], 3 significant digits.
+    pub fn new() -> LatencySet {
+        let histograms = Row::ALL
+            .iter()
+            .map(|_| Histogram::new_with_bounds(1, HIGHEST_NS, 3).expect("static bounds"))
+            .collect();
+        LatencySet { histograms }
+    }
+
+    /// Records `ns` into `row` (clamped into the histogram's range).
+    #[inline]
+    pub fn record(&mut self, row: Row, ns: u64) {
+        self.histograms[row as usize].saturating_record(ns.max(1));
+    }
+
+    /// The histogram of `row`.
+    pub fn get(&self, row: Row) -> &Histogram<u64> {
+        &self.histograms[row as usize]
+    }
+
+    /// The summaries of every row, keyed by SPEC §5 name.
+    pub fn summaries(&self) -> serde_json::Map<String, serde_json::Value> {
+        Row::ALL
+            .iter()
+            .map(|&row| {
+                let summary = LatencySummary::of(self.get(row));
+                (
+                    row.name().to_string(),
+                    serde_json::to_value(summary).expect("plain struct"),
+                )
+            })
+            .collect()
+    }
+
+    /// Writes every non-empty histogram to `out` as one tagged interval of an
+    /// HdrHistogram V2 interval log (readable by HdrHistogram's tools).
+    pub fn write_interval_log(&self, out: &mut impl Write, run: Duration) -> anyhow::Result<()> {
+        let mut serializer = V2Serializer::new();
+        let mut log = IntervalLogWriterBuilder::new()
+            .add_comment(
+                "mannhil latency histograms, values in ns; one tagged interval per SPEC §4 row",
+            )
+            .with_max_value_divisor(1.0)
+            .begin_log_with(out, &mut serializer)?;
+        for &row in &Row::ALL {
+            let h = self.get(row);
+            if h.is_empty() {
+                continue;
+            }
+            log.write_histogram(h, Duration::ZERO, run, Tag::new(row.name()))
+                .map_err(|e| anyhow::anyhow!("writing histogram {}: {e}", row.name()))?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,333 @@
+//! Deadline monitoring: every tick's timestamps go in, every miss comes out
+//! counted and attributed to the segment of the loop that made it late.
+//!
+//! A tick's life (all `CLOCK_MONOTONIC` ns): scheduled `tick` → plant `wake` →
+//! state `published` → controller `received` → control `published` → plant
+//! received it (or the deadline passed). A miss is attributed to the segment
+//! that overshot its share the most; it also counts as *explained by a host
+//! stall* when either process observed a scheduling gap of at least the stall
+//! threshold during the tick, or the guilty segment itself lasted that long
+//! (on dedicated, busy-polling cores only descheduling takes that long).
+
+use serde::{Deserialize, Serialize};
+
+/// Why a control missed its deadline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MissCause {
+    /// The plant woke up late for the tick (or skipped it after a stall).
+    PlantWokeLate,
+    /// The state reached the controller late (it was busy or descheduled).
+    StateLate,
+    /// The controller's compute overran.
+    ComputeOverrun,
+    /// The control was published in time but reached the plant late.
+    ControlLate,
+    /// No control came for the tick (the state or the control was lost).
+    NoControl,
+}
+
+impl MissCause {
+    /// Every cause, in report order.
+    pub const ALL: [MissCause; 5] = [
+        MissCause::PlantWokeLate,
+        MissCause::StateLate,
+        MissCause::ComputeOverrun,
+        MissCause::ControlLate,
+        MissCause::NoControl,
+    ];
+
+    /// The snake_case name used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            MissCause::PlantWokeLate => "plant_woke_late",
+            MissCause::StateLate => "state_late",
+            MissCause::ComputeOverrun => "compute_overrun",
+            MissCause::ControlLate => "control_late",
+            MissCause::NoControl => "no_control",
+        }
+    }
+}
+
+/// The timestamps of one tick the controller handled.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TickTimes {
+    /// Tick number.
+    pub tick: u64,
+    /// Scheduled tick time.
+    pub tick_ns: u64,
+    /// The plant's wake-up.
+    pub wake_ns: u64,
+    /// The plant published the state.
+    pub state_published_ns: u64,
+    /// The controller received the state.
+    pub state_received_ns: u64,
+    /// The controller published the control.
+    pub control_published_ns: u64,
+    /// The largest scheduling gap either process saw during the tick.
+    pub max_gap_ns: u64,
+}
+
+/// One missed deadline, as kept among the worst events.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MissEvent {
+    /// Tick number.
+    pub tick: u64,
+    /// The attributed cause.
+    pub cause: MissCause,
+    /// Whether a host stall explains it.
+    pub host_stall: bool,
+    /// How late the control was past the deadline, ns (or the tick's whole
+    /// deadline window when no control came).
+    pub late_ns: u64,
+    /// Plant wake-up lateness, ns.
+    pub wake_late_ns: u64,
+    /// State delivery, ns.
+    pub state_ns: u64,
+    /// Controller compute, ns.
+    pub compute_ns: u64,
+    /// The largest scheduling gap seen during the tick, ns.
+    pub max_gap_ns: u64,
+}
+
+/// How many of the worst misses a report keeps.
+pub const WORST_KEPT: usize = 10;
+
+/// The deadline section of a report (SPEC §5 `deadline` plus attribution).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DeadlineSummary {
+    /// Ticks whose control was not at the plant by the deadline.
+    pub misses: u64,
+    /// The longest run of consecutive misses.
+    pub max_streak: u64,
+    /// Steps whose step total exceeded the controller's budget.
+    pub overruns: u64,
+    /// Late controls the plant discarded.
+    pub late_discarded: u64,
+    /// Misses by cause (snake_case names).
+    pub by_cause: std::collections::BTreeMap<String, u64>,
+    /// Misses a host stall explains.
+    pub explained_by_host_stall: u64,
+    /// Misses no host stall explains: the harness's own.
+    pub unexplained: u64,
+    /// The worst misses, latest-first by lateness.
+    pub worst: Vec<MissEvent>,
+}
+
+/// Accumulates misses, streaks and the worst events without allocating.
+#[derive(Debug, Clone)]
+pub struct DeadlineMonitor {
+    deadline_ns: u64,
+    stall_ns: u64,
+    misses: u64,
+    streak: u64,
+    max_streak: u64,
+    by_cause: [u64; 5],
+    host_stall: u64,
+    worst: [Option<MissEvent>; WORST_KEPT],
+}
+
+impl DeadlineMonitor {
+    /// `deadline_ns` after the scheduled tick; `stall_ns` is the gap that
+    /// counts as the host taking the CPU away.
+    pub fn new(deadline_ns: u64, stall_ns: u64) -> DeadlineMonitor {
+        DeadlineMonitor {
+            deadline_ns,
+            stall_ns,
+            misses: 0,
+            streak: 0,
+            max_streak: 0,
+            by_cause: [0; 5],
+            host_stall: 0,
+            worst: [None; WORST_KEPT],
+        }
+    }
+
+    /// A tick whose control reached the plant at `received_ns` (in time).
+    pub fn on_time(&mut self) {
+        self.streak = 0;
+    }
+
+    /// A tick whose control missed; `control_received_ns` is when the late
+    /// control reached the plant, if it did.
+    pub fn missed(&mut self, t: &TickTimes, control_received_ns: Option<u64>) {
+        let deadline = t.tick_ns + self.deadline_ns;
+        let wake_late = t.wake_ns.saturating_sub(t.tick_ns);
+        let state = t.state_received_ns.saturating_sub(t.state_published_ns);
+        let compute = t.control_published_ns.saturating_sub(t.state_received_ns);
+        let (cause, guilty) = if t.control_published_ns == 0 {
+            (MissCause::NoControl, 0)
+        } else if t.control_published_ns <= deadline {
+            let delivery =
+                control_received_ns.map_or(0, |r| r.saturating_sub(t.control_published_ns));
+            (MissCause::ControlLate, delivery)
+        } else {
+            [
+                (MissCause::PlantWokeLate, wake_late),
+                (MissCause::StateLate, state),
+                (MissCause::ComputeOverrun, compute),
+            ]
+            .into_iter()
+            .max_by_key(|&(_, ns)| ns)
+            .expect("three candidates")
+        };
+        let late_ns = control_received_ns.map_or(self.deadline_ns, |r| r.saturating_sub(deadline));
+        let event = MissEvent {
+            tick: t.tick,
+            cause,
+            host_stall: t.max_gap_ns >= self.stall_ns || guilty >= self.stall_ns,
+            late_ns,
+            wake_late_ns: wake_late,
+            state_ns: state,
+            compute_ns: compute,
+            max_gap_ns: t.max_gap_ns,
+        };
+        self.record(event);
+    }
+
+    /// `count` ticks the controller never saw, all missed for `cause`
+    /// (a plant stall or lost states); `host_stall` as observed.
+    pub fn unseen(&mut self, first_tick: u64, count: u64, cause: MissCause, gap_ns: u64) {
+        for i in 0..count {
+            self.record(MissEvent {
+                tick: first_tick + i,
+                cause,
+                host_stall: gap_ns >= self.stall_ns,
+                late_ns: self.deadline_ns,
+                wake_late_ns: 0,
+                state_ns: 0,
+                compute_ns: 0,
+                max_gap_ns: gap_ns,
+            });
+        }
+    }
+
+    fn record(&mut self, event: MissEvent) {
+        self.misses += 1;
+        self.streak += 1;
+        self.max_streak = self.max_streak.max(self.streak);
+        self.by_cause[event.cause as usize] += 1;
+        if event.host_stall {
+            self.host_stall += 1;
+        }
+        let slot = self.worst.iter().position(Option::is_none).or_else(|| {
+            let (i, least) = self
+                .worst
+                .iter()
+                .enumerate()
+                .min_by_key(|(_, e)| e.map_or(0, |e| e.late_ns))
+                .expect("non-empty");
+            (least.map_or(0, |e| e.late_ns) < event.late_ns).then_some(i)
+        });
+        if let Some(i) = slot {
+            self.worst[i] = Some(event);
+        }
+    }
+
+    /// The current run of consecutive misses.
+    pub fn streak(&self) -> u64 {
+        self.streak
+    }
+
+    /// Misses so far.
+    pub fn misses(&self) -> u64 {
+        self.misses
+    }
+
+    /// The report section, given the counts kept elsewhere.
+    pub fn summary(&self, overruns: u64, late_discarded: u64) -> DeadlineSummary {
+        let mut worst: Vec<MissEvent> = self.worst.iter().flatten().copied().collect();
+        worst.sort_by(|a, b| b.late_ns.cmp(&a.late_ns));
+        DeadlineSummary {
+            misses: self.misses,
+            max_streak: self.max_streak,
+            overruns,
+            late_discarded,
+            by_cause: MissCause::ALL
+                .iter()
+                .map(|c| (c.name().to_string(), self.by_cause[*c as usize]))
+                .collect(),
+            explained_by_host_stall: self.host_stall,
+            unexplained: self.misses - self.host_stall,
+            worst,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MS: u64 = 1_000_000;
+
+    fn tick(k: u64) -> TickTimes {
+        let t0 = 10 * MS + k * MS;
+        TickTimes {
+            tick: k,
+            tick_ns: t0,
+            wake_ns: t0 + 2_000,
+            state_published_ns: t0 + 2_500,
+            state_received_ns: t0 + 3_500,
+            control_published_ns: t0 + 4_000,
+            max_gap_ns: 0,
+        }
+    }
+
+    #[test]
+    fn the_largest_segment_past_the_deadline_is_blamed() {
+        let mut m = DeadlineMonitor::new(MS, 50_000);
+        let mut t = tick(0);
+        t.control_published_ns = t.state_received_ns + 3 * MS;
+        m.missed(&t, Some(t.control_published_ns + 1_000));
+        let mut woke = tick(1);
+        woke.wake_ns = woke.tick_ns + 2 * MS;
+        woke.state_published_ns = woke.wake_ns + 500;
+        woke.state_received_ns = woke.wake_ns + 1_500;
+        woke.control_published_ns = woke.wake_ns + 2_000;
+        woke.max_gap_ns = 2 * MS;
+        m.missed(&woke, None);
+        let s = m.summary(0, 1);
+        assert_eq!(s.misses, 2);
+        assert_eq!(s.max_streak, 2);
+        assert_eq!(s.by_cause["compute_overrun"], 1);
+        assert_eq!(s.by_cause["plant_woke_late"], 1);
+        assert_eq!(
+            s.explained_by_host_stall, 2,
+            "both segments exceed the stall threshold"
+        );
+        assert_eq!(s.unexplained, 0);
+        assert_eq!(s.worst[0].tick, 0, "the 2 ms late control is the worst");
+    }
+
+    #[test]
+    fn a_control_published_in_time_but_received_late_is_control_late() {
+        let mut m = DeadlineMonitor::new(MS, 50_000);
+        let t = tick(3);
+        m.missed(&t, Some(t.tick_ns + MS + 10_000));
+        let s = m.summary(0, 0);
+        assert_eq!(s.by_cause["control_late"], 1);
+        assert_eq!(s.unexplained, 1, "a 6 µs delivery is no host stall");
+    }
+
+    #[test]
+    fn streaks_reset_on_time_and_the_worst_are_kept_by_lateness() {
+        let mut m = DeadlineMonitor::new(MS, 50_000);
+        for k in 0..30 {
+            let mut t = tick(k);
+            t.control_published_ns = t.tick_ns + 2 * MS + k * 1_000;
+            m.missed(&t, Some(t.control_published_ns));
+            if k % 7 == 6 {
+                m.on_time();
+            }
+        }
+        m.unseen(100, 3, MissCause::NoControl, 0);
+        let s = m.summary(4, 0);
+        assert_eq!(s.misses, 33);
+        assert_eq!(s.max_streak, 7);
+        assert_eq!(s.overruns, 4);
+        assert_eq!(s.worst.len(), WORST_KEPT);
+        assert_eq!(s.worst[0].tick, 29);
+        assert!(s.worst.windows(2).all(|w| w[0].late_ns >= w[1].late_ns));
+        assert_eq!(s.by_cause["no_control"], 3);
+    }
+}

@@ -1,0 +1,274 @@
+//! The parent of a real-time run: spawns the plant and controller processes
+//! (the same binary, hidden subcommands), forwards Ctrl-C, bounds their time,
+//! and merges what they leave into `report.json`.
+
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+
+use super::report::{Collected, RunReport};
+use super::results::{ControllerResult, PlantResult};
+use crate::config::{ClockMode, ScenarioConfig};
+use crate::transport::{RunId, ServiceNames};
+
+/// How much of each child's stderr is kept for the report.
+const STDERR_TAIL: usize = 4096;
+
+/// Which plant closes the loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlantChoice {
+    /// The built-in plant process.
+    Builtin,
+    /// An external simulator attaches through the wire protocol.
+    External,
+}
+
+/// What `mannhil run` was asked to do.
+pub struct RunRequest<'a> {
+    /// The config file.
+    pub config_path: &'a Path,
+    /// The `--set` overrides, passed on to the children.
+    pub overrides: &'a [String],
+    /// The validated config.
+    pub config: &'a ScenarioConfig,
+    /// The run directory.
+    pub out: &'a Path,
+    /// Built-in or external plant.
+    pub plant: PlantChoice,
+    /// Set by Ctrl-C.
+    pub stop: Arc<AtomicBool>,
+}
+
+struct Supervised {
+    name: &'static str,
+    child: Child,
+    stderr: Option<JoinHandle<String>>,
+    status: Option<ExitStatus>,
+}
+
+impl Supervised {
+    fn spawn(
+        name: &'static str,
+        request: &RunRequest<'_>,
+        run_id: RunId,
+        progress: bool,
+    ) -> anyhow::Result<Supervised> {
+        let exe = std::env::current_exe().context("locating the mannhil binary")?;
+        let mut cmd = Command::new(exe);
+        cmd.arg(name).arg(request.config_path);
+        for o in request.overrides {
+            cmd.arg("--set").arg(o);
+        }
+        cmd.arg("--run-id")
+            .arg(run_id.to_string())
+            .arg("--out")
+            .arg(request.out);
+        if progress {
+            cmd.arg("--progress");
+        }
+        let mut child = cmd
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .with_context(|| format!("starting the {name} process"))?;
+        let stderr = child.stderr.take().map(|mut pipe| {
+            std::thread::spawn(move || {
+                let mut tail: Vec<u8> = Vec::new();
+                let mut buf = [0u8; 1024];
+                while let Ok(k) = pipe.read(&mut buf) {
+                    if k == 0 {
+                        break;
+                    }
+                    let _ = std::io::stderr().write_all(&buf[..k]);
+                    tail.extend_from_slice(&buf[..k]);
+                    if tail.len() > 2 * STDERR_TAIL {
+                        tail.drain(..tail.len() - STDERR_TAIL);
+                    }
+                }
+                String::from_utf8_lossy(&tail).into_owned()
+            })
+        });
+        Ok(Supervised {
+            name,
+            child,
+            stderr,
+            status: None,
+        })
+    }
+
+    fn poll(&mut self) -> bool {
+        if self.status.is_none() {
+            self.status = self.child.try_wait().ok().flatten();
+        }
+        self.status.is_some()
+    }
+
+    fn signal(&self, sig: i32) {
+        // SAFETY: kill with a pid we spawned and have not reaped.
+        unsafe { libc::kill(self.child.id() as i32, sig) };
+    }
+
+    fn finish(mut self, errors: &mut Vec<String>) {
+        let status = match self.status {
+            Some(s) => s,
+            None => {
+                let _ = self.child.kill();
+                self.child.wait().expect("wait after kill")
+            }
+        };
+        let tail = self
+            .stderr
+            .take()
+            .and_then(|h| h.join().ok())
+            .unwrap_or_default();
+        if !status.success() {
+            let last = tail
+                .lines()
+                .rev()
+                .find(|l| l.starts_with("error:"))
+                .unwrap_or("")
+                .trim()
+                .to_string();
+            errors.push(format!(
+                "{} process exited with {status}{}",
+                self.name,
+                if last.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {last}")
+                }
+            ));
+        }
+    }
+}
+
+/// The wall time a run may take before both children are killed.
+fn time_limit(config: &ScenarioConfig) -> Duration {
+    let loop_time = match config.run.clock {
+        ClockMode::Realtime => 3.0 * config.run.duration_s,
+        ClockMode::Lockstep => config.steps() as f64 / 20_000.0,
+    };
+    Duration::from_secs_f64(2.0 * config.run.startup_timeout_s + loop_time + 30.0)
+}
+
+/// Runs the two processes to the end and merges their results.
+pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
+    let run_id = RunId::generate();
+    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let started = Instant::now();
+    let mut children = vec![Supervised::spawn("controller", request, run_id, progress)?];
+    match request.plant {
+        PlantChoice::Builtin => children.push(Supervised::spawn("plant", request, run_id, false)?),
+        PlantChoice::External => print_attach_instructions(request, run_id),
+    }
+    let limit = time_limit(request.config);
+    let grace =
+        Duration::from_millis(request.config.run.peer_timeout_ms as u64) + Duration::from_secs(3);
+    let mut errors = Vec::new();
+    let mut forwarded = false;
+    let mut first_exit: Option<Instant> = None;
+    loop {
+        let done: Vec<bool> = children.iter_mut().map(Supervised::poll).collect();
+        if done.iter().all(|d| *d) {
+            break;
+        }
+        if request.stop.load(Ordering::Relaxed) && !forwarded {
+            children.iter().for_each(|c| c.signal(libc::SIGINT));
+            forwarded = true;
+        }
+        if done.iter().any(|d| *d) {
+            let since = *first_exit.get_or_insert_with(Instant::now);
+            if since.elapsed() > grace {
+                errors.push(format!(
+                    "a process outlived its peer by {grace:?} and was killed"
+                ));
+                break;
+            }
+        }
+        if started.elapsed() > limit {
+            errors.push(format!(
+                "the run exceeded its time limit of {limit:?} and was killed"
+            ));
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let wall_time_s = started.elapsed().as_secs_f64();
+    for child in children {
+        child.finish(&mut errors);
+    }
+    let plant: Option<PlantResult> = read_result(
+        &request.out.join("plant.json"),
+        &mut errors,
+        request.plant == PlantChoice::Builtin,
+    );
+    let controller: Option<ControllerResult> =
+        read_result(&request.out.join("controller.json"), &mut errors, true);
+    if request.stop.load(Ordering::Relaxed) {
+        errors.push("interrupted by Ctrl-C".into());
+    }
+    Ok(RunReport::merge(Collected {
+        run_id: run_id.to_string(),
+        clock: format!("{:?}", request.config.run.clock).to_lowercase(),
+        wait: format!("{:?}", request.config.run.wait).to_lowercase(),
+        rate_hz: request.config.run.rate_hz,
+        wall_time_s,
+        plant,
+        external_plant: request.plant == PlantChoice::External,
+        controller,
+        errors,
+    }))
+}
+
+fn read_result<T: serde::de::DeserializeOwned>(
+    path: &PathBuf,
+    errors: &mut Vec<String>,
+    expected: bool,
+) -> Option<T> {
+    if !expected {
+        return None;
+    }
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) => {
+            errors.push(format!(
+                "{} is missing ({e}): that process ended before writing it",
+                path.display()
+            ));
+            return None;
+        }
+    };
+    match serde_json::from_str(&text) {
+        Ok(v) => Some(v),
+        Err(e) => {
+            errors.push(format!("{} is unreadable: {e}", path.display()));
+            None
+        }
+    }
+}
+
+fn print_attach_instructions(request: &RunRequest<'_>, run_id: RunId) {
+    let names = ServiceNames::new(run_id);
+    eprintln!(
+        "waiting up to {} s for an external plant on run {run_id}",
+        request.config.run.startup_timeout_s
+    );
+    eprintln!(
+        "  services: {}, {}, {}, {}",
+        names.state, names.control, names.hello, names.hello_ack
+    );
+    eprintln!(
+        "  attach:   python -m mannhil_plant --run-id {run_id} --example {} --rate-hz {} --duration-s {} --clock {}",
+        request.config.plant.example,
+        request.config.run.rate_hz,
+        request.config.run.duration_s,
+        format!("{:?}", request.config.run.clock).to_lowercase()
+    );
+}

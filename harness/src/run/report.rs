@@ -1,0 +1,254 @@
+//! `report.json` of a real-time run (SPEC §5), merged by the parent from the
+//! children's results, and its one-screen summary.
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use super::latency::Row;
+use super::monitor::DeadlineSummary;
+use super::results::{ControllerResult, Ending, PlantResult, ProcessInfo};
+use crate::host::HostFingerprint;
+use crate::transport::SeqCounts;
+
+/// How the sub-µs parts are timed, stated in every report.
+pub const MEASUREMENT_NOTE: &str = "Every part of the step is bracketed by CLOCK_MONOTONIC reads (vDSO clock_gettime) in the controller process; each part's figure therefore includes one clock read (clock_read_ns gives its cost, measured at start-up), so parts below ~100 ns are upper bounds. Cross-process rows (state_one_way, round_trip, wake_jitter) compare CLOCK_MONOTONIC stamps taken in the two processes, which share one clock on one host. The criterion benchmarks (cargo bench -p controller) time the parts without clock reads.";
+
+/// The processes of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Processes {
+    /// The plant (absent for an external plant, which reports through the wire only).
+    pub plant: Option<ProcessInfo>,
+    /// The controller.
+    pub controller: Option<ProcessInfo>,
+}
+
+/// Sequence-number accounting of both directions.
+#[derive(Debug, Clone, Serialize)]
+pub struct TransportCounts {
+    /// States as the controller received them.
+    pub state_seq: Option<SeqCounts>,
+    /// Controls as the plant received them.
+    pub control_seq: Option<SeqCounts>,
+}
+
+/// The whole `report.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunReport {
+    /// Both processes ran every tick and ended cleanly.
+    pub complete: bool,
+    /// How each side ended.
+    pub ending: serde_json::Value,
+    /// Errors the processes reported.
+    pub errors: Vec<String>,
+    /// The run id (hex) its iceoryx2 services live under.
+    pub run_id: String,
+    /// `realtime` or `lockstep`.
+    pub clock: String,
+    /// `poll` or `event`.
+    pub wait: String,
+    /// Loop rate, Hz.
+    pub rate_hz: f64,
+    /// Steps the controller computed.
+    pub steps: u64,
+    /// Wall time of the whole run, processes' start-up and handshake included, s.
+    pub wall_time_s: f64,
+    /// Wall time of the loop itself (first state to last), s.
+    pub loop_time_s: f64,
+    /// Steps per second of loop time.
+    pub steps_per_s: f64,
+    /// Deadline misses, overruns, late discards, attribution.
+    pub deadline: Option<DeadlineSummary>,
+    /// SPEC §4 rows: count, mean, p50, p90, p99, p999, p9999, max (ns).
+    pub latency_ns: serde_json::Map<String, serde_json::Value>,
+    /// pid, core and grants of each process.
+    pub processes: Processes,
+    /// Kernel, PREEMPT_RT, CPU model, cores, clock source, schedulers granted.
+    pub host: serde_json::Value,
+    /// Cost of one clock read (p50, p99), ns.
+    pub clock_read_ns: Option<(u64, u64)>,
+    /// Sequence-number accounting.
+    pub transport: TransportCounts,
+    /// The plant's own counters (ticks, misses, late discards, skipped ticks).
+    pub plant: Option<serde_json::Value>,
+    /// How the numbers were measured.
+    pub measurement: &'static str,
+}
+
+/// Everything the parent collected about a run.
+pub struct Collected {
+    /// The run id, hex.
+    pub run_id: String,
+    /// The clock mode name.
+    pub clock: String,
+    /// The wait mode name.
+    pub wait: String,
+    /// Loop rate, Hz.
+    pub rate_hz: f64,
+    /// Wall time from the children's start to their end, s.
+    pub wall_time_s: f64,
+    /// `plant.json`, if the built-in plant wrote one.
+    pub plant: Option<PlantResult>,
+    /// Whether an external plant is used.
+    pub external_plant: bool,
+    /// `controller.json`, if written.
+    pub controller: Option<ControllerResult>,
+    /// Errors seen by the parent (exit statuses, time-outs, stderr tails).
+    pub errors: Vec<String>,
+}
+
+fn loop_time_s(controller: &Option<ControllerResult>) -> f64 {
+    controller.as_ref().map_or(0.0, |r| r.loop_ns as f64 / 1e9)
+}
+
+impl RunReport {
+    /// Merges what was collected.
+    pub fn merge(c: Collected) -> RunReport {
+        let host = HostFingerprint::read();
+        let mut host = serde_json::to_value(host).expect("plain struct");
+        let schedulers = serde_json::json!({
+            "plant": c.plant.as_ref().map(|p| p.process.scheduler.clone()),
+            "controller": c.controller.as_ref().map(|p| p.process.scheduler.clone()),
+        });
+        host["scheduler"] = schedulers;
+        let mut errors = c.errors;
+        errors.extend(
+            c.plant
+                .as_ref()
+                .and_then(|p| p.error.clone())
+                .map(|e| format!("plant: {e}")),
+        );
+        errors.extend(
+            c.controller
+                .as_ref()
+                .and_then(|p| p.error.clone())
+                .map(|e| format!("controller: {e}")),
+        );
+        let plant_ok = c.external_plant
+            || c.plant
+                .as_ref()
+                .is_some_and(|p| p.ending == Ending::Complete);
+        let controller_ok = c
+            .controller
+            .as_ref()
+            .is_some_and(|p| p.ending == Ending::Complete);
+        let steps = c.controller.as_ref().map_or(0, |r| r.steps);
+        RunReport {
+            complete: plant_ok && controller_ok && errors.is_empty(),
+            ending: serde_json::json!({
+                "plant": if c.external_plant { Some("external".to_string()) } else { c.plant.as_ref().map(|p| format!("{:?}", p.ending).to_lowercase()) },
+                "controller": c.controller.as_ref().map(|p| format!("{:?}", p.ending).to_lowercase()),
+            }),
+            errors,
+            run_id: c.run_id,
+            clock: c.clock,
+            wait: c.wait,
+            rate_hz: c.rate_hz,
+            steps,
+            wall_time_s: c.wall_time_s,
+            loop_time_s: loop_time_s(&c.controller),
+            steps_per_s: steps as f64 / loop_time_s(&c.controller).max(1e-9),
+            deadline: c.controller.as_ref().map(|r| r.deadline.clone()),
+            latency_ns: c
+                .controller
+                .as_ref()
+                .map(|r| r.latency_ns.clone())
+                .unwrap_or_default(),
+            processes: Processes {
+                plant: c.plant.as_ref().map(|p| p.process.clone()),
+                controller: c.controller.as_ref().map(|p| p.process.clone()),
+            },
+            host,
+            clock_read_ns: c.controller.as_ref().map(|r| r.clock_read_ns),
+            transport: TransportCounts {
+                state_seq: c.controller.as_ref().map(|r| r.state_seq),
+                control_seq: c.plant.as_ref().map(|p| p.control_seq),
+            },
+            plant: c.plant.as_ref().map(|p| {
+                serde_json::json!({
+                    "ticks": p.ticks, "misses": p.misses, "late_discarded": p.late_discarded,
+                    "skipped": p.skipped, "max_gap_ns": p.max_gap_ns,
+                })
+            }),
+            measurement: MEASUREMENT_NOTE,
+        }
+    }
+
+    /// The summary table printed at the end of a run.
+    pub fn summary(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "  {} steps, {} clock, {} wait, {} Hz: {:.0} steps/s over {:.3} s of loop ({:.2} s in all){}",
+            self.steps,
+            self.clock,
+            self.wait,
+            self.rate_hz,
+            self.steps_per_s,
+            self.loop_time_s,
+            self.wall_time_s,
+            if self.complete { "" } else { "  [INCOMPLETE]" }
+        );
+        let _ = writeln!(
+            s,
+            "  {:<14} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10}",
+            "ns", "count", "p50", "p99", "p99.9", "max", "mean"
+        );
+        for row in Row::ALL {
+            let Some(v) = self.latency_ns.get(row.name()) else {
+                continue;
+            };
+            if v["count"].as_u64() == Some(0) {
+                continue;
+            }
+            let _ = writeln!(
+                s,
+                "  {:<14} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10.1}",
+                row.name(),
+                v["count"],
+                v["p50"],
+                v["p99"],
+                v["p999"],
+                v["max"],
+                v["mean"].as_f64().unwrap_or(f64::NAN)
+            );
+        }
+        if let Some(d) = &self.deadline {
+            let causes: Vec<String> = d
+                .by_cause
+                .iter()
+                .filter(|(_, n)| **n > 0)
+                .map(|(c, n)| format!("{c} {n}"))
+                .collect();
+            let _ = writeln!(
+                s,
+                "  deadline misses {} (host stalls explain {}, unexplained {}; {}), longest streak {}, overruns {}, late discarded {}",
+                d.misses,
+                d.explained_by_host_stall,
+                d.unexplained,
+                if causes.is_empty() {
+                    "none".to_string()
+                } else {
+                    causes.join(", ")
+                },
+                d.max_streak,
+                d.overruns,
+                d.late_discarded
+            );
+            if let Some(w) = d.worst.first() {
+                let _ = writeln!(
+                    s,
+                    "  worst miss: tick {} ({}, {} µs late{})",
+                    w.tick,
+                    w.cause.name(),
+                    w.late_ns / 1000,
+                    if w.host_stall { ", host stall" } else { "" }
+                );
+            }
+        }
+        for e in &self.errors {
+            let _ = writeln!(s, "  error: {e}");
+        }
+        s
+    }
+}
