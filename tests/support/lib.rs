@@ -95,7 +95,11 @@ pub fn compare_trajectories(a: &str, b: &str, tolerance: f64) -> (f64, String) {
     let mut a_lines = a.lines();
     let mut b_lines = b.lines();
     let header = a_lines.next().expect("a has a header");
-    assert_eq!(header, b_lines.next().expect("b has a header"), "headers differ");
+    assert_eq!(
+        header,
+        b_lines.next().expect("b has a header"),
+        "headers differ"
+    );
     let columns: Vec<&str> = header.split(',').collect();
     let (mut worst, mut at) = (0.0f64, String::new());
     let mut rows = 0;
@@ -106,7 +110,10 @@ pub fn compare_trajectories(a: &str, b: &str, tolerance: f64) -> (f64, String) {
                 for ((va, vb), col) in ra.split(',').zip(rb.split(',')).zip(&columns) {
                     let (va, vb): (f64, f64) = (va.parse().unwrap(), vb.parse().unwrap());
                     let d = (va - vb).abs();
-                    assert!(d <= tolerance, "row {rows} column {col}: {va} vs {vb} (|Δ| = {d:e})");
+                    assert!(
+                        d <= tolerance,
+                        "row {rows} column {col}: {va} vs {vb} (|Δ| = {d:e})"
+                    );
                     if d > worst {
                         worst = d;
                         at = format!("row {rows} column {col}");
@@ -118,4 +125,91 @@ pub fn compare_trajectories(a: &str, b: &str, tolerance: f64) -> (f64, String) {
         }
     }
     (worst, at)
+}
+
+/// Reads and parses a JSON file the run left.
+pub fn read_json(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{} is not JSON: {e}", path.display()))
+}
+
+/// Starts `mannhil ARGS` in the background (stdout and stderr piped).
+pub fn spawn(args: &[&str]) -> std::process::Child {
+    Command::new(mannhil())
+        .args(args)
+        .current_dir(repo())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("mannhil starts")
+}
+
+/// Waits for `child` at most `limit`, killing it and failing the test past that.
+pub fn wait_bounded(mut child: std::process::Child, limit: Duration) -> Output {
+    let started = Instant::now();
+    loop {
+        if child.try_wait().expect("wait on mannhil").is_some() {
+            return child.wait_with_output().expect("collect output");
+        }
+        if started.elapsed() > limit {
+            child.kill().ok();
+            let output = child.wait_with_output().expect("collect output");
+            panic!(
+                "mannhil took longer than {limit:?}\nstdout:\n{}\nstderr:\n{}",
+                String::from_utf8_lossy(&output.stdout),
+                String::from_utf8_lossy(&output.stderr)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// The pids of the direct children of `pid` (from `/proc/<pid>/task/*/children`).
+pub fn children_of(pid: u32) -> Vec<u32> {
+    let mut out = Vec::new();
+    let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
+        return out;
+    };
+    for task in tasks.flatten() {
+        if let Ok(text) = std::fs::read_to_string(task.path().join("children")) {
+            out.extend(
+                text.split_whitespace()
+                    .filter_map(|p| p.parse::<u32>().ok()),
+            );
+        }
+    }
+    out
+}
+
+/// The command line of `pid`, arguments joined by spaces.
+pub fn cmdline_of(pid: u32) -> String {
+    std::fs::read(format!("/proc/{pid}/cmdline"))
+        .map(|b| {
+            b.split(|c| *c == 0)
+                .map(|a| String::from_utf8_lossy(a).into_owned())
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
+        .unwrap_or_default()
+}
+
+/// Waits until `mannhil run` (pid `parent`) has a child whose command line
+/// contains `role` (`" plant "`, `" controller "`); its pid.
+pub fn wait_for_child(parent: u32, role: &str, limit: Duration) -> u32 {
+    let started = Instant::now();
+    loop {
+        if let Some(pid) = children_of(parent)
+            .into_iter()
+            .find(|p| cmdline_of(*p).contains(role))
+        {
+            return pid;
+        }
+        assert!(
+            started.elapsed() < limit,
+            "no {role:?} child of {parent} within {limit:?}"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
 }

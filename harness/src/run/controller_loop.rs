@@ -18,8 +18,8 @@ use super::plant_loop::PREV_MISSED;
 use super::results::{ControllerResult, Ending, ProcessInfo};
 use super::setup::{ProcessSetup, check_hello, hello_for, period_ns};
 use super::trajectory_buffer::TrajectoryBuffer;
-use crate::clock::{calibrate_clock_cost, now_ns};
-use crate::config::ScenarioConfig;
+use crate::clock::{calibrate_clock_cost, now_ns, sleep_until_then_spin};
+use crate::config::{ClockMode, ScenarioConfig, WaitMode as ConfigWait};
 use crate::output::write_json;
 use crate::record::{MetricsAccumulator, TickRow};
 use crate::scenario::Scenario;
@@ -109,6 +109,10 @@ struct ControllerLoop<'a> {
     stall_ns: u64,
     budget_ns: u64,
     prev_parts: [u64; 5],
+    realtime_poll: bool,
+    period_ns: u64,
+    spin_ns: u64,
+    next_tick_ns: Option<u64>,
     first_ns: u64,
     last_ns: u64,
     progress: Option<String>,
@@ -151,6 +155,11 @@ impl<'a> ControllerLoop<'a> {
             stall_ns: (config.run.stall_us * 1e3) as u64,
             budget_ns: (config.run.budget_periods * period as f64) as u64,
             prev_parts: [0; 5],
+            realtime_poll: config.run.clock == ClockMode::Realtime
+                && config.run.wait == ConfigWait::Poll,
+            period_ns: period,
+            spin_ns: (config.run.spin_us * 1e3) as u64,
+            next_tick_ns: None,
             first_ns: 0,
             last_ns: 0,
             progress: progress.then(|| String::with_capacity(256)),
@@ -164,6 +173,14 @@ impl<'a> ControllerLoop<'a> {
         stop: &AtomicBool,
     ) -> anyhow::Result<Option<(StepHeader, StateMsg, u64, u64)>> {
         let peer_timeout = (self.config.run.peer_timeout_ms * 1e6) as u64;
+        if let Some(next_tick) = self.next_tick_ns {
+            // Sleep through most of the period, then spin: a SCHED_FIFO spinner
+            // that never sleeps is throttled by the kernel (RT throttling).
+            let wake = next_tick.saturating_sub(self.spin_ns);
+            if now_ns() < wake {
+                sleep_until_then_spin(wake, 0);
+            }
+        }
         let started = now_ns();
         let mut last = started;
         let mut silent_since = started;
@@ -308,6 +325,9 @@ impl<'a> ControllerLoop<'a> {
             self.latency.record(Row::StepTotal, step_total);
             if step_total > self.budget_ns {
                 self.overruns += 1;
+            }
+            if self.realtime_poll {
+                self.next_tick_ns = Some(hdr.tick_time_ns + self.period_ns);
             }
             self.pending = Some(TickTimes {
                 tick: hdr.tick,

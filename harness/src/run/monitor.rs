@@ -77,8 +77,9 @@ pub struct MissEvent {
     pub cause: MissCause,
     /// Whether a host stall explains it.
     pub host_stall: bool,
-    /// How late the control was past the deadline, ns (or the tick's whole
-    /// deadline window when no control came).
+    /// How late the control was past the deadline, ns: from its arrival when
+    /// known, else from its publication (0 when it was published in time but
+    /// arrived late), or the whole deadline window when no control came.
     pub late_ns: u64,
     /// Plant wake-up lateness, ns.
     pub wake_late_ns: u64,
@@ -96,6 +97,8 @@ pub const WORST_KEPT: usize = 10;
 /// The deadline section of a report (SPEC §5 `deadline` plus attribution).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DeadlineSummary {
+    /// Ticks whose control reached the plant by the deadline.
+    pub met: u64,
     /// Ticks whose control was not at the plant by the deadline.
     pub misses: u64,
     /// The longest run of consecutive misses.
@@ -119,6 +122,7 @@ pub struct DeadlineSummary {
 pub struct DeadlineMonitor {
     deadline_ns: u64,
     stall_ns: u64,
+    met: u64,
     misses: u64,
     streak: u64,
     max_streak: u64,
@@ -134,6 +138,7 @@ impl DeadlineMonitor {
         DeadlineMonitor {
             deadline_ns,
             stall_ns,
+            met: 0,
             misses: 0,
             streak: 0,
             max_streak: 0,
@@ -143,8 +148,9 @@ impl DeadlineMonitor {
         }
     }
 
-    /// A tick whose control reached the plant at `received_ns` (in time).
+    /// A tick whose control reached the plant in time.
     pub fn on_time(&mut self) {
+        self.met += 1;
         self.streak = 0;
     }
 
@@ -171,7 +177,11 @@ impl DeadlineMonitor {
             .max_by_key(|&(_, ns)| ns)
             .expect("three candidates")
         };
-        let late_ns = control_received_ns.map_or(self.deadline_ns, |r| r.saturating_sub(deadline));
+        let late_ns = match control_received_ns {
+            Some(r) => r.saturating_sub(deadline),
+            None if t.control_published_ns == 0 => self.deadline_ns,
+            None => t.control_published_ns.saturating_sub(deadline),
+        };
         let event = MissEvent {
             tick: t.tick,
             cause,
@@ -239,6 +249,7 @@ impl DeadlineMonitor {
         let mut worst: Vec<MissEvent> = self.worst.iter().flatten().copied().collect();
         worst.sort_by(|a, b| b.late_ns.cmp(&a.late_ns));
         DeadlineSummary {
+            met: self.met,
             misses: self.misses,
             max_streak: self.max_streak,
             overruns,
@@ -301,12 +312,15 @@ mod tests {
 
     #[test]
     fn a_control_published_in_time_but_received_late_is_control_late() {
-        let mut m = DeadlineMonitor::new(MS, 50_000);
+        let mut m = DeadlineMonitor::new(5_000, 50_000);
         let t = tick(3);
-        m.missed(&t, Some(t.tick_ns + MS + 10_000));
+        m.missed(&t, Some(t.tick_ns + 10_000));
+        m.missed(&t, Some(t.tick_ns + 200_000));
         let s = m.summary(0, 0);
-        assert_eq!(s.by_cause["control_late"], 1);
+        assert_eq!(s.by_cause["control_late"], 2);
         assert_eq!(s.unexplained, 1, "a 6 µs delivery is no host stall");
+        assert_eq!(s.explained_by_host_stall, 1, "a 196 µs delivery is");
+        assert_eq!(s.worst[0].late_ns, 195_000);
     }
 
     #[test]
