@@ -52,6 +52,15 @@ pub fn reductions(results: &[ScenarioResult]) -> Vec<Reduction> {
     out
 }
 
+/// A reduction as a signed change: `−11.2 %` (better) or `+6.2 %` (worse).
+fn change(reduction_pct: f64) -> String {
+    if reduction_pct >= 0.0 {
+        format!("−{reduction_pct:.1} %")
+    } else {
+        format!("+{:.1} %", -reduction_pct)
+    }
+}
+
 fn cell(s: &Summary, digits: usize) -> String {
     if s.count == 0 {
         return "never settles".into();
@@ -111,10 +120,10 @@ pub fn markdown(results: &[ScenarioResult], reductions: &[Reduction], seeds: u64
         for red in reductions.iter().filter(|d| d.example == example) {
             writeln!(
                 w,
-                "- {} vs NN (II): peak −{:.1} %, settling −{:.1} %, lower peak on {}/{} seeds",
+                "- {} vs NN (II): peak {}, settling {}, lower peak on {}/{} seeds",
                 red.role.label(),
-                red.peak_reduction_pct,
-                red.settling_reduction_pct,
+                change(red.peak_reduction_pct),
+                change(red.settling_reduction_pct),
                 red.wins,
                 red.seeds
             )
