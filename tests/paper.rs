@@ -8,15 +8,27 @@ use mannhil_e2e::{read_json, run, text};
 fn paper_reproduces_the_spec_reference_medians_and_mann_wins_every_seed() {
     let out = tempfile::tempdir().unwrap();
     let output = run(
-        &["paper", "--seeds", "4", "--out", out.path().to_str().unwrap()],
+        &[
+            "paper",
+            "--seeds",
+            "4",
+            "--out",
+            out.path().to_str().unwrap(),
+        ],
         Duration::from_secs(300),
     );
     let (stdout, stderr) = text(&output);
     assert!(output.status.success(), "{stdout}\n{stderr}");
-    assert!(stdout.contains("## Example 1") && stdout.contains("| MANN | 4 |"), "{stdout}");
+    assert!(
+        stdout.contains("## Example 1") && stdout.contains("| MANN | 4 |"),
+        "{stdout}"
+    );
     for file in ["paper.md", "paper.json", "ex1_alpha.svg", "ex4_alpha.svg"] {
         let path = out.path().join(file);
-        assert!(path.metadata().map(|m| m.len() > 500).unwrap_or(false), "{file} missing or empty");
+        assert!(
+            path.metadata().map(|m| m.len() > 500).unwrap_or(false),
+            "{file} missing or empty"
+        );
     }
     let report = read_json(&out.path().join("paper.json"));
     let scenarios = report["scenarios"].as_array().unwrap();
@@ -45,7 +57,10 @@ fn paper_reproduces_the_spec_reference_medians_and_mann_wins_every_seed() {
     }
     for red in report["reductions"].as_array().unwrap() {
         if red["role"] == "mann" {
-            assert_eq!(red["wins"], red["seeds"], "MANN must beat NN (II) on every seed: {red}");
+            assert_eq!(
+                red["wins"], red["seeds"],
+                "MANN must beat NN (II) on every seed: {red}"
+            );
             assert!(red["peak_reduction_pct"].as_f64().unwrap() > 5.0, "{red}");
         }
         if red["role"] == "mann_no_cw" {

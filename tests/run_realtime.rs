@@ -241,12 +241,10 @@ fn kill_child_mid_run(role: &str) {
     );
 }
 
-#[test]
-#[file_serial(rt)]
-fn killing_the_plant_mid_run_is_detected_and_reported_and_the_next_run_is_clean() {
-    kill_child_mid_run(" plant ");
+/// After a killed run, a new one starts cleanly (no stale iceoryx2 resources).
+fn a_new_run_starts_cleanly() {
     let out = tempfile::tempdir().unwrap();
-    let cfg = config("ex1_mann_n4.toml");
+    let cfg = config("ex1_nn_n4.toml");
     let args = run_args(
         cfg.to_str().unwrap(),
         out.path().to_str().unwrap(),
@@ -262,21 +260,16 @@ fn killing_the_plant_mid_run_is_detected_and_reported_and_the_next_run_is_clean(
 
 #[test]
 #[file_serial(rt)]
-fn killing_the_controller_mid_run_is_detected_and_reported() {
+fn killing_the_plant_mid_run_is_detected_and_reported_and_the_next_run_is_clean() {
+    kill_child_mid_run(" plant ");
+    a_new_run_starts_cleanly();
+}
+
+#[test]
+#[file_serial(rt)]
+fn killing_the_controller_mid_run_is_detected_and_reported_and_the_next_run_is_clean() {
     kill_child_mid_run(" controller ");
-    let report_dir = tempfile::tempdir().unwrap();
-    let cfg = config("ex1_nn_n4.toml");
-    let args = run_args(
-        cfg.to_str().unwrap(),
-        report_dir.path().to_str().unwrap(),
-        &["--set", "run.clock=lockstep", "--set", "run.duration_s=2"],
-    );
-    let output = run(&args, LIMIT);
-    assert!(
-        output.status.success(),
-        "a run after the kill: {:?}",
-        text(&output)
-    );
+    a_new_run_starts_cleanly();
 }
 
 #[test]

@@ -80,7 +80,10 @@ fn simulate_writes_spec_metrics_and_a_summary() {
         "max_tracking_error",
         "diverged",
     ] {
-        assert!(metrics.get(key).is_some(), "metrics.json lacks {key}: {metrics}");
+        assert!(
+            metrics.get(key).is_some(),
+            "metrics.json lacks {key}: {metrics}"
+        );
     }
     let peak = metrics["peak_deviation_deg"].as_f64().unwrap();
     assert!(peak > 0.1 && peak < 2.0, "implausible peak {peak}");
@@ -89,5 +92,8 @@ fn simulate_writes_spec_metrics_and_a_summary() {
         .unwrap()
         .lines()
         .count();
-    assert_eq!(rows, 50_001, "header plus one row per tick of 50 s at 1 kHz");
+    assert_eq!(
+        rows, 50_001,
+        "header plus one row per tick of 50 s at 1 kHz"
+    );
 }

@@ -55,30 +55,7 @@ pub fn mannhil() -> &'static Path {
 /// Runs `mannhil ARGS` in the repository root and waits at most `limit`,
 /// killing it (and failing the test) if it takes longer.
 pub fn run(args: &[&str], limit: Duration) -> Output {
-    let mut child = Command::new(mannhil())
-        .args(args)
-        .current_dir(repo())
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("mannhil starts");
-    let started = Instant::now();
-    loop {
-        if child.try_wait().expect("wait on mannhil").is_some() {
-            return child.wait_with_output().expect("collect mannhil output");
-        }
-        if started.elapsed() > limit {
-            child.kill().ok();
-            let output = child.wait_with_output().expect("collect mannhil output");
-            panic!(
-                "mannhil {args:?} took longer than {limit:?}\nstdout:\n{}\nstderr:\n{}",
-                String::from_utf8_lossy(&output.stdout),
-                String::from_utf8_lossy(&output.stderr)
-            );
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_bounded(spawn(args), limit)
 }
 
 /// Text of stdout and stderr.

@@ -249,7 +249,8 @@ impl<'a> ControllerLoop<'a> {
             }
             self.last_ns = received_ns;
             let class = self.seq.observe(hdr.seq);
-            self.settle_previous(&hdr, &msg, class);
+            let own_gap = wait_gap.max(self.prev_parts[0]);
+            self.settle_previous(&hdr, &msg, class, own_gap);
             if hdr.is_end() {
                 return Ok(if hdr.tick >= self.config.steps() {
                     Ending::Complete
@@ -367,7 +368,9 @@ impl<'a> ControllerLoop<'a> {
     /// Settles the previous tick with what the plant reports in `msg` (its
     /// cumulative miss count and the outcome of tick `hdr.tick − 1`), and
     /// counts the misses of ticks the controller never saw.
-    fn settle_previous(&mut self, hdr: &StepHeader, msg: &StateMsg, class: SeqClass) {
+    /// `own_gap` is the longest time the controller itself was away: its wait
+    /// gap before this state or its previous step's total.
+    fn settle_previous(&mut self, hdr: &StepHeader, msg: &StateMsg, class: SeqClass, own_gap: u64) {
         self.late_discarded = msg.late_discarded;
         let mut delta = msg.misses.saturating_sub(self.plant_misses);
         self.plant_misses = msg.misses;
