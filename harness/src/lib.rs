@@ -1,6 +1,8 @@
 //! The mannhil harness: configs, the offline closed loop, the real-time
 //! processes over iceoryx2, timing, deadline monitoring and reports.
 
+pub mod bench;
+pub mod check;
 pub mod cli;
 pub mod clock;
 pub mod closed_loop;

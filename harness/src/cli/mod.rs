@@ -1,6 +1,8 @@
 //! The `mannhil` command line: argument parsing, exit codes, and one module
 //! per subcommand.
 
+mod bench;
+mod check;
 mod child;
 mod exit;
 mod paper;
@@ -54,6 +56,23 @@ pub enum Command {
     /// writes everything gathered, marked incomplete.
     /// Example: mannhil run configs/ex1_mann_n4.toml --set run.duration_s=5
     Run(run::RunArgs),
+    /// Sweep rates, sizes, wait modes and controllers with real runs, beside
+    /// the transport's floor measured in the same invocation.
+    ///
+    /// Prints one table (round trip, compute, MANN parts, misses by cause,
+    /// steps/s, overhead over the floor), writes it as JSON and CSV and plots
+    /// the round-trip percentiles. --scaling times the step in process over N
+    /// and n_s instead and fits its growth. --save-baseline / --baseline
+    /// compare with an earlier bench (exit 1 on a regression).
+    /// Example: mannhil bench --quick
+    Bench(bench::BenchArgs),
+    /// Run scenarios in real time and hold each to the `[budget]` of its config.
+    ///
+    /// Writes JUnit XML (--junit) and a Markdown summary (--markdown, and
+    /// $GITHUB_STEP_SUMMARY). Exit 0 within budget, 1 over budget, 2 bad
+    /// input, 3 the harness failed.
+    /// Example: mannhil check configs/check_ex1_mann_1k.toml --junit check.xml
+    Check(check::CheckArgs),
     /// The plant process of a run (started by `mannhil run`).
     #[command(hide = true)]
     Plant(child::ChildArgs),
@@ -69,6 +88,8 @@ pub fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Paper(args) => paper::run(args),
         Command::Run(args) => run::run(args),
+        Command::Bench(args) => bench::run(args),
+        Command::Check(args) => check::run(args),
         Command::Plant(args) => child::plant(args),
         Command::Controller(args) => child::controller(args),
     };

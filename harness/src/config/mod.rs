@@ -13,8 +13,8 @@ use std::path::{Path, PathBuf};
 
 pub use overrides::apply_override;
 pub use sections::{
-    ClockMode, CommandKind, CommandSection, ControllerSection, PlantModel, PlantSection,
-    RunSection, StallPolicy, WaitMode,
+    BudgetSection, ClockMode, CommandKind, CommandSection, ControllerSection, PlantModel,
+    PlantSection, RunSection, StallPolicy, WaitMode,
 };
 
 /// Why a configuration was rejected. Every variant names the key or file.
@@ -75,6 +75,9 @@ pub struct ScenarioConfig {
     /// Rate, duration and the real-time settings.
     #[serde(default)]
     pub run: RunSection,
+    /// What `mannhil check` holds the run to.
+    #[serde(default)]
+    pub budget: BudgetSection,
     /// The directory the config file was read from; relative paths inside the
     /// config (`controller.init_weights`, `command.file`) resolve against it.
     #[serde(skip)]
@@ -88,6 +91,7 @@ impl Default for ScenarioConfig {
             command: CommandSection::default(),
             controller: ControllerSection::default(),
             run: RunSection::default(),
+            budget: BudgetSection::default(),
             base_dir: PathBuf::from("."),
         }
     }

@@ -259,3 +259,71 @@ impl Default for RunSection {
         }
     }
 }
+
+/// `[budget]`: what `mannhil check` holds a real-time run to (ignored by
+/// `run` and `simulate`). A count or latency key that is absent is reported
+/// but not gated; `configs/README.md` documents every key.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BudgetSection {
+    /// Allowed deadline misses of any cause.
+    pub misses: Option<u64>,
+    /// Allowed misses no host stall explains (the harness's own).
+    pub unexplained_misses: Option<u64>,
+    /// Allowed misses a host stall explains.
+    pub host_stall_misses: Option<u64>,
+    /// Allowed misses attributed to the plant waking late.
+    pub plant_woke_late_misses: Option<u64>,
+    /// Allowed misses attributed to the state arriving late.
+    pub state_late_misses: Option<u64>,
+    /// Allowed misses attributed to the controller's compute overrunning.
+    pub compute_overrun_misses: Option<u64>,
+    /// Allowed misses attributed to the control arriving late.
+    pub control_late_misses: Option<u64>,
+    /// Allowed misses for which no control came.
+    pub no_control_misses: Option<u64>,
+    /// Allowed fraction of ticks missed, any cause (0–1).
+    pub max_miss_rate: Option<f64>,
+    /// Allowed fraction of ticks missed without a host stall to explain it (0–1).
+    pub max_unexplained_rate: Option<f64>,
+    /// Allowed longest run of consecutive misses.
+    pub max_streak: Option<u64>,
+    /// Allowed steps whose step total exceeded `run.budget_periods`.
+    pub overruns: Option<u64>,
+    /// Bound on the compute p99, ns.
+    pub compute_p99_ns: Option<u64>,
+    /// Bound on the compute p99.9, ns.
+    pub compute_p999_ns: Option<u64>,
+    /// Bound on the step-total p99.9, ns.
+    pub step_total_p999_ns: Option<u64>,
+    /// Bound on the round-trip p99, ns.
+    pub round_trip_p99_ns: Option<u64>,
+    /// Bound on the round-trip p99.9, ns.
+    pub round_trip_p999_ns: Option<u64>,
+}
+
+impl Default for BudgetSection {
+    /// Gates only the harness's own misses, at 0.1 % of the ticks; everything
+    /// else is reported.
+    fn default() -> BudgetSection {
+        BudgetSection {
+            misses: None,
+            unexplained_misses: None,
+            host_stall_misses: None,
+            plant_woke_late_misses: None,
+            state_late_misses: None,
+            compute_overrun_misses: None,
+            control_late_misses: None,
+            no_control_misses: None,
+            max_miss_rate: None,
+            max_unexplained_rate: Some(0.001),
+            max_streak: None,
+            overruns: None,
+            compute_p99_ns: None,
+            compute_p999_ns: None,
+            step_total_p999_ns: None,
+            round_trip_p99_ns: None,
+            round_trip_p999_ns: None,
+        }
+    }
+}

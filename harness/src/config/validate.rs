@@ -48,7 +48,8 @@ impl ScenarioConfig {
         self.validate_plant()?;
         self.validate_command()?;
         self.validate_controller()?;
-        self.validate_run()
+        self.validate_run()?;
+        self.validate_budget()
     }
 
     fn validate_plant(&self) -> Result<(), ConfigError> {
@@ -189,6 +190,32 @@ impl ScenarioConfig {
         positive("run.stall_us", r.stall_us)?;
         positive("run.startup_timeout_s", r.startup_timeout_s)?;
         positive("run.peer_timeout_ms", r.peer_timeout_ms)?;
+        Ok(())
+    }
+
+    fn validate_budget(&self) -> Result<(), ConfigError> {
+        let b = &self.budget;
+        for (key, value) in [
+            ("budget.max_miss_rate", b.max_miss_rate),
+            ("budget.max_unexplained_rate", b.max_unexplained_rate),
+        ] {
+            if let Some(v) = value
+                && !(v.is_finite() && (0.0..=1.0).contains(&v))
+            {
+                return Err(range(key, "must be in [0, 1]", v));
+            }
+        }
+        for (key, value) in [
+            ("budget.compute_p99_ns", b.compute_p99_ns),
+            ("budget.compute_p999_ns", b.compute_p999_ns),
+            ("budget.step_total_p999_ns", b.step_total_p999_ns),
+            ("budget.round_trip_p99_ns", b.round_trip_p99_ns),
+            ("budget.round_trip_p999_ns", b.round_trip_p999_ns),
+        ] {
+            if value == Some(0) {
+                return Err(range(key, "must be >= 1", 0));
+            }
+        }
         Ok(())
     }
 }

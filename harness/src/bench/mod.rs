@@ -1,0 +1,35 @@
+//! `mannhil bench`: the harness measured against its own floor.
+//!
+//! The sweep ([`run_sweep`]) runs every point of a rates × sizes × wait
+//! modes × controllers matrix ([`matrix`]) as a real `mannhil run`, each in
+//! its own directory, and measures the transport's floor ([`measure_floor`]:
+//! a bare iceoryx2 ping-pong of one state message between the same cores, and
+//! UDP loopback for contrast) before each rate group, so every row's overhead
+//! ratio divides by a floor measured minutes before at most. The scaling
+//! bench ([`run_scaling`]) times the controller step in process over `N` and
+//! `n_s` and fits its growth ([`fit_scaling`]). Either can be saved as a
+//! [`Baseline`] and compared with one later ([`compare`]).
+
+mod baseline;
+mod fit;
+mod floor_rows;
+mod hlog;
+mod matrix;
+mod plot;
+mod scaling;
+mod sweep;
+mod table;
+
+pub use baseline::{Baseline, BaselineError, Compared, compare, format_comparison};
+pub use fit::{LinearFit, least_squares};
+pub use floor_rows::{FloorPair, FloorRow, measure_floor, state_payload_bytes};
+pub use hlog::{HlogError, read_tagged};
+pub use matrix::{
+    BenchScenario, Size, matrix, parse_kind, parse_rate, parse_size, parse_wait, rate_label,
+};
+pub use plot::{plot_percentiles, plot_scaling};
+pub use scaling::{ScalingError, ScalingFit, ScalingGrid, ScalingPoint, fit_scaling, run_scaling};
+pub use sweep::{
+    FLOOR_MAX_AGE_S, FloorGroup, PlannedRun, SweepError, SweepPlan, SweepRow, plan_runs, run_sweep,
+};
+pub use table::{format_table, write_csv};

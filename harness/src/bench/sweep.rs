@@ -1,0 +1,260 @@
+//! The sweep: every matrix point as a real run in its own directory, with
+//! the floor re-measured before each rate group (and whenever it is older
+//! than [`FLOOR_MAX_AGE_S`]), so every row's ratio uses a floor from minutes ago at most.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::floor_rows::{FloorPair, measure_floor};
+use super::matrix::{BenchScenario, kind_name, wait_name};
+use crate::check::{latency, run_in_dir};
+use crate::config::{ConfigError, ScenarioConfig};
+use crate::floor::FloorError;
+use crate::run::{LatencySummary, RunReport};
+
+/// A floor older than this is measured again before the next run, s.
+pub const FLOOR_MAX_AGE_S: f64 = 120.0;
+
+/// The MANN parts whose medians the table shows.
+pub const PARTS: [&str; 4] = ["mem_read", "forward", "mem_write", "nn_grad"];
+
+/// Why a sweep stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// A point's config is invalid (bad base config or override).
+    #[error("{scenario}: {source}")]
+    Config {
+        /// The point's label.
+        scenario: String,
+        /// What was rejected.
+        source: ConfigError,
+    },
+    /// The floor could not be measured.
+    #[error("measuring the floor: {0}")]
+    Floor(#[from] FloorError),
+    /// A run could not be started or collected.
+    #[error("{scenario}: {source:#}")]
+    Run {
+        /// The point's label.
+        scenario: String,
+        /// What failed.
+        source: anyhow::Error,
+    },
+    /// Ctrl-C.
+    #[error("interrupted by Ctrl-C")]
+    Interrupted,
+}
+
+/// One matrix point with its validated config.
+#[derive(Debug, Clone)]
+pub struct PlannedRun {
+    /// The point.
+    pub scenario: BenchScenario,
+    /// The overrides the run (and its children) apply to the base config.
+    pub overrides: Vec<String>,
+    /// The resulting config.
+    pub config: ScenarioConfig,
+}
+
+/// Builds and validates the config of every point: the base config, the
+/// user's `--set` overrides, then the point's own.
+pub fn plan_runs(
+    base: &Path,
+    user_overrides: &[String],
+    scenarios: &[BenchScenario],
+    duration_s: f64,
+) -> Result<Vec<PlannedRun>, SweepError> {
+    scenarios
+        .iter()
+        .map(|&scenario| {
+            let mut overrides = user_overrides.to_vec();
+            overrides.extend(scenario.overrides(duration_s));
+            let config =
+                ScenarioConfig::load(base, &overrides).map_err(|source| SweepError::Config {
+                    scenario: scenario.label(),
+                    source,
+                })?;
+            Ok(PlannedRun {
+                scenario,
+                overrides,
+                config,
+            })
+        })
+        .collect()
+}
+
+/// One harness row of the table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepRow {
+    /// The label, e.g. `mann N=4 n_s=1 @1k poll`.
+    pub scenario: String,
+    /// `mann` or `nn`.
+    pub controller: String,
+    /// Loop rate, Hz.
+    pub rate_hz: f64,
+    /// Hidden neurons.
+    #[serde(rename = "N")]
+    pub n_hidden: usize,
+    /// Memory locations.
+    pub n_s: usize,
+    /// `poll` or `event`.
+    pub wait: String,
+    /// The run directory.
+    pub dir: PathBuf,
+    /// Whether the run completed.
+    pub complete: bool,
+    /// Steps computed.
+    pub steps: u64,
+    /// Steps per second of loop time.
+    pub steps_per_s: f64,
+    /// Round trip, ns.
+    pub round_trip: LatencySummary,
+    /// Compute, ns.
+    pub compute: LatencySummary,
+    /// Median of each MANN part, ns.
+    pub parts_p50: BTreeMap<String, u64>,
+    /// Deadline misses in all.
+    pub misses: u64,
+    /// Misses by cause.
+    pub by_cause: BTreeMap<String, u64>,
+    /// Misses a host stall explains.
+    pub host_stall: u64,
+    /// Misses nothing explains.
+    pub unexplained: u64,
+    /// Seconds between this run's start and its floor's measurement.
+    pub floor_age_s: f64,
+    /// `round_trip.p50 / (floor p50 + compute.p50)`.
+    pub overhead_p50: f64,
+    /// `round_trip.p99 / (floor p99 + compute.p99)`.
+    pub overhead_p99: f64,
+}
+
+impl SweepRow {
+    /// The row of `report`, with ratios over `floor`.
+    pub fn new(
+        planned: &PlannedRun,
+        dir: PathBuf,
+        report: &RunReport,
+        floor: &FloorPair,
+        floor_age_s: f64,
+    ) -> SweepRow {
+        let s = planned.scenario;
+        let round_trip = latency(report, "round_trip");
+        let compute = latency(report, "compute");
+        let f = &floor.iceoryx2.round_trip;
+        let ratio = |rt: u64, fl: u64, c: u64| rt as f64 / (fl + c).max(1) as f64;
+        let d = report.deadline.as_ref();
+        SweepRow {
+            scenario: s.label(),
+            controller: kind_name(s.kind).into(),
+            rate_hz: s.rate_hz,
+            n_hidden: s.size.n_hidden,
+            n_s: s.size.n_s,
+            wait: wait_name(s.wait).into(),
+            dir,
+            complete: report.complete,
+            steps: report.steps,
+            steps_per_s: report.steps_per_s,
+            parts_p50: PARTS
+                .iter()
+                .map(|p| (p.to_string(), latency(report, p).p50))
+                .collect(),
+            misses: d.map_or(0, |d| d.misses),
+            by_cause: d.map(|d| d.by_cause.clone()).unwrap_or_default(),
+            host_stall: d.map_or(0, |d| d.explained_by_host_stall),
+            unexplained: d.map_or(0, |d| d.unexplained),
+            floor_age_s,
+            overhead_p50: ratio(round_trip.p50, f.p50, compute.p50),
+            overhead_p99: ratio(round_trip.p99, f.p99, compute.p99),
+            round_trip,
+            compute,
+        }
+    }
+}
+
+/// The floor and the rows measured right after it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FloorGroup {
+    /// The rate of the group's runs, Hz.
+    pub rate_hz: f64,
+    /// The floor.
+    pub floor: FloorPair,
+    /// The runs.
+    pub rows: Vec<SweepRow>,
+}
+
+/// What the sweep runs and how.
+#[derive(Debug, Clone)]
+pub struct SweepPlan {
+    /// The base config file (the children re-read it).
+    pub base: PathBuf,
+    /// Every point, grouped by rate.
+    pub runs: Vec<PlannedRun>,
+    /// Round trips per floor measurement.
+    pub floor_iterations: usize,
+    /// Where each run's directory goes.
+    pub out: PathBuf,
+}
+
+/// Runs the sweep, calling `progress(what, runs done)` before each floor and run.
+pub fn run_sweep(
+    plan: &SweepPlan,
+    stop: Arc<AtomicBool>,
+    mut progress: impl FnMut(&str, usize),
+) -> Result<Vec<FloorGroup>, SweepError> {
+    let started = Instant::now();
+    let mut groups: Vec<FloorGroup> = Vec::new();
+    for (done, planned) in plan.runs.iter().enumerate() {
+        if stop.load(Ordering::Relaxed) {
+            return Err(SweepError::Interrupted);
+        }
+        let rate = planned.scenario.rate_hz;
+        let stale = groups.last().is_none_or(|g| {
+            g.rate_hz != rate
+                || started.elapsed().as_secs_f64() - g.floor.measured_at_s > FLOOR_MAX_AGE_S
+        });
+        if stale {
+            progress(&format!("floor before the {rate} Hz runs"), done);
+            let run = &planned.config.run;
+            let floor = measure_floor(
+                plan.floor_iterations,
+                (run.plant_core, run.controller_core),
+                started,
+            )?;
+            groups.push(FloorGroup {
+                rate_hz: rate,
+                floor,
+                rows: Vec::new(),
+            });
+        }
+        let label = planned.scenario.label();
+        progress(&label, done);
+        let group = groups.last_mut().expect("a floor group was just ensured");
+        let floor_age_s = started.elapsed().as_secs_f64() - group.floor.measured_at_s;
+        let dir = plan.out.join(planned.scenario.slug());
+        let report = run_in_dir(
+            &plan.base,
+            &planned.overrides,
+            &planned.config,
+            &dir,
+            stop.clone(),
+        )
+        .map_err(|source| SweepError::Run {
+            scenario: label,
+            source,
+        })?;
+        group.rows.push(SweepRow::new(
+            planned,
+            dir,
+            &report,
+            &group.floor,
+            floor_age_s,
+        ));
+    }
+    Ok(groups)
+}

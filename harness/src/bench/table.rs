@@ -1,0 +1,192 @@
+//! The sweep as one table: floor rows before each group of runs, then a row
+//! per run with its ratios over that floor; as text and as CSV.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::floor_rows::FloorRow;
+use super::sweep::{FloorGroup, PARTS, SweepRow};
+use crate::run::MissCause;
+
+/// The CSV header: one line per table row, floors included (`kind` tells them apart).
+const CSV_HEADER: [&str; 24] = [
+    "kind",
+    "scenario",
+    "rate_hz",
+    "N",
+    "n_s",
+    "wait",
+    "rt_p50",
+    "rt_p99",
+    "rt_p999",
+    "rt_max",
+    "compute_p50",
+    "compute_p99",
+    "compute_p999",
+    "compute_max",
+    "mem_read_p50",
+    "forward_p50",
+    "mem_write_p50",
+    "nn_grad_p50",
+    "misses",
+    "unexplained",
+    "host_stall",
+    "steps_per_s",
+    "overhead_p50",
+    "overhead_p99",
+];
+
+fn floor_label(f: &FloorRow) -> String {
+    format!("floor {} {} B", f.transport, f.payload_bytes)
+}
+
+fn floor_line(s: &mut String, f: &FloorRow) {
+    let r = &f.round_trip;
+    let _ = writeln!(
+        s,
+        "{:<30} {:>8} {:>8} {:>8} {:>8} | {:^35} | {:^35} | {:^34} | {:>8} | {:^13}",
+        floor_label(f),
+        r.p50,
+        r.p99,
+        r.p999,
+        r.max,
+        format!("{} round trips", f.iterations),
+        "",
+        "",
+        "",
+        ""
+    );
+}
+
+fn run_line(s: &mut String, r: &SweepRow) {
+    let cause = |c: MissCause| r.by_cause.get(c.name()).copied().unwrap_or(0);
+    let part = |p: &str| r.parts_p50.get(p).copied().unwrap_or(0);
+    let _ = writeln!(
+        s,
+        "{:<30} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8.0} | {:>6.2} {:>6.2}{}",
+        r.scenario,
+        r.round_trip.p50,
+        r.round_trip.p99,
+        r.round_trip.p999,
+        r.round_trip.max,
+        r.compute.p50,
+        r.compute.p99,
+        r.compute.p999,
+        r.compute.max,
+        part(PARTS[0]),
+        part(PARTS[1]),
+        part(PARTS[2]),
+        part(PARTS[3]),
+        cause(MissCause::PlantWokeLate),
+        cause(MissCause::StateLate),
+        cause(MissCause::ComputeOverrun),
+        cause(MissCause::ControlLate),
+        cause(MissCause::NoControl),
+        r.steps_per_s,
+        r.overhead_p50,
+        r.overhead_p99,
+        if r.complete { "" } else { "  INCOMPLETE" }
+    );
+}
+
+/// The table as text: values in ns, misses by cause (plant woke late, state
+/// late, compute overrun, control late, no control), and the overhead
+/// `rt / (iceoryx2 floor + compute)` at p50 and p99.
+pub fn format_table(groups: &[FloorGroup]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<30} {:^35} | {:^35} | {:^35} | {:^34} | {:>8} | {:^13}",
+        "",
+        "round trip (ns)",
+        "compute (ns)",
+        "MANN parts p50 (ns)",
+        "misses by cause",
+        "",
+        "rt/(floor+c)"
+    );
+    let _ = writeln!(
+        s,
+        "{:<30} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8} | {:>6} {:>6}",
+        "scenario",
+        "p50",
+        "p99",
+        "p99.9",
+        "max",
+        "p50",
+        "p99",
+        "p99.9",
+        "max",
+        "read",
+        "forward",
+        "write",
+        "nn_grad",
+        "wake",
+        "state",
+        "comp",
+        "ctrl",
+        "none",
+        "steps/s",
+        "p50",
+        "p99"
+    );
+    for g in groups {
+        floor_line(&mut s, &g.floor.iceoryx2);
+        floor_line(&mut s, &g.floor.udp);
+        for r in &g.rows {
+            run_line(&mut s, r);
+        }
+    }
+    s
+}
+
+fn floor_record(f: &FloorRow, rate_hz: f64) -> Vec<String> {
+    let r = &f.round_trip;
+    let mut v = vec![
+        format!("floor_{}", f.transport),
+        floor_label(f),
+        rate_hz.to_string(),
+        String::new(),
+        String::new(),
+        String::new(),
+        r.p50.to_string(),
+        r.p99.to_string(),
+        r.p999.to_string(),
+        r.max.to_string(),
+    ];
+    v.resize(CSV_HEADER.len(), String::new());
+    v
+}
+
+fn run_record(r: &SweepRow) -> Vec<String> {
+    let mut v = vec![
+        "harness".to_string(),
+        r.scenario.clone(),
+        r.rate_hz.to_string(),
+        r.n_hidden.to_string(),
+        r.n_s.to_string(),
+        r.wait.clone(),
+    ];
+    for q in [&r.round_trip, &r.compute] {
+        v.extend([q.p50, q.p99, q.p999, q.max].map(|x| x.to_string()));
+    }
+    v.extend(PARTS.map(|p| r.parts_p50.get(p).copied().unwrap_or(0).to_string()));
+    v.extend([r.misses, r.unexplained, r.host_stall].map(|x| x.to_string()));
+    v.extend([r.steps_per_s, r.overhead_p50, r.overhead_p99].map(|x| x.to_string()));
+    v
+}
+
+/// Writes the table to `path` as CSV.
+pub fn write_csv(groups: &[FloorGroup], path: &Path) -> Result<(), csv::Error> {
+    let mut w = csv::Writer::from_path(path)?;
+    w.write_record(CSV_HEADER)?;
+    for g in groups {
+        w.write_record(floor_record(&g.floor.iceoryx2, g.rate_hz))?;
+        w.write_record(floor_record(&g.floor.udp, g.rate_hz))?;
+        for r in &g.rows {
+            w.write_record(run_record(r))?;
+        }
+    }
+    w.flush()?;
+    Ok(())
+}

@@ -1,0 +1,245 @@
+//! The `[budget]` gates of a scenario evaluated against its `report.json`.
+
+use crate::config::BudgetSection;
+use crate::run::{DeadlineSummary, LatencySummary, RunReport};
+
+/// How a gate's value reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Unit {
+    /// A number of ticks or steps.
+    Count,
+    /// A fraction of the ticks.
+    Rate,
+    /// Nanoseconds.
+    Ns,
+}
+
+/// One metric of a run beside its budget.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gate {
+    /// The `[budget]` key, e.g. `unexplained_misses`.
+    pub key: &'static str,
+    /// The run's value.
+    pub actual: f64,
+    /// The budget, when the config gates this metric.
+    pub limit: Option<f64>,
+    /// How the value reads.
+    pub unit: Unit,
+    /// What the report says about why the value is what it is.
+    pub why: String,
+}
+
+impl Gate {
+    /// Whether the value is over its budget.
+    pub fn exceeded(&self) -> bool {
+        self.limit.is_some_and(|limit| self.actual > limit)
+    }
+
+    fn show(&self, value: f64) -> String {
+        match self.unit {
+            Unit::Count => format!("{value:.0}"),
+            Unit::Rate => format!("{:.3} %", 100.0 * value),
+            Unit::Ns => format!("{value:.0} ns"),
+        }
+    }
+
+    /// One line: the value, the budget, by how much it is over, and why.
+    pub fn describe(&self) -> String {
+        let actual = self.show(self.actual);
+        match self.limit {
+            None => format!("{}: {actual} (reported, not gated)", self.key),
+            Some(limit) if self.actual <= limit => {
+                format!("{}: {actual} <= {} ok", self.key, self.show(limit))
+            }
+            Some(limit) => {
+                let by = match self.unit {
+                    Unit::Count => format!("over by {:.0}", self.actual - limit),
+                    Unit::Rate | Unit::Ns => format!("{:.2}x the budget", self.actual / limit),
+                };
+                format!(
+                    "{}: {actual} > {} allowed ({by}); {}",
+                    self.key,
+                    self.show(limit),
+                    self.why
+                )
+            }
+        }
+    }
+}
+
+/// Why there were the misses there were: causes, host stalls, the worst one.
+fn miss_why(d: &DeadlineSummary) -> String {
+    let causes: Vec<String> = d
+        .by_cause
+        .iter()
+        .filter(|(_, n)| **n > 0)
+        .map(|(c, n)| format!("{c} {n}"))
+        .collect();
+    let mut why = format!(
+        "by cause: {}; host stalls explain {} of {} misses",
+        if causes.is_empty() {
+            "none".to_string()
+        } else {
+            causes.join(", ")
+        },
+        d.explained_by_host_stall,
+        d.misses
+    );
+    if let Some(w) = d.worst.first() {
+        why.push_str(&format!(
+            "; worst: tick {} {} {} µs late (state {} ns, compute {} ns, largest scheduling gap {} ns{})",
+            w.tick,
+            w.cause.name(),
+            w.late_ns / 1000,
+            w.state_ns,
+            w.compute_ns,
+            w.max_gap_ns,
+            if w.host_stall { ", a host stall" } else { "" }
+        ));
+    }
+    why
+}
+
+fn latency_why(name: &str, q: &str, value: u64, s: &LatencySummary, d: &DeadlineSummary) -> String {
+    format!(
+        "{name} p50 {} ns, {q} {value} ns ({:.1}x the median), max {} ns over {} samples; host stalls explain {} of {} misses",
+        s.p50,
+        value as f64 / s.p50.max(1) as f64,
+        s.max,
+        s.count,
+        d.explained_by_host_stall,
+        d.misses
+    )
+}
+
+/// The SPEC §5 summary of `row` in `report` (all zeros when the row is absent).
+pub fn latency(report: &RunReport, row: &str) -> LatencySummary {
+    report
+        .latency_ns
+        .get(row)
+        .and_then(|v| serde_json::from_value(v.clone()).ok())
+        .unwrap_or(LatencySummary {
+            count: 0,
+            mean: 0.0,
+            p50: 0,
+            p90: 0,
+            p99: 0,
+            p999: 0,
+            p9999: 0,
+            max: 0,
+        })
+}
+
+/// Every metric the budget knows, gated where `budget` sets a limit; none
+/// when the report has no deadline section (the controller left no result).
+pub fn evaluate(budget: &BudgetSection, report: &RunReport) -> Vec<Gate> {
+    let Some(d) = report.deadline.as_ref() else {
+        return Vec::new();
+    };
+    let ticks = report.steps.max(1) as f64;
+    let why = miss_why(d);
+    let cause = |name: &str| d.by_cause.get(name).copied().unwrap_or(0) as f64;
+    let count = |key, actual: f64, limit: Option<u64>| Gate {
+        key,
+        actual,
+        limit: limit.map(|l| l as f64),
+        unit: Unit::Count,
+        why: why.clone(),
+    };
+    let rate = |key, actual: f64, limit: Option<f64>| Gate {
+        key,
+        actual,
+        limit,
+        unit: Unit::Rate,
+        why: why.clone(),
+    };
+    let b = budget;
+    let mut gates = vec![
+        count("misses", d.misses as f64, b.misses),
+        count(
+            "unexplained_misses",
+            d.unexplained as f64,
+            b.unexplained_misses,
+        ),
+        count(
+            "host_stall_misses",
+            d.explained_by_host_stall as f64,
+            b.host_stall_misses,
+        ),
+        count(
+            "plant_woke_late_misses",
+            cause("plant_woke_late"),
+            b.plant_woke_late_misses,
+        ),
+        count(
+            "state_late_misses",
+            cause("state_late"),
+            b.state_late_misses,
+        ),
+        count(
+            "compute_overrun_misses",
+            cause("compute_overrun"),
+            b.compute_overrun_misses,
+        ),
+        count(
+            "control_late_misses",
+            cause("control_late"),
+            b.control_late_misses,
+        ),
+        count(
+            "no_control_misses",
+            cause("no_control"),
+            b.no_control_misses,
+        ),
+        rate("max_miss_rate", d.misses as f64 / ticks, b.max_miss_rate),
+        rate(
+            "max_unexplained_rate",
+            d.unexplained as f64 / ticks,
+            b.max_unexplained_rate,
+        ),
+        count("max_streak", d.max_streak as f64, b.max_streak),
+    ];
+    let step_total = latency(report, "step_total");
+    gates.push(Gate {
+        why: format!(
+            "step_total p99.9 {} ns, max {} ns against run.budget_periods of the {:.0} ns period",
+            step_total.p999,
+            step_total.max,
+            1e9 / report.rate_hz
+        ),
+        ..count("overruns", d.overruns as f64, b.overruns)
+    });
+    for (key, row, q, limit) in [
+        ("compute_p99_ns", "compute", "p99", b.compute_p99_ns),
+        ("compute_p999_ns", "compute", "p99.9", b.compute_p999_ns),
+        (
+            "step_total_p999_ns",
+            "step_total",
+            "p99.9",
+            b.step_total_p999_ns,
+        ),
+        (
+            "round_trip_p99_ns",
+            "round_trip",
+            "p99",
+            b.round_trip_p99_ns,
+        ),
+        (
+            "round_trip_p999_ns",
+            "round_trip",
+            "p99.9",
+            b.round_trip_p999_ns,
+        ),
+    ] {
+        let s = latency(report, row);
+        let value = if q == "p99" { s.p99 } else { s.p999 };
+        gates.push(Gate {
+            key,
+            actual: value as f64,
+            limit: limit.map(|l| l as f64),
+            unit: Unit::Ns,
+            why: latency_why(row, q, value, &s, d),
+        });
+    }
+    gates
+}

@@ -1,0 +1,143 @@
+//! `mannhil check`: real-time runs held to the `[budget]` of their scenario
+//! config, with the verdicts as JUnit XML and a Markdown summary for CI.
+//!
+//! A scenario ends in one of three ways ([`Verdict`]): within budget, over
+//! budget (a gate in [`Gate`] exceeded, or the run ended early because the
+//! loop diverged or aborted), or a harness failure (the processes could not
+//! start, a peer vanished, a result file is missing, the run timed out).
+
+mod budget;
+mod junit;
+mod markdown;
+mod scenario_run;
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+pub use budget::{Gate, Unit, evaluate, latency};
+pub use junit::{JunitError, junit_report, write_junit};
+pub use markdown::markdown_summary;
+pub use scenario_run::run_in_dir;
+
+use crate::run::RunReport;
+
+/// How one scenario of a check ended.
+#[derive(Debug, Clone)]
+pub enum Verdict {
+    /// Every gated metric was within its budget.
+    Passed,
+    /// At least one gate was exceeded; the messages say which, by how much and why.
+    OverBudget(Vec<String>),
+    /// The harness could not run the scenario to the end.
+    HarnessFailed(String),
+}
+
+/// One checked scenario: what ran, where it wrote, and the verdict.
+#[derive(Debug, Clone)]
+pub struct ScenarioOutcome {
+    /// The scenario's name (the config file's stem).
+    pub name: String,
+    /// The config file.
+    pub config: PathBuf,
+    /// Its run directory.
+    pub out: PathBuf,
+    /// Wall time of the run.
+    pub time: Duration,
+    /// The run's report, when the harness produced one.
+    pub report: Option<RunReport>,
+    /// Every metric with its budget (gated or only reported).
+    pub gates: Vec<Gate>,
+    /// The verdict.
+    pub verdict: Verdict,
+}
+
+impl ScenarioOutcome {
+    /// Judges a finished run: harness failures first, then an early end of
+    /// the loop (diverged, aborted), then the gates.
+    pub fn judge(
+        name: String,
+        config: PathBuf,
+        out: PathBuf,
+        time: Duration,
+        report: RunReport,
+        gates: Vec<Gate>,
+    ) -> ScenarioOutcome {
+        let ended_early = ended_early(&report);
+        let verdict = if let Some(ending) = ended_early {
+            Verdict::OverBudget(vec![format!(
+                "the run ended early: the loop {ending} ({})",
+                report.errors.join("; ")
+            )])
+        } else if !report.complete {
+            Verdict::HarnessFailed(format!(
+                "the run is incomplete: {}",
+                report.errors.join("; ")
+            ))
+        } else {
+            let exceeded: Vec<String> = gates
+                .iter()
+                .filter(|g| g.exceeded())
+                .map(Gate::describe)
+                .collect();
+            if exceeded.is_empty() {
+                Verdict::Passed
+            } else {
+                Verdict::OverBudget(exceeded)
+            }
+        };
+        ScenarioOutcome {
+            name,
+            config,
+            out,
+            time,
+            report: Some(report),
+            gates,
+            verdict,
+        }
+    }
+
+    /// The short word for the verdict: `pass`, `FAIL` or `ERROR`.
+    pub fn word(&self) -> &'static str {
+        match self.verdict {
+            Verdict::Passed => "pass",
+            Verdict::OverBudget(_) => "FAIL",
+            Verdict::HarnessFailed(_) => "ERROR",
+        }
+    }
+
+    /// The report's summary and every gate, as printed and kept in JUnit's system-out.
+    pub fn summary(&self) -> String {
+        let mut s = format!(
+            "{}: {} ({}, {:.1} s)\n",
+            self.name,
+            self.word(),
+            self.out.display(),
+            self.time.as_secs_f64()
+        );
+        if let Some(report) = &self.report {
+            s.push_str(&report.summary());
+        }
+        for gate in &self.gates {
+            s.push_str(&format!("  {}\n", gate.describe()));
+        }
+        match &self.verdict {
+            Verdict::Passed => {}
+            Verdict::OverBudget(why) => why
+                .iter()
+                .for_each(|w| s.push_str(&format!("  over budget: {w}\n"))),
+            Verdict::HarnessFailed(why) => s.push_str(&format!("  harness failure: {why}\n")),
+        }
+        s
+    }
+}
+
+/// `Some("diverged")` or `Some("aborted")` when either process ended the loop early.
+fn ended_early(report: &RunReport) -> Option<&'static str> {
+    ["plant", "controller"].iter().find_map(|side| {
+        match report.ending.get(side).and_then(|v| v.as_str()) {
+            Some("diverged") => Some("diverged"),
+            Some("aborted") => Some("aborted after run.abort_after_misses consecutive misses"),
+            _ => None,
+        }
+    })
+}

@@ -1,0 +1,312 @@
+//! `mannhil bench`: the sweep of real runs beside the transport's floor, or
+//! (`--scaling`) the in-process step time over `N` and `n_s`; either compared
+//! with a saved baseline.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::Context;
+use clap::Args;
+use controller::ControllerKind;
+use serde_json::json;
+
+use super::CliError;
+use crate::bench::{
+    Baseline, FLOOR_MAX_AGE_S, FloorGroup, ScalingGrid, Size, SweepError, SweepPlan, compare,
+    fit_scaling, format_comparison, format_table, matrix, parse_kind, parse_rate, parse_size,
+    parse_wait, plan_runs, plot_percentiles, plot_scaling, read_tagged, run_scaling, run_sweep,
+    state_payload_bytes, write_csv,
+};
+use crate::config::WaitMode;
+use crate::host::HostFingerprint;
+use crate::output::{progress_bar, write_json};
+
+fn positive(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("{text:?} must be a number > 0")),
+    }
+}
+
+/// Arguments of `mannhil bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Loop rates, e.g. 500,1k,10k [default: 1k,5k,10k; with --quick 1k,5k].
+    #[arg(long, value_delimiter = ',', value_parser = parse_rate)]
+    pub rates: Option<Vec<f64>>,
+    /// Controller sizes N:n_s [default: 4:1].
+    #[arg(long, value_delimiter = ',', value_parser = parse_size)]
+    pub sizes: Option<Vec<Size>>,
+    /// Seconds of each run [default: 10; with --quick 2].
+    #[arg(long, value_parser = positive)]
+    pub duration: Option<f64>,
+    /// Wait modes: poll, event [default: poll].
+    #[arg(long, value_delimiter = ',', value_parser = parse_wait)]
+    pub wait: Option<Vec<WaitMode>>,
+    /// Controllers: mann, nn [default: mann].
+    #[arg(long, value_delimiter = ',', value_parser = parse_kind)]
+    pub controller: Option<Vec<ControllerKind>>,
+    /// A sweep (or scaling grid) that finishes in under a minute.
+    #[arg(long)]
+    pub quick: bool,
+    /// Time the controller step in process over N and n_s instead of sweeping runs.
+    #[arg(long)]
+    pub scaling: bool,
+    /// The base config every point overrides [default: configs/ex1_mann_n4.toml].
+    #[arg(long, default_value = "configs/ex1_mann_n4.toml")]
+    pub config: PathBuf,
+    /// Override a base-config key, e.g. --set run.realtime_priority=true (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Output directory: one run directory per point, the table, the plots.
+    #[arg(long, default_value = "runs/bench")]
+    pub out: PathBuf,
+    /// Round trips per floor measurement [default: 100000; with --quick 20000].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(100..))]
+    pub floor_iterations: Option<u64>,
+    /// Save this bench's numbers as a baseline.
+    #[arg(long, value_name = "FILE")]
+    pub save_baseline: Option<PathBuf>,
+    /// Compare with a saved baseline; exit 1 on a regression.
+    #[arg(long, value_name = "FILE")]
+    pub baseline: Option<PathBuf>,
+    /// A metric regresses when new / baseline exceeds this ratio.
+    #[arg(long, default_value_t = 1.25, value_parser = positive)]
+    pub threshold: f64,
+}
+
+/// What a bench produced, before the baseline steps.
+struct Measured {
+    baseline: Baseline,
+    incomplete: Vec<String>,
+}
+
+fn create_out(out: &Path) -> Result<(), CliError> {
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("cannot create {}", out.display()))
+        .map_err(CliError::harness)
+}
+
+fn harness(context: &str) -> impl FnOnce(anyhow::Error) -> CliError + '_ {
+    move |e| CliError::harness(e.context(context.to_string()))
+}
+
+fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> {
+    let q = args.quick;
+    let rates = args.rates.clone().unwrap_or_else(|| {
+        if q {
+            vec![1e3, 5e3]
+        } else {
+            vec![1e3, 5e3, 1e4]
+        }
+    });
+    let sizes = args.sizes.clone().unwrap_or_else(|| {
+        vec![Size {
+            n_hidden: 4,
+            n_s: 1,
+        }]
+    });
+    let waits = args.wait.clone().unwrap_or_else(|| vec![WaitMode::Poll]);
+    let kinds = args
+        .controller
+        .clone()
+        .unwrap_or_else(|| vec![ControllerKind::Mann]);
+    let duration_s = args.duration.unwrap_or(if q { 2.0 } else { 10.0 });
+    let floor_iterations = args
+        .floor_iterations
+        .unwrap_or(if q { 20_000 } else { 100_000 }) as usize;
+    let points = matrix(&rates, &sizes, &waits, &kinds);
+    let runs =
+        plan_runs(&args.config, &args.overrides, &points, duration_s).map_err(CliError::input)?;
+    create_out(&args.out)?;
+    let plan = SweepPlan {
+        base: args.config.clone(),
+        runs,
+        floor_iterations,
+        out: args.out.clone(),
+    };
+    println!(
+        "mannhil bench  {} points × {duration_s} s from {}; floor: {} B iceoryx2 and UDP ping-pong, {floor_iterations} round trips, before each rate group",
+        plan.runs.len(),
+        args.config.display(),
+        state_payload_bytes()
+    );
+    let bar = progress_bar(plan.runs.len() as u64, "bench");
+    let groups = run_sweep(&plan, stop, |what, done| {
+        bar.set_position(done as u64);
+        bar.set_message(what.to_string());
+    })
+    .map_err(|e| match e {
+        SweepError::Config { .. } => CliError::input(e),
+        _ => CliError::harness(e),
+    })?;
+    bar.finish_and_clear();
+    println!(
+        "(ns; misses by cause: plant woke late, state late, compute overrun, control late, no control; the ratio is rt / (iceoryx2 floor + compute))"
+    );
+    print!("{}", format_table(&groups));
+    write_sweep(args, &groups, duration_s)?;
+    let incomplete = groups
+        .iter()
+        .flat_map(|g| &g.rows)
+        .filter(|r| !r.complete)
+        .map(|r| format!("{} ({})", r.scenario, r.dir.display()))
+        .collect();
+    Ok(Measured {
+        baseline: Baseline::of_sweep(&groups),
+        incomplete,
+    })
+}
+
+fn write_sweep(args: &BenchArgs, groups: &[FloorGroup], duration_s: f64) -> Result<(), CliError> {
+    let out = &args.out;
+    write_json(
+        &out.join("bench.json"),
+        &json!({
+            "kind": "sweep",
+            "base_config": args.config,
+            "duration_s": duration_s,
+            "floor_payload_bytes": state_payload_bytes(),
+            "floor_max_age_s": FLOOR_MAX_AGE_S,
+            "overhead": "round_trip / (iceoryx2 floor + compute), at p50 and p99",
+            "host": HostFingerprint::read(),
+            "groups": groups,
+        }),
+    )
+    .map_err(harness("writing bench.json"))?;
+    write_csv(groups, &out.join("bench.csv"))
+        .map_err(|e| harness("writing bench.csv")(e.into()))?;
+    let mut series = Vec::new();
+    for r in groups.iter().flat_map(|g| &g.rows) {
+        if let Some(h) = read_tagged(&r.dir.join("latency.hlog"), "round_trip")
+            .map_err(|e| harness("reading a run's round trips")(e.into()))?
+        {
+            series.push((r.scenario.clone(), h));
+        }
+    }
+    plot_percentiles(&out.join("round_trip_percentiles.svg"), &series)
+        .map_err(harness("plotting the round-trip percentiles"))?;
+    println!(
+        "wrote {}/{{bench.json,bench.csv,round_trip_percentiles.svg}} and one run directory per row",
+        out.display()
+    );
+    Ok(())
+}
+
+fn scaling(args: &BenchArgs) -> Result<Measured, CliError> {
+    let grid = if args.quick {
+        ScalingGrid::quick()
+    } else {
+        ScalingGrid::full()
+    };
+    create_out(&args.out)?;
+    let total = grid.hidden.len() * (grid.slots.len() + 1);
+    println!(
+        "mannhil bench --scaling  N ∈ {:?}, n_s ∈ {:?} (and the NN), median of {} repetitions of {} steps, in process",
+        grid.hidden, grid.slots, grid.repetitions, grid.batch
+    );
+    if let Err(e) = crate::realtime::pin_to_core(1) {
+        eprintln!("warning: not pinned to core 1 ({e}); the times may be noisier");
+    }
+    let bar = progress_bar(total as u64, "scaling");
+    let points = run_scaling(&grid, || bar.inc(1)).map_err(CliError::harness)?;
+    bar.finish_and_clear();
+    let fits = fit_scaling(&points);
+    println!(
+        "{:<6} {:>5} {:>4} {:>7} {:>11} {:>11} {:>11}",
+        "ctrl", "N", "n_s", "terms", "median ns", "p10 ns", "p90 ns"
+    );
+    for p in &points {
+        println!(
+            "{:<6} {:>5} {:>4} {:>7} {:>11.1} {:>11.1} {:>11.1}",
+            p.controller, p.n_hidden, p.n_s, p.terms, p.median_ns, p.p10_ns, p.p90_ns
+        );
+    }
+    for f in &fits {
+        println!(
+            "{}: {:.3} ns per N·(n+n_s) term + {:.1} ns, R² = {:.4}",
+            f.controller, f.fit.slope, f.fit.intercept, f.fit.r2
+        );
+    }
+    write_json(
+        &args.out.join("scaling.json"),
+        &json!({
+            "kind": "scaling",
+            "model": "median step ns = slope · N·(n + n_s) + intercept (n_s = 0 for the NN)",
+            "repetitions": grid.repetitions,
+            "steps_per_repetition": grid.batch,
+            "host": HostFingerprint::read(),
+            "points": points,
+            "fits": fits,
+        }),
+    )
+    .map_err(harness("writing scaling.json"))?;
+    plot_scaling(&args.out.join("scaling.svg"), &points)
+        .map_err(harness("plotting the scaling"))?;
+    println!("wrote {}/{{scaling.json,scaling.svg}}", args.out.display());
+    Ok(Measured {
+        baseline: Baseline::of_scaling(&points, &fits),
+        incomplete: Vec::new(),
+    })
+}
+
+fn compare_with(
+    path: &Path,
+    old: &Baseline,
+    new: &Baseline,
+    threshold: f64,
+) -> Result<bool, CliError> {
+    let compared = compare(old, new, threshold, path).map_err(CliError::input)?;
+    println!(
+        "compared with {} ({}, measured on {} at unix {}):",
+        path.display(),
+        old.kind,
+        old.host,
+        old.measured_unix_s
+    );
+    print!("{}", format_comparison(&compared, threshold));
+    Ok(compared.iter().any(|c| c.regression))
+}
+
+/// Runs the subcommand: 0 done, 1 a regression against the baseline, 2 bad
+/// input, 3 the harness failed (including a run that did not complete).
+pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
+    iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
+    let old = args
+        .baseline
+        .as_deref()
+        .map(Baseline::load)
+        .transpose()
+        .map_err(CliError::input)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(CliError::harness)?;
+    let measured = if args.scaling {
+        scaling(&args)?
+    } else {
+        sweep(&args, stop)?
+    };
+    if let Some(path) = &args.save_baseline {
+        measured.baseline.save(path).map_err(CliError::harness)?;
+        println!("saved the baseline to {}", path.display());
+    }
+    let regressed = match (&old, &args.baseline) {
+        (Some(old), Some(path)) => compare_with(path, old, &measured.baseline, args.threshold)?,
+        _ => false,
+    };
+    if !measured.incomplete.is_empty() {
+        return Err(CliError::harness(anyhow::anyhow!(
+            "runs did not complete: {}",
+            measured.incomplete.join(", ")
+        )));
+    }
+    if regressed {
+        return Err(CliError::failed(anyhow::anyhow!(
+            "a metric regressed beyond {}x the baseline",
+            args.threshold
+        )));
+    }
+    Ok(ExitCode::SUCCESS)
+}

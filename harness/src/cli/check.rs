@@ -1,0 +1,187 @@
+//! `mannhil check`: run scenarios in real time and hold each to its `[budget]`.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+
+use super::CliError;
+use crate::check::{ScenarioOutcome, Verdict, evaluate, markdown_summary, run_in_dir, write_junit};
+use crate::config::ScenarioConfig;
+use crate::output::describe_scenario;
+use crate::scenario::Scenario;
+
+/// The override every checked scenario gets: checks are real-time runs.
+const REALTIME: &str = "run.clock=realtime";
+
+/// Arguments of `mannhil check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// Scenario configs, each with an optional `[budget]` section (see configs/README.md).
+    #[arg(required = true)]
+    pub configs: Vec<PathBuf>,
+    /// Override a config key in every scenario, e.g. --set run.duration_s=5 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Write the verdicts as JUnit XML (one test case per scenario).
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
+    /// Write a Markdown summary (also appended to $GITHUB_STEP_SUMMARY when set).
+    #[arg(long, value_name = "FILE")]
+    pub markdown: Option<PathBuf>,
+    /// Directory holding one run directory per scenario.
+    #[arg(long, default_value = "runs/check")]
+    pub out: PathBuf,
+}
+
+/// A scenario ready to run.
+struct Planned {
+    name: String,
+    path: PathBuf,
+    config: ScenarioConfig,
+}
+
+fn plan(args: &CheckArgs, overrides: &[String]) -> Result<Vec<Planned>, CliError> {
+    let mut planned: Vec<Planned> = Vec::new();
+    for path in &args.configs {
+        let config = ScenarioConfig::load(path, overrides)
+            .with_context(|| format!("in {}", path.display()))
+            .map_err(CliError::input)?;
+        Scenario::build(&config)
+            .with_context(|| format!("in {}", path.display()))
+            .map_err(CliError::input)?;
+        let stem = path
+            .file_stem()
+            .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+        let name = if planned.iter().any(|p| p.name == stem) {
+            format!("{stem}-{}", planned.len() + 1)
+        } else {
+            stem
+        };
+        planned.push(Planned {
+            name,
+            path: path.clone(),
+            config,
+        });
+    }
+    Ok(planned)
+}
+
+fn check_one(
+    p: &Planned,
+    overrides: &[String],
+    out: &Path,
+    stop: &Arc<AtomicBool>,
+) -> ScenarioOutcome {
+    let dir = out.join(&p.name);
+    let started = Instant::now();
+    match run_in_dir(&p.path, overrides, &p.config, &dir, stop.clone()) {
+        Ok(report) => {
+            let gates = evaluate(&p.config.budget, &report);
+            ScenarioOutcome::judge(
+                p.name.clone(),
+                p.path.clone(),
+                dir,
+                started.elapsed(),
+                report,
+                gates,
+            )
+        }
+        Err(e) => ScenarioOutcome {
+            name: p.name.clone(),
+            config: p.path.clone(),
+            out: dir,
+            time: started.elapsed(),
+            report: None,
+            gates: Vec::new(),
+            verdict: Verdict::HarnessFailed(format!("{e:#}")),
+        },
+    }
+}
+
+fn write_outputs(args: &CheckArgs, outcomes: &[ScenarioOutcome]) -> Result<(), CliError> {
+    if let Some(path) = &args.junit {
+        create_parent(path)?;
+        write_junit(outcomes, path).map_err(CliError::harness)?;
+    }
+    let md = markdown_summary(outcomes);
+    if let Some(path) = &args.markdown {
+        create_parent(path)?;
+        std::fs::write(path, &md)
+            .with_context(|| format!("cannot write {}", path.display()))
+            .map_err(CliError::harness)?;
+    }
+    if let Some(summary) = std::env::var_os("GITHUB_STEP_SUMMARY") {
+        use std::io::Write;
+        std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&summary)
+            .and_then(|mut f| f.write_all(md.as_bytes()))
+            .with_context(|| format!("cannot append to $GITHUB_STEP_SUMMARY ({summary:?})"))
+            .map_err(CliError::harness)?;
+    }
+    Ok(())
+}
+
+fn create_parent(path: &Path) -> Result<(), CliError> {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create {}", dir.display()))
+            .map_err(CliError::harness),
+        _ => Ok(()),
+    }
+}
+
+/// Runs the subcommand: 0 within budget, 1 over budget, 2 bad input, 3 harness failure.
+pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
+    iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
+    let mut overrides = args.overrides.clone();
+    overrides.push(REALTIME.into());
+    let planned = plan(&args, &overrides)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(CliError::harness)?;
+    let mut outcomes = Vec::new();
+    for p in &planned {
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
+        println!("mannhil check  {} ({})", p.name, p.path.display());
+        println!("{}", describe_scenario(&p.config));
+        let outcome = check_one(p, &overrides, &args.out, &stop);
+        print!("{}", outcome.summary());
+        outcomes.push(outcome);
+    }
+    write_outputs(&args, &outcomes)?;
+    let harness = outcomes
+        .iter()
+        .filter(|o| matches!(o.verdict, Verdict::HarnessFailed(_)))
+        .count();
+    let over = outcomes
+        .iter()
+        .filter(|o| matches!(o.verdict, Verdict::OverBudget(_)))
+        .count();
+    println!(
+        "{} of {} scenarios within budget, {over} over budget, {harness} harness failures",
+        outcomes.len() - over - harness,
+        planned.len()
+    );
+    if stop.load(Ordering::Relaxed) {
+        Err(CliError::harness(anyhow::anyhow!("interrupted by Ctrl-C")))
+    } else if harness > 0 {
+        Err(CliError::harness(anyhow::anyhow!(
+            "{harness} scenario(s) could not be run to the end"
+        )))
+    } else if over > 0 {
+        Err(CliError::failed(anyhow::anyhow!(
+            "{over} scenario(s) exceeded their budget"
+        )))
+    } else {
+        Ok(ExitCode::SUCCESS)
+    }
+}
