@@ -399,13 +399,15 @@ impl<'a> ControllerLoop<'a> {
             first_unseen = prev.tick + 1;
         }
         if delta > 0 {
-            let cause = if matches!(class, SeqClass::Lost(_)) {
-                MissCause::NoControl
+            // Lost states: the controller or the plant was away (their gaps
+            // tell). Skipped ticks: the plant woke at least a deadline late,
+            // which is how long it was kept from its CPU.
+            let (cause, evidence) = if matches!(class, SeqClass::Lost(_)) {
+                (MissCause::NoControl, msg.max_gap_ns.max(own_gap))
             } else {
-                MissCause::PlantWokeLate
+                (MissCause::PlantWokeLate, self.monitor.deadline_ns())
             };
-            self.monitor
-                .unseen(first_unseen, delta, cause, msg.max_gap_ns);
+            self.monitor.unseen(first_unseen, delta, cause, evidence);
         }
     }
 

@@ -239,6 +239,11 @@ impl DeadlineMonitor {
         self.streak
     }
 
+    /// The deadline after the scheduled tick, ns.
+    pub fn deadline_ns(&self) -> u64 {
+        self.deadline_ns
+    }
+
     /// Misses so far.
     pub fn misses(&self) -> u64 {
         self.misses
