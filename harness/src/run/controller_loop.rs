@@ -28,6 +28,9 @@ use crate::transport::{ControllerEndpoint, RunId, SeqClass, SeqTracker, StepHead
 
 /// How long the controller keeps waiting for the plant's final message after Ctrl-C.
 const STOP_GRACE: Duration = Duration::from_millis(500);
+/// A plant whose process lives but that sends no state for this many
+/// `run.peer_timeout_ms` hangs, and the run stops with an error.
+const HANG_PEER_TIMEOUTS: u64 = 10;
 
 /// Runs the controller side of run `run_id`, writing `trajectory.csv`,
 /// `metrics.json` and `latency.hlog` into `out` (a live progress line on
@@ -221,6 +224,13 @@ impl<'a> ControllerLoop<'a> {
                         self.steps
                     );
                 }
+                if now - started >= HANG_PEER_TIMEOUTS * peer_timeout {
+                    bail!(
+                        "the plant hangs: its process lives but sent no state for {} ms after tick {}",
+                        (now - started) / 1_000_000,
+                        self.steps
+                    );
+                }
                 silent_since = now;
             }
             if stop.load(Ordering::Relaxed) {
@@ -248,7 +258,7 @@ impl<'a> ControllerLoop<'a> {
                 self.first_ns = received_ns;
             }
             self.last_ns = received_ns;
-            let class = self.seq.observe(hdr.seq);
+            let class = self.check_header(&hdr, endpoint.run_id())?;
             let own_gap = wait_gap.max(self.prev_parts[0]);
             self.settle_previous(&hdr, &msg, class, own_gap);
             if hdr.is_end() {
@@ -363,6 +373,44 @@ impl<'a> ControllerLoop<'a> {
                 self.print_progress();
             }
         }
+    }
+
+    /// Checks a state's header against the run: its run id, and its sequence
+    /// number, which counts up by 1 per state (a duplicate or an older one is
+    /// a protocol violation; a gap is too in lockstep, where nothing can be
+    /// dropped, while in real time the ring may overflow) and never exceeds
+    /// its tick (one state per tick at most).
+    fn check_header(&mut self, hdr: &StepHeader, run_id: RunId) -> anyhow::Result<SeqClass> {
+        if hdr.run_id != run_id.0 {
+            bail!(
+                "the plant sent a state of run {} (header run_id) on the services of run {run_id}",
+                RunId(hdr.run_id)
+            );
+        }
+        let expected = self.seq.expected();
+        let class = self.seq.observe(hdr.seq);
+        let lockstep = self.config.run.clock == ClockMode::Lockstep;
+        let broken = match class {
+            SeqClass::InOrder => None,
+            SeqClass::Lost(_) if !lockstep => None,
+            SeqClass::Lost(_) => Some("a jump (lockstep drops nothing)"),
+            SeqClass::Duplicate => Some("a duplicate"),
+            SeqClass::Stale => Some("older than the previous state"),
+        };
+        if let Some(what) = broken {
+            bail!(
+                "the plant sent state seq {} where seq {expected} was next: {what}",
+                hdr.seq
+            );
+        }
+        if hdr.seq > hdr.tick {
+            bail!(
+                "the plant sent state seq {} for tick {}: more states than ticks",
+                hdr.seq,
+                hdr.tick
+            );
+        }
+        Ok(class)
     }
 
     /// Settles the previous tick with what the plant reports in `msg` (its

@@ -14,7 +14,7 @@ use anyhow::Context;
 
 use super::report::{Collected, RunReport};
 use super::results::{ControllerResult, PlantResult};
-use crate::config::{ClockMode, ScenarioConfig};
+use crate::config::{ClockMode, CommandKind, ScenarioConfig, WaitMode};
 use crate::transport::{RunId, ServiceNames};
 
 /// How much of each child's stderr is kept for the report.
@@ -254,21 +254,51 @@ fn read_result<T: serde::de::DeserializeOwned>(
     }
 }
 
+/// Tells the user how to attach the Python plant of `plant/python` (or any
+/// plant speaking docs/protocol.md) to this run: the services, and the exact
+/// command line whose every option matches the controller's config.
 fn print_attach_instructions(request: &RunRequest<'_>, run_id: RunId) {
+    let config = request.config;
     let names = ServiceNames::new(run_id);
     eprintln!(
-        "waiting up to {} s for an external plant on run {run_id}",
-        request.config.run.startup_timeout_s
+        "waiting up to {} s for an external plant on run {run_id} (protocol: docs/protocol.md)",
+        config.run.startup_timeout_s
     );
     eprintln!(
         "  services: {}, {}, {}, {}",
         names.state, names.control, names.hello, names.hello_ack
     );
     eprintln!(
-        "  attach:   python -m mannhil_plant --run-id {run_id} --example {} --rate-hz {} --duration-s {} --clock {}",
-        request.config.plant.example,
-        request.config.run.rate_hz,
-        request.config.run.duration_s,
-        format!("{:?}", request.config.run.clock).to_lowercase()
+        "  attach:   cd plant/python && python -m mannhil_plant --run-id {run_id} --example {} --rate-hz {} --duration-s {} --clock {} --substeps {} --amplitude-deg {} --deadline-periods {}",
+        config.plant.example,
+        config.run.rate_hz,
+        config.run.duration_s,
+        format!("{:?}", config.run.clock).to_lowercase(),
+        config.plant.substeps,
+        config.command.amplitude_deg,
+        config.run.deadline_periods,
     );
+    eprintln!("            (once: pip install -r plant/python/requirements.txt)");
+    let mut unsupported = Vec::new();
+    if config.command.kind != CommandKind::Step || config.command.start_s != 0.0 {
+        unsupported.push("a command other than a step at t = 0");
+    }
+    if config.plant.x0.is_some() {
+        unsupported.push("plant.x0");
+    }
+    if config.plant.a.is_some() || config.plant.b.is_some() || config.plant.b_r.is_some() {
+        unsupported.push("a linear model other than the B747");
+    }
+    if !unsupported.is_empty() {
+        eprintln!(
+            "  note:     the Python plant does not simulate {}; its trajectory will differ from the built-in plant's",
+            unsupported.join(", ")
+        );
+    }
+    if config.run.wait == WaitMode::Event {
+        eprintln!(
+            "  note:     run.wait = \"event\" needs a plant that notifies {}; the Python plant only polls (use --set run.wait=poll)",
+            names.state_event
+        );
+    }
 }
