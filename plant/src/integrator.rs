@@ -141,11 +141,10 @@ fn derivative(
     out: &mut [f64],
 ) {
     let f = uncertainty.value(phase, x);
-    let n = x.len();
     for (i, o) in out.iter_mut().enumerate() {
         let mut acc = model.b_r[i] * s;
-        for j in 0..n {
-            acc += model.a[(i, j)] * x[j];
+        for (j, xj) in x.iter().enumerate() {
+            acc += model.a[(i, j)] * xj;
         }
         for (j, uj) in u.iter().enumerate() {
             acc += model.b[(i, j)] * (uj + f);

@@ -12,10 +12,11 @@ use serde::{Deserialize, Serialize};
 
 use super::floor_rows::{FloorPair, measure_floor};
 use super::matrix::{BenchScenario, kind_name, wait_name};
-use crate::check::{latency, run_in_dir};
+use crate::check::latency;
 use crate::config::{ConfigError, ScenarioConfig};
 use crate::floor::FloorError;
 use crate::run::{LatencySummary, RunReport};
+use crate::run::{PlantChoice, RunRequest, run_in_dir};
 
 /// A floor older than this is measured again before the next run, s.
 pub const FLOOR_MAX_AGE_S: f64 = 120.0;
@@ -237,13 +238,14 @@ pub fn run_sweep(
         let group = groups.last_mut().expect("a floor group was just ensured");
         let floor_age_s = started.elapsed().as_secs_f64() - group.floor.measured_at_s;
         let dir = plan.out.join(planned.scenario.slug());
-        let report = run_in_dir(
-            &plan.base,
-            &planned.overrides,
-            &planned.config,
-            &dir,
-            stop.clone(),
-        )
+        let report = run_in_dir(&RunRequest {
+            config_path: &plan.base,
+            overrides: &planned.overrides,
+            config: &planned.config,
+            out: &dir,
+            plant: PlantChoice::Builtin,
+            stop: stop.clone(),
+        })
         .map_err(|source| SweepError::Run {
             scenario: label,
             source,

@@ -9,7 +9,6 @@
 mod budget;
 mod junit;
 mod markdown;
-mod scenario_run;
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -17,7 +16,6 @@ use std::time::Duration;
 pub use budget::{Gate, Unit, evaluate, latency};
 pub use junit::{JunitError, junit_report, write_junit};
 pub use markdown::markdown_summary;
-pub use scenario_run::run_in_dir;
 
 use crate::run::RunReport;
 

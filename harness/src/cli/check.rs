@@ -10,9 +10,10 @@ use anyhow::Context;
 use clap::Args;
 
 use super::CliError;
-use crate::check::{ScenarioOutcome, Verdict, evaluate, markdown_summary, run_in_dir, write_junit};
+use crate::check::{ScenarioOutcome, Verdict, evaluate, markdown_summary, write_junit};
 use crate::config::ScenarioConfig;
 use crate::output::describe_scenario;
+use crate::run::{PlantChoice, RunRequest, run_in_dir};
 use crate::scenario::Scenario;
 
 /// The override every checked scenario gets: checks are real-time runs.
@@ -79,7 +80,14 @@ fn check_one(
 ) -> ScenarioOutcome {
     let dir = out.join(&p.name);
     let started = Instant::now();
-    match run_in_dir(&p.path, overrides, &p.config, &dir, stop.clone()) {
+    match run_in_dir(&RunRequest {
+        config_path: &p.path,
+        overrides,
+        config: &p.config,
+        out: &dir,
+        plant: PlantChoice::Builtin,
+        stop: stop.clone(),
+    }) {
         Ok(report) => {
             let gates = evaluate(&p.config.budget, &report);
             ScenarioOutcome::judge(

@@ -9,8 +9,8 @@ use clap::{Args, ValueEnum};
 
 use super::CliError;
 use crate::config::{PlantModel, ScenarioConfig};
-use crate::output::{self, describe_scenario, write_json};
-use crate::run::{PlantChoice, RunRequest, orchestrate};
+use crate::output::{self, describe_scenario};
+use crate::run::{PlantChoice, RunRequest, run_in_dir};
 use crate::scenario::Scenario;
 
 /// `--plant`: which plant closes the loop.
@@ -49,24 +49,12 @@ pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
     let out = args
         .out
         .unwrap_or_else(|| output::default_dir("run", &args.config));
-    std::fs::create_dir_all(&out).map_err(CliError::harness)?;
-    for stale in [
-        "plant.json",
-        "controller.json",
-        "report.json",
-        "trajectory.csv",
-        "metrics.json",
-        "latency.hlog",
-    ] {
-        let _ = std::fs::remove_file(out.join(stale));
-    }
-    std::fs::write(out.join("config.toml"), config.to_toml_string()).map_err(CliError::harness)?;
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(CliError::harness)?;
     println!("mannhil run  {}", args.config.display());
     println!("{}", describe_scenario(&config));
-    let report = orchestrate(&RunRequest {
+    let report = run_in_dir(&RunRequest {
         config_path: &args.config,
         overrides: &args.overrides,
         config: &config,
@@ -75,11 +63,10 @@ pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
         stop: stop.clone(),
     })
     .map_err(CliError::harness)?;
-    write_json(&out.join("report.json"), &report).map_err(CliError::harness)?;
-    if let Ok(text) = std::fs::read_to_string(out.join("metrics.json")) {
-        if let Ok(metrics) = serde_json::from_str(&text) {
-            println!("{}", output::metrics_summary(&metrics));
-        }
+    if let Ok(text) = std::fs::read_to_string(out.join("metrics.json"))
+        && let Ok(metrics) = serde_json::from_str(&text)
+    {
+        println!("{}", output::metrics_summary(&metrics));
     }
     print!("{}", report.summary());
     println!(

@@ -62,7 +62,7 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CliError> {
         |row| -> anyhow::Result<()> {
             writer.write(row)?;
             let tick = (row.t * config.run.rate_hz).round() as u64;
-            if tick % 1000 == 0 {
+            if tick.is_multiple_of(1000) {
                 bar.set_position(tick);
                 if interrupted.load(Ordering::Relaxed) {
                     anyhow::bail!("interrupted by Ctrl-C");

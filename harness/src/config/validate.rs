@@ -152,14 +152,14 @@ impl ScenarioConfig {
                 finite(key, v)?;
             }
         }
-        if let (Some(lo), Some(hi)) = (c.u_min, c.u_max) {
-            if lo >= hi {
-                return Err(range(
-                    "controller.u_min",
-                    &format!("must be < controller.u_max ({hi})"),
-                    lo,
-                ));
-            }
+        if let (Some(lo), Some(hi)) = (c.u_min, c.u_max)
+            && lo >= hi
+        {
+            return Err(range(
+                "controller.u_min",
+                &format!("must be < controller.u_max ({hi})"),
+                lo,
+            ));
         }
         Ok(())
     }

@@ -150,7 +150,7 @@ pub fn run_experiments(
                 },
             );
             progress();
-            let series = keep.then(|| AlphaSeries {
+            let series = keep.then_some(AlphaSeries {
                 example: scenario.example,
                 role: scenario.role,
                 points,

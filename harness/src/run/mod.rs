@@ -10,6 +10,7 @@
 //! `report.json` ([`RunReport`]).
 
 mod controller_loop;
+mod directory;
 mod latency;
 mod monitor;
 mod orchestrator;
@@ -20,6 +21,7 @@ mod setup;
 mod trajectory_buffer;
 
 pub use controller_loop::run_controller;
+pub use directory::run_in_dir;
 pub use latency::{LatencySet, LatencySummary, Row};
 pub use monitor::{DeadlineMonitor, DeadlineSummary, MissCause, MissEvent, TickTimes};
 pub use orchestrator::{PlantChoice, RunRequest, orchestrate};

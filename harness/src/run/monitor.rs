@@ -252,7 +252,7 @@ impl DeadlineMonitor {
     /// The report section, given the counts kept elsewhere.
     pub fn summary(&self, overruns: u64, late_discarded: u64) -> DeadlineSummary {
         let mut worst: Vec<MissEvent> = self.worst.iter().flatten().copied().collect();
-        worst.sort_by(|a, b| b.late_ns.cmp(&a.late_ns));
+        worst.sort_by_key(|e| std::cmp::Reverse(e.late_ns));
         DeadlineSummary {
             met: self.met,
             misses: self.misses,

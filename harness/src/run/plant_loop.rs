@@ -304,7 +304,7 @@ impl<'a> PlantLoop<'a> {
                 return Ok(Exchange::Continue);
             }
             polls = polls.wrapping_add(1);
-            if now - silent_since >= peer_timeout || polls % POLLS_PER_PEER_CHECK == 0 {
+            if now - silent_since >= peer_timeout || polls.is_multiple_of(POLLS_PER_PEER_CHECK) {
                 if !self.endpoint.peer_alive() {
                     bail!("the controller process is gone (no control for tick {tick})");
                 }

@@ -1,0 +1,31 @@
+//! One real-time run into its own directory, as `mannhil run`, `check` and
+//! `bench` all do it: clear the files a previous run left, record the config,
+//! run, and write `report.json`.
+
+use super::{RunReport, RunRequest, orchestrate};
+use crate::output::write_json;
+
+/// Files a previous run may have left in a run directory.
+const STALE: [&str; 6] = [
+    "plant.json",
+    "controller.json",
+    "report.json",
+    "trajectory.csv",
+    "metrics.json",
+    "latency.hlog",
+];
+
+/// Runs `request` into `request.out`, writing `config.toml` (the config as
+/// run) and `report.json` beside the children's files.
+pub fn run_in_dir(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
+    let out = request.out;
+    std::fs::create_dir_all(out)
+        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", out.display()))?;
+    for stale in STALE {
+        let _ = std::fs::remove_file(out.join(stale));
+    }
+    std::fs::write(out.join("config.toml"), request.config.to_toml_string())?;
+    let report = orchestrate(request)?;
+    write_json(&out.join("report.json"), &report)?;
+    Ok(report)
+}
