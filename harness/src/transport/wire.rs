@@ -57,7 +57,7 @@ impl StepHeader {
     }
 }
 
-/// The plant's state at the start of a tick (184 bytes).
+/// The plant's state at the start of a tick (232 bytes).
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[type_name("mannhil::StateMsg")]
 #[repr(C)]
