@@ -39,13 +39,18 @@ pub enum Command {
     /// Run one scenario's closed loop offline, in one process (no IPC).
     ///
     /// Writes trajectory.csv and metrics.json (SPEC §5) and prints a summary.
-    /// Example: mannhil simulate configs/ex1_mann_n4.toml --set controller.seed=3
+    #[command(
+        after_help = "Examples:\n  mannhil simulate configs/ex1_mann_n4.toml\n  mannhil simulate configs/ex1_nn_n5.toml --set controller.seed=3 --out runs/nn5-seed3\n  mannhil simulate configs/ex2_mann_n5.toml --set run.rate_hz=500 --set run.duration_s=30"
+    )]
     Simulate(simulate::SimulateArgs),
     /// Reproduce the paper's experiments over many seeds, beside the paper's numbers.
     ///
     /// Runs examples 1–4 for NN(N), the parameter-matched NN(N+1), MANN(N), both
     /// ablations and the w_regressor variant, prints the table, writes it as
     /// Markdown and JSON and draws α(t) around each abrupt change as SVG.
+    #[command(
+        after_help = "Examples:\n  mannhil paper\n  mannhil paper --seeds 40 --out runs/paper40"
+    )]
     Paper(paper::PaperArgs),
     /// Run one scenario in real time: plant and controller as two processes
     /// pinned to their own cores, exchanging state and control through iceoryx2.
@@ -54,7 +59,9 @@ pub enum Command {
     /// misses by cause, processes, host), latency.hlog (HdrHistogram log),
     /// trajectory.csv and metrics.json. Ctrl-C stops both processes and still
     /// writes everything gathered, marked incomplete.
-    /// Example: mannhil run configs/ex1_mann_n4.toml --set run.duration_s=5
+    #[command(
+        after_help = "Examples:\n  # 5 s at 1 kHz, busy-polling on cores 0 and 1\n  mannhil run configs/ex1_mann_n4.toml --set run.duration_s=5\n  # with SCHED_FIFO and mlockall\n  mannhil run configs/ex1_mann_n4.toml --set run.realtime_priority=true\n  # 10 kHz, spinning through the whole period\n  mannhil run configs/ex1_mann_n4.toml --set run.rate_hz=10000 --set run.spin_us=200\n  # deterministic: the plant waits for each control (equals simulate)\n  mannhil run configs/ex1_mann_n4.toml --set run.clock=lockstep\n  # attach your own simulator (docs/protocol.md)\n  mannhil run configs/ex1_mann_n4.toml --plant external"
+    )]
     Run(run::RunArgs),
     /// Sweep rates, sizes, wait modes and controllers with real runs, beside
     /// the transport's floor measured in the same invocation.
@@ -64,14 +71,18 @@ pub enum Command {
     /// the round-trip percentiles. --scaling times the step in process over N
     /// and n_s instead and fits its growth. --save-baseline / --baseline
     /// compare with an earlier bench (exit 1 on a regression).
-    /// Example: mannhil bench --quick
+    #[command(
+        after_help = "Examples:\n  mannhil bench --quick\n  mannhil bench --rates 1k,5k,10k --sizes 4:1,16:4,64:4 --duration 10\n  mannhil bench --scaling\n  mannhil bench --quick --save-baseline base.json\n  mannhil bench --quick --baseline base.json"
+    )]
     Bench(bench::BenchArgs),
     /// Run scenarios in real time and hold each to the `[budget]` of its config.
     ///
     /// Writes JUnit XML (--junit) and a Markdown summary (--markdown, and
     /// $GITHUB_STEP_SUMMARY). Exit 0 within budget, 1 over budget, 2 bad
     /// input, 3 the harness failed.
-    /// Example: mannhil check configs/check_ex1_mann_1k.toml --junit check.xml
+    #[command(
+        after_help = "Examples:\n  mannhil check configs/check_ex1_mann_1k.toml --junit check.xml --markdown check.md"
+    )]
     Check(check::CheckArgs),
     /// The plant process of a run (started by `mannhil run`).
     #[command(hide = true)]
