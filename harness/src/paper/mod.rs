@@ -28,8 +28,10 @@ use crate::scenario::Scenario;
 #[serde(rename_all = "snake_case")]
 pub enum Role {
     /// NN controller (I): the plain NN with the MANN's `N`.
+    #[serde(rename = "nn_i")]
     NnI,
     /// NN controller (II): the plain NN with `N + 1` neurons, parameter-matched to MANN.
+    #[serde(rename = "nn_ii")]
     NnII,
     /// The MANN controller.
     Mann,
