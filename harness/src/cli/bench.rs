@@ -54,7 +54,7 @@ pub struct BenchArgs {
     /// Time the controller step in process over N and n_s instead of sweeping runs.
     #[arg(long)]
     pub scaling: bool,
-    /// The base config every point overrides [default: configs/ex1_mann_n4.toml].
+    /// The base config every point overrides.
     #[arg(long, default_value = "configs/ex1_mann_n4.toml")]
     pub config: PathBuf,
     /// Override a base-config key, e.g. --set run.realtime_priority=true (repeatable).
