@@ -97,3 +97,74 @@ fn simulate_writes_spec_metrics_and_a_summary() {
         "header plus one row per tick of 50 s at 1 kHz"
     );
 }
+
+#[test]
+fn a_linear_plant_with_the_b747_matrices_and_a_csv_step_equal_the_presets() {
+    let dir = tempfile::tempdir().unwrap();
+    let schedule = dir.path().join("step.csv");
+    std::fs::write(&schedule, "t_s,amplitude_deg\n0.0,3.0\n").unwrap();
+    let preset = dir.path().join("preset");
+    let custom = dir.path().join("custom");
+    let cfg = config("ex1_mann_n4.toml");
+    let common = ["--set", "run.duration_s=6"];
+    let mut args = vec![
+        "simulate",
+        cfg.to_str().unwrap(),
+        "--out",
+        preset.to_str().unwrap(),
+    ];
+    args.extend_from_slice(&common);
+    let output = run(&args, LIMIT);
+    assert!(output.status.success(), "{:?}", text(&output));
+    let file_key = format!("command.file={:?}", schedule.to_str().unwrap());
+    let mut args = vec![
+        "simulate",
+        cfg.to_str().unwrap(),
+        "--out",
+        custom.to_str().unwrap(),
+    ];
+    args.extend_from_slice(&common);
+    args.extend_from_slice(&[
+        "--set",
+        "plant.model=linear",
+        "--set",
+        "plant.a=[[0, 1, 0], [0, -0.32, 0.86], [0, -0.93, -0.43]]",
+        "--set",
+        "plant.b=[[0], [-0.02], [-1.16]]",
+        "--set",
+        "plant.b_r=[-1, 0, 0]",
+        "--set",
+        "command.kind=csv",
+        "--set",
+        &file_key,
+    ]);
+    let output = run(&args, LIMIT);
+    assert!(output.status.success(), "{:?}", text(&output));
+    let read = |d: &std::path::Path| std::fs::read(d.join("trajectory.csv")).unwrap();
+    assert!(
+        read(&preset) == read(&custom),
+        "the same plant and command must give the same bytes"
+    );
+}
+
+#[test]
+fn a_linear_plant_without_its_matrices_is_rejected_naming_the_key() {
+    let cfg = config("ex1_mann_n4.toml");
+    let output = run(
+        &[
+            "simulate",
+            cfg.to_str().unwrap(),
+            "--set",
+            "plant.model=linear",
+        ],
+        LIMIT,
+    );
+    assert_eq!(output.status.code(), Some(2));
+    assert!(
+        text(&output)
+            .1
+            .contains("plant.a is required with plant.model = \"linear\""),
+        "{:?}",
+        text(&output)
+    );
+}
