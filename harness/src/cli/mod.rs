@@ -60,7 +60,7 @@ pub enum Command {
     /// trajectory.csv and metrics.json. Ctrl-C stops both processes and still
     /// writes everything gathered, marked incomplete.
     #[command(
-        after_help = "Examples:\n  # 5 s at 1 kHz, busy-polling on cores 0 and 1\n  mannhil run configs/ex1_mann_n4.toml --set run.duration_s=5\n  # with SCHED_FIFO and mlockall\n  mannhil run configs/ex1_mann_n4.toml --set run.realtime_priority=true\n  # 10 kHz, spinning through the whole period\n  mannhil run configs/ex1_mann_n4.toml --set run.rate_hz=10000 --set run.spin_us=200\n  # deterministic: the plant waits for each control (equals simulate)\n  mannhil run configs/ex1_mann_n4.toml --set run.clock=lockstep\n  # attach your own simulator (docs/protocol.md)\n  mannhil run configs/ex1_mann_n4.toml --plant external"
+        after_help = "Examples:\n  # 5 s at 1 kHz, busy-polling on cores 0 and 1\n  mannhil run configs/ex1_mann_n4.toml --set run.duration_s=5\n  # with SCHED_FIFO and mlockall\n  mannhil run configs/ex1_mann_n4.toml --set run.realtime_priority=true\n  # 10 kHz\n  mannhil run configs/ex1_mann_n4.toml --set run.rate_hz=10000\n  # sleep until 300 µs before each tick, then spin (frees the cores)\n  mannhil run configs/ex1_mann_n4.toml --set run.spin_us=300\n  # deterministic: the plant waits for each control (equals simulate)\n  mannhil run configs/ex1_mann_n4.toml --set run.clock=lockstep\n  # attach your own simulator (docs/protocol.md)\n  mannhil run configs/ex1_mann_n4.toml --plant external"
     )]
     Run(run::RunArgs),
     /// Sweep rates, sizes, wait modes and controllers with real runs, beside

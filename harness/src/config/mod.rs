@@ -145,6 +145,18 @@ impl ScenarioConfig {
         1.0 / self.run.rate_hz
     }
 
+    /// How long before each tick a real-time process stops sleeping and
+    /// starts to spin, ns (see `run.spin_us`).
+    pub fn spin_ns(&self) -> u64 {
+        const FIFO_SPIN_US: f64 = 400.0;
+        let spin_us = match (self.run.spin_us, self.run.realtime_priority) {
+            (Some(us), _) => us,
+            (None, true) => FIFO_SPIN_US,
+            (None, false) => 1e6 / self.run.rate_hz,
+        };
+        (spin_us * 1e3) as u64
+    }
+
     /// The number of ticks in a run: `round(duration_s · rate_hz)`.
     pub fn steps(&self) -> u64 {
         (self.run.duration_s * self.run.rate_hz).round() as u64

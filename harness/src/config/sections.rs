@@ -226,8 +226,10 @@ pub struct RunSection {
     pub on_stall: StallPolicy,
     /// Abort the run after this many consecutive misses (0 = never).
     pub abort_after_misses: u64,
-    /// Sleep until this long before a tick, then spin, µs.
-    pub spin_us: f64,
+    /// Sleep until this long before a tick, then spin, µs. Absent: spin
+    /// through the whole period, or 400 µs with `realtime_priority` (a
+    /// SCHED_FIFO task that never sleeps is throttled by the kernel).
+    pub spin_us: Option<f64>,
     /// A pause of at least this long in a busy-poll loop counts as the host
     /// taking the CPU away (a stall), µs.
     pub stall_us: f64,
@@ -252,7 +254,7 @@ impl Default for RunSection {
             budget_periods: 1.0,
             on_stall: StallPolicy::Skip,
             abort_after_misses: 0,
-            spin_us: 150.0,
+            spin_us: None,
             stall_us: 50.0,
             startup_timeout_s: 10.0,
             peer_timeout_ms: 200.0,

@@ -186,7 +186,9 @@ impl ScenarioConfig {
         }
         positive("run.deadline_periods", r.deadline_periods)?;
         positive("run.budget_periods", r.budget_periods)?;
-        non_negative("run.spin_us", r.spin_us)?;
+        if let Some(spin) = r.spin_us {
+            non_negative("run.spin_us", spin)?;
+        }
         positive("run.stall_us", r.stall_us)?;
         positive("run.startup_timeout_s", r.startup_timeout_s)?;
         positive("run.peer_timeout_ms", r.peer_timeout_ms)?;

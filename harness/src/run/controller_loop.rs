@@ -161,7 +161,7 @@ impl<'a> ControllerLoop<'a> {
             realtime_poll: config.run.clock == ClockMode::Realtime
                 && config.run.wait == ConfigWait::Poll,
             period_ns: period,
-            spin_ns: (config.run.spin_us * 1e3) as u64,
+            spin_ns: config.spin_ns(),
             next_tick_ns: None,
             first_ns: 0,
             last_ns: 0,

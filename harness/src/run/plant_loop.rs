@@ -117,7 +117,7 @@ impl<'a> PlantLoop<'a> {
         let realtime = run.clock == ClockMode::Realtime;
         let period = period_ns(self.config);
         let deadline_ns = (run.deadline_periods * period as f64) as u64;
-        let spin_ns = (run.spin_us * 1e3) as u64;
+        let spin_ns = self.config.spin_ns();
         let steps = self.config.steps();
         let start_ns = now_ns() + 2 * period.max(1_000_000);
         let mut ending = Ending::Complete;
