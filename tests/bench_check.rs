@@ -194,7 +194,17 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
         .skip(1)
         .map(|l| l.split(',').next().unwrap())
         .collect();
-    assert_eq!(kinds, ["floor_iceoryx2", "floor_udp", "harness"], "{csv}");
+    assert_eq!(
+        kinds,
+        [
+            "floor_iceoryx2",
+            "floor_udp",
+            "floor_iceoryx2_paced",
+            "harness"
+        ],
+        "{csv}"
+    );
+    assert!(group["floor"]["paced"]["period_ns"].as_u64().unwrap() == 1_000_000);
     assert!(out.join("round_trip_percentiles.svg").is_file());
     assert!(out.join("1k_mann_N4_ns1_poll/report.json").is_file());
 

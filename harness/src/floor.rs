@@ -36,6 +36,9 @@ pub struct FloorConfig {
     pub core_a: usize,
     /// Core of the echoing thread.
     pub core_b: usize,
+    /// Start a round trip every `period_ns` (spinning in between), as a run
+    /// at that rate does; 0 runs them back to back.
+    pub period_ns: u64,
 }
 
 impl Default for FloorConfig {
@@ -46,6 +49,7 @@ impl Default for FloorConfig {
             warmup: 1_000,
             core_a: 0,
             core_b: 1,
+            period_ns: 0,
         }
     }
 }
@@ -170,7 +174,14 @@ fn ping_pong(
 ) -> Result<Histogram<u64>, FloorError> {
     let mut hist = Histogram::<u64>::new_with_bounds(1, MAX_RECORDED_NS, 3)
         .expect("1 ns ..= 60 s at 3 significant digits is a valid histogram");
+    let first = now_ns();
     for round in 0..cfg.warmup + cfg.iterations {
+        if cfg.period_ns > 0 {
+            let due = first + round as u64 * cfg.period_ns;
+            while now_ns() < due {
+                core::hint::spin_loop();
+            }
+        }
         let start = now_ns();
         round_trip(round)?;
         let rtt = now_ns() - start;

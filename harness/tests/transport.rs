@@ -144,19 +144,19 @@ fn exchange(mode: WaitMode) {
 }
 
 #[test]
-#[file_serial]
+#[file_serial(rt)]
 fn exchange_10k_steps_poll() {
     exchange(WaitMode::Poll);
 }
 
 #[test]
-#[file_serial]
+#[file_serial(rt)]
 fn exchange_10k_steps_event() {
     exchange(WaitMode::Event);
 }
 
 #[test]
-#[file_serial]
+#[file_serial(rt)]
 fn runs_do_not_see_each_other() {
     let (a, b) = (RunId::generate(), RunId::generate());
     let mut plant_a = PlantEndpoint::builder(a).open_or_create().unwrap();
@@ -182,7 +182,7 @@ fn runs_do_not_see_each_other() {
 }
 
 #[test]
-#[file_serial]
+#[file_serial(rt)]
 fn slow_reader_loses_oldest_and_sees_the_gap() {
     let run_id = RunId::generate();
     let mut plant = PlantEndpoint::builder(run_id).open_or_create().unwrap();
@@ -203,7 +203,7 @@ fn slow_reader_loses_oldest_and_sees_the_gap() {
 }
 
 #[test]
-#[file_serial]
+#[file_serial(rt)]
 fn a_step_allocates_only_inside_iceoryx2_loans() {
     for mode in [WaitMode::Poll, WaitMode::Event] {
         let run_id = RunId::generate();
@@ -264,7 +264,7 @@ fn child_plant_endpoint() {
 }
 
 #[test]
-#[file_serial]
+#[file_serial(rt)]
 fn dead_peer_is_detected_and_cleaned_up() {
     cleanup_dead_nodes().unwrap();
     let run_id = RunId::generate();
@@ -324,7 +324,7 @@ fn dead_peer_is_detected_and_cleaned_up() {
 }
 
 #[test]
-#[file_serial]
+#[file_serial(rt)]
 fn print_transport_floor() {
     let cfg = FloorConfig {
         iterations: 50_000,

@@ -21,6 +21,8 @@ pub struct FloorRow {
     pub transport: String,
     /// Bytes each way.
     pub payload_bytes: usize,
+    /// One round trip every this many ns, as the runs at that rate; 0 = back to back.
+    pub period_ns: u64,
     /// Round trips recorded.
     pub iterations: usize,
     /// Round-trip times, ns.
@@ -32,37 +34,58 @@ pub struct FloorRow {
 pub struct FloorPair {
     /// When, in seconds since the bench started.
     pub measured_at_s: f64,
-    /// The iceoryx2 ping-pong (the floor the ratios divide by).
+    /// The iceoryx2 ping-pong, round trips back to back.
     pub iceoryx2: FloorRow,
+    /// The iceoryx2 ping-pong paced at the runs' rate, over a comparable
+    /// stretch of time: the floor the ratios divide by, because a run meets the
+    /// host's stalls at the same rate per round trip.
+    pub paced: FloorRow,
     /// The UDP loopback ping-pong.
     pub udp: FloorRow,
 }
 
-/// Measures both floors between `cores` with `iterations` round trips each.
+/// How long the paced floor runs at most, s.
+pub const PACED_FLOOR_MAX_S: f64 = 5.0;
+
+/// Measures the floors between `cores`: iceoryx2 and UDP with `iterations`
+/// round trips back to back, and iceoryx2 paced at `rate_hz` for
+/// `paced_s` seconds (at most [`PACED_FLOOR_MAX_S`]).
 pub fn measure_floor(
     iterations: usize,
     cores: (usize, usize),
+    rate_hz: f64,
+    paced_s: f64,
     started: Instant,
 ) -> Result<FloorPair, FloorError> {
-    let cfg = FloorConfig {
+    let back_to_back = FloorConfig {
         payload_bytes: state_payload_bytes(),
         iterations,
         warmup: (iterations / 20).max(100),
         core_a: cores.0,
         core_b: cores.1,
+        period_ns: 0,
+    };
+    let paced = FloorConfig {
+        iterations: ((rate_hz * paced_s.min(PACED_FLOOR_MAX_S)) as usize).max(100),
+        warmup: 100,
+        period_ns: (1e9 / rate_hz).round() as u64,
+        ..back_to_back
     };
     let measured_at_s = started.elapsed().as_secs_f64();
-    let row = |transport: &str, h: &hdrhistogram::Histogram<u64>| FloorRow {
+    let row = |transport: &str, cfg: &FloorConfig, h: &hdrhistogram::Histogram<u64>| FloorRow {
         transport: transport.into(),
         payload_bytes: cfg.payload_bytes,
-        iterations,
+        period_ns: cfg.period_ns,
+        iterations: cfg.iterations,
         round_trip: LatencySummary::of(h),
     };
-    let iox = iceoryx2_ping_pong(&cfg)?;
-    let udp = udp_ping_pong(&cfg)?;
+    let iox = iceoryx2_ping_pong(&back_to_back)?;
+    let udp = udp_ping_pong(&back_to_back)?;
+    let iox_paced = iceoryx2_ping_pong(&paced)?;
     Ok(FloorPair {
         measured_at_s,
-        iceoryx2: row("iceoryx2", &iox),
-        udp: row("udp", &udp),
+        iceoryx2: row("iceoryx2", &back_to_back, &iox),
+        udp: row("udp", &back_to_back, &udp),
+        paced: row("iceoryx2", &paced, &iox_paced),
     })
 }

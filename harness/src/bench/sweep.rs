@@ -129,9 +129,9 @@ pub struct SweepRow {
     pub unexplained: u64,
     /// Seconds between this run's start and its floor's measurement.
     pub floor_age_s: f64,
-    /// `round_trip.p50 / (floor p50 + compute.p50)`.
+    /// `round_trip.p50 / (paced floor p50 + compute.p50)`.
     pub overhead_p50: f64,
-    /// `round_trip.p99 / (floor p99 + compute.p99)`.
+    /// `round_trip.p99 / (paced floor p99 + compute.p99)`.
     pub overhead_p99: f64,
 }
 
@@ -147,7 +147,7 @@ impl SweepRow {
         let s = planned.scenario;
         let round_trip = latency(report, "round_trip");
         let compute = latency(report, "compute");
-        let f = &floor.iceoryx2.round_trip;
+        let f = &floor.paced.round_trip;
         let ratio = |rt: u64, fl: u64, c: u64| rt as f64 / (fl + c).max(1) as f64;
         let d = report.deadline.as_ref();
         SweepRow {
@@ -225,6 +225,8 @@ pub fn run_sweep(
             let floor = measure_floor(
                 plan.floor_iterations,
                 (run.plant_core, run.controller_core),
+                rate,
+                run.duration_s,
                 started,
             )?;
             groups.push(FloorGroup {

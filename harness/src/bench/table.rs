@@ -37,14 +37,23 @@ const CSV_HEADER: [&str; 24] = [
 ];
 
 fn floor_label(f: &FloorRow) -> String {
-    format!("floor {} {} B", f.transport, f.payload_bytes)
+    if f.period_ns == 0 {
+        format!("floor {} {} B", f.transport, f.payload_bytes)
+    } else {
+        format!(
+            "floor {} {} B paced {:.0} Hz",
+            f.transport,
+            f.payload_bytes,
+            1e9 / f.period_ns as f64
+        )
+    }
 }
 
 fn floor_line(s: &mut String, f: &FloorRow) {
     let r = &f.round_trip;
     let _ = writeln!(
         s,
-        "{:<30} {:>8} {:>8} {:>8} {:>8} | {:^35} | {:^35} | {:^34} | {:>8} | {:^13}",
+        "{:<36} {:>8} {:>8} {:>8} {:>8} | {:^35} | {:^35} | {:^34} | {:>8} | {:^13}",
         floor_label(f),
         r.p50,
         r.p99,
@@ -63,7 +72,7 @@ fn run_line(s: &mut String, r: &SweepRow) {
     let part = |p: &str| r.parts_p50.get(p).copied().unwrap_or(0);
     let _ = writeln!(
         s,
-        "{:<30} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8.0} | {:>6.2} {:>6.2}{}",
+        "{:<36} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8.0} | {:>6.2} {:>6.2}{}",
         r.scenario,
         r.round_trip.p50,
         r.round_trip.p99,
@@ -91,12 +100,12 @@ fn run_line(s: &mut String, r: &SweepRow) {
 
 /// The table as text: values in ns, misses by cause (plant woke late, state
 /// late, compute overrun, control late, no control), and the overhead
-/// `rt / (iceoryx2 floor + compute)` at p50 and p99.
+/// `rt / (paced iceoryx2 floor + compute)` at p50 and p99.
 pub fn format_table(groups: &[FloorGroup]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<30} {:^35} | {:^35} | {:^35} | {:^34} | {:>8} | {:^13}",
+        "{:<36} {:^35} | {:^35} | {:^35} | {:^34} | {:>8} | {:^13}",
         "",
         "round trip (ns)",
         "compute (ns)",
@@ -107,7 +116,7 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
     );
     let _ = writeln!(
         s,
-        "{:<30} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8} | {:>6} {:>6}",
+        "{:<36} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8} | {:>6} {:>6}",
         "scenario",
         "p50",
         "p99",
@@ -133,6 +142,7 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
     for g in groups {
         floor_line(&mut s, &g.floor.iceoryx2);
         floor_line(&mut s, &g.floor.udp);
+        floor_line(&mut s, &g.floor.paced);
         for r in &g.rows {
             run_line(&mut s, r);
         }
@@ -143,7 +153,11 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
 fn floor_record(f: &FloorRow, rate_hz: f64) -> Vec<String> {
     let r = &f.round_trip;
     let mut v = vec![
-        format!("floor_{}", f.transport),
+        if f.period_ns == 0 {
+            format!("floor_{}", f.transport)
+        } else {
+            format!("floor_{}_paced", f.transport)
+        },
         floor_label(f),
         rate_hz.to_string(),
         String::new(),
@@ -183,6 +197,7 @@ pub fn write_csv(groups: &[FloorGroup], path: &Path) -> Result<(), csv::Error> {
     for g in groups {
         w.write_record(floor_record(&g.floor.iceoryx2, g.rate_hz))?;
         w.write_record(floor_record(&g.floor.udp, g.rate_hz))?;
+        w.write_record(floor_record(&g.floor.paced, g.rate_hz))?;
         for r in &g.rows {
             w.write_record(run_record(r))?;
         }
