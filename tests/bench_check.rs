@@ -205,7 +205,7 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
         "{csv}"
     );
     assert!(group["floor"]["paced"]["period_ns"].as_u64().unwrap() == 1_000_000);
-    assert!(out.join("round_trip_percentiles.svg").is_file());
+    assert!(out.join("round_trip_percentiles_1000hz.svg").is_file());
     assert!(out.join("1k_mann_N4_ns1_poll/report.json").is_file());
 
     // Every ratio exceeds a threshold of 1e-6: a regression, exit 1.

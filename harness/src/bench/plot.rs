@@ -101,8 +101,13 @@ fn percentile_points(h: &Histogram<u64>) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Round-trip latency (µs, log) against percentile (`1/(1−q)`, log), one line per series.
-pub fn plot_percentiles(path: &Path, series: &[(String, Histogram<u64>)]) -> anyhow::Result<()> {
+/// Round-trip latency (µs, log) against percentile (`1/(1−q)`, log), one
+/// line per series; `what` names them in the caption (e.g. the rate).
+pub fn plot_percentiles(
+    path: &Path,
+    what: &str,
+    series: &[(String, Histogram<u64>)],
+) -> anyhow::Result<()> {
     let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
     root.fill(&WHITE)?;
     let lines: Vec<(&String, Vec<(f64, f64)>)> = series
@@ -117,7 +122,7 @@ pub fn plot_percentiles(path: &Path, series: &[(String, Histogram<u64>)]) -> any
     let (y_lo, y_hi) = bounds(lines.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.1)));
     let mut chart = ChartBuilder::on(&root)
         .caption(
-            "round trip by percentile (HdrHistogram)",
+            format!("round trip by percentile (HdrHistogram), {what}"),
             ("sans-serif", 20),
         )
         .margin(12)

@@ -178,18 +178,26 @@ fn write_sweep(args: &BenchArgs, groups: &[FloorGroup], duration_s: f64) -> Resu
     .map_err(harness("writing bench.json"))?;
     write_csv(groups, &out.join("bench.csv"))
         .map_err(|e| harness("writing bench.csv")(e.into()))?;
-    let mut series = Vec::new();
-    for r in groups.iter().flat_map(|g| &g.rows) {
-        if let Some(h) = read_tagged(&r.dir.join("latency.hlog"), "round_trip")
-            .map_err(|e| harness("reading a run's round trips")(e.into()))?
-        {
-            series.push((r.scenario.clone(), h));
+    let mut by_rate: std::collections::BTreeMap<u64, Vec<_>> = Default::default();
+    for g in groups {
+        for r in &g.rows {
+            if let Some(h) = read_tagged(&r.dir.join("latency.hlog"), "round_trip")
+                .map_err(|e| harness("reading a run's round trips")(e.into()))?
+            {
+                by_rate
+                    .entry(g.rate_hz as u64)
+                    .or_default()
+                    .push((r.scenario.clone(), h));
+            }
         }
     }
-    plot_percentiles(&out.join("round_trip_percentiles.svg"), &series)
-        .map_err(harness("plotting the round-trip percentiles"))?;
+    for (rate, series) in &by_rate {
+        let path = out.join(format!("round_trip_percentiles_{rate}hz.svg"));
+        plot_percentiles(&path, &format!("{rate} Hz"), series)
+            .map_err(harness("plotting the round-trip percentiles"))?;
+    }
     println!(
-        "wrote {}/{{bench.json,bench.csv,round_trip_percentiles.svg}} and one run directory per row",
+        "wrote {}/{{bench.json,bench.csv,round_trip_percentiles_<rate>hz.svg}} and one run directory per row",
         out.display()
     );
     Ok(())
