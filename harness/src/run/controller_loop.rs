@@ -116,6 +116,7 @@ struct ControllerLoop<'a> {
     period_ns: u64,
     spin_ns: u64,
     next_tick_ns: Option<u64>,
+    step_end_ns: u64,
     first_ns: u64,
     last_ns: u64,
     progress: Option<String>,
@@ -163,6 +164,7 @@ impl<'a> ControllerLoop<'a> {
             period_ns: period,
             spin_ns: config.spin_ns(),
             next_tick_ns: None,
+            step_end_ns: 0,
             first_ns: 0,
             last_ns: 0,
             progress: progress.then(|| String::with_capacity(256)),
@@ -176,16 +178,22 @@ impl<'a> ControllerLoop<'a> {
         stop: &AtomicBool,
     ) -> anyhow::Result<Option<(StepHeader, StateMsg, u64, u64)>> {
         let peer_timeout = (self.config.run.peer_timeout_ms * 1e6) as u64;
+        // Time away since the last step ended counts as a gap, unless it was
+        // the voluntary sleep below.
+        let mut last = if self.step_end_ns == 0 {
+            now_ns()
+        } else {
+            self.step_end_ns
+        };
         if let Some(next_tick) = self.next_tick_ns {
             // Sleep through most of the period, then spin: a SCHED_FIFO spinner
             // that never sleeps is throttled by the kernel (RT throttling).
             let wake = next_tick.saturating_sub(self.spin_ns);
             if now_ns() < wake {
-                sleep_until_then_spin(wake, 0);
+                last = sleep_until_then_spin(wake, 0);
             }
         }
         let started = now_ns();
-        let mut last = started;
         let mut silent_since = started;
         let mut wait_gap = (0u64, 0u64);
         let mut stop_seen: Option<u64> = None;
@@ -197,14 +205,6 @@ impl<'a> ControllerLoop<'a> {
                 }
             };
             let now = now_ns();
-            if let Some((hdr, msg)) = received {
-                let gap = if wait_gap.1 >= hdr.tick_time_ns {
-                    wait_gap.0
-                } else {
-                    0
-                };
-                return Ok(Some((hdr, msg, now, gap)));
-            }
             let gap = now - last;
             last = now;
             if endpoint.wait_mode() == WaitMode::Poll {
@@ -215,6 +215,14 @@ impl<'a> ControllerLoop<'a> {
                 if gap > wait_gap.0 {
                     wait_gap = (gap, now);
                 }
+            }
+            if let Some((hdr, msg)) = received {
+                let gap = if wait_gap.1 >= hdr.tick_time_ns {
+                    wait_gap.0
+                } else {
+                    0
+                };
+                return Ok(Some((hdr, msg, now, gap)));
             }
             if now - silent_since >= peer_timeout {
                 if !endpoint.peer_alive() {
@@ -323,6 +331,7 @@ impl<'a> ControllerLoop<'a> {
             let t5 = now_ns();
             self.controller.nn_update();
             let t6 = now_ns();
+            self.step_end_ns = t6;
             let step_total = t6 - received_ns;
             self.prev_parts = [step_total, t2 - t1, (t1 - t0) + (t3 - t2), t5 - t4, t6 - t5];
             self.latency.record(

@@ -113,6 +113,8 @@ pub struct DeadlineSummary {
     pub explained_by_host_stall: u64,
     /// Misses no host stall explains: the harness's own.
     pub unexplained: u64,
+    /// The unexplained misses by cause.
+    pub unexplained_by_cause: std::collections::BTreeMap<String, u64>,
     /// The worst misses, latest-first by lateness.
     pub worst: Vec<MissEvent>,
 }
@@ -127,6 +129,7 @@ pub struct DeadlineMonitor {
     streak: u64,
     max_streak: u64,
     by_cause: [u64; 5],
+    unexplained_by_cause: [u64; 5],
     host_stall: u64,
     worst: [Option<MissEvent>; WORST_KEPT],
 }
@@ -143,6 +146,7 @@ impl DeadlineMonitor {
             streak: 0,
             max_streak: 0,
             by_cause: [0; 5],
+            unexplained_by_cause: [0; 5],
             host_stall: 0,
             worst: [None; WORST_KEPT],
         }
@@ -219,6 +223,8 @@ impl DeadlineMonitor {
         self.by_cause[event.cause as usize] += 1;
         if event.host_stall {
             self.host_stall += 1;
+        } else {
+            self.unexplained_by_cause[event.cause as usize] += 1;
         }
         let slot = self.worst.iter().position(Option::is_none).or_else(|| {
             let (i, least) = self
@@ -265,6 +271,10 @@ impl DeadlineMonitor {
                 .collect(),
             explained_by_host_stall: self.host_stall,
             unexplained: self.misses - self.host_stall,
+            unexplained_by_cause: MissCause::ALL
+                .iter()
+                .map(|c| (c.name().to_string(), self.unexplained_by_cause[*c as usize]))
+                .collect(),
             worst,
         }
     }
