@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use controller::{ControllerKind, WRegressor};
+use controller::{ControllerKind, ControllerParams, WRegressor};
 use serde::{Deserialize, Serialize};
 
 /// Which plant closes the loop.
@@ -145,23 +145,25 @@ pub struct ControllerSection {
 }
 
 impl Default for ControllerSection {
+    /// The paper's controller: [`ControllerParams::default`], `K_v = K_r = 1`, seed 0.
     fn default() -> ControllerSection {
+        let p = ControllerParams::default();
         ControllerSection {
-            kind: ControllerKind::Mann,
-            n_hidden: 4,
-            n_s: 1,
-            c_w: 0.75,
-            w_q: 1.0,
-            w_regressor: WRegressor::Sigma,
-            gamma_w: 10.0,
-            gamma_v: 10.0,
-            kappa: 0.0,
-            k_z: 0.0,
-            z_m: 0.0,
+            kind: p.kind,
+            n_hidden: p.n_hidden,
+            n_s: p.n_s,
+            c_w: p.c_w,
+            w_q: p.w_q,
+            w_regressor: p.w_regressor,
+            gamma_w: p.gamma_w,
+            gamma_v: p.gamma_v,
+            kappa: p.kappa,
+            k_z: p.k_z,
+            z_m: p.z_m,
             k_v: 1.0,
             k_r: 1.0,
-            u_min: None,
-            u_max: None,
+            u_min: p.u_min,
+            u_max: p.u_max,
             seed: 0,
             init_weights: None,
         }

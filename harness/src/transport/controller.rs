@@ -3,11 +3,12 @@
 
 use core::time::Duration;
 
+use super::endpoint::{Side, open_side};
 use super::error::{OpenError, ReceiveError, SendError};
 use super::handshake::Handshake;
-use super::link::{Direction, Link, Published, WaitMode};
+use super::link::{Link, Published, WaitMode};
 use super::peer::PeerStatus;
-use super::services::{RunId, ServiceNames};
+use super::services::RunId;
 use super::wire::{ControlMsg, Hello, HelloAck, StateMsg, StepHeader};
 
 /// Configures and opens a [`ControllerEndpoint`].
@@ -26,30 +27,7 @@ impl ControllerEndpointBuilder {
 
     /// Creates the node and opens (or creates) all services of the run.
     pub fn open_or_create(self) -> Result<ControllerEndpoint, OpenError> {
-        let names = ServiceNames::new(self.run_id);
-        let node = super::node::create_node("mannhil-controller")?;
-        let hello = Handshake::open(
-            &node,
-            ("hello_ack", &names.hello_ack),
-            ("hello", &names.hello),
-        )?;
-        let link = Link::open(
-            node,
-            self.run_id.0,
-            self.mode,
-            Direction {
-                leaf: "control",
-                event_leaf: "control_event",
-                step: &names.control,
-                event: &names.control_event,
-            },
-            Direction {
-                leaf: "state",
-                event_leaf: "state_event",
-                step: &names.state,
-                event: &names.state_event,
-            },
-        )?;
+        let (hello, link) = open_side(Side::Controller, self.run_id, self.mode)?;
         Ok(ControllerEndpoint {
             run_id: self.run_id,
             mode: self.mode,

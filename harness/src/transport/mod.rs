@@ -14,6 +14,7 @@
 //! struct out. Nothing allocates per step.
 
 mod controller;
+mod endpoint;
 mod error;
 mod handshake;
 mod link;

@@ -3,11 +3,12 @@
 
 use core::time::Duration;
 
+use super::endpoint::{Side, open_side};
 use super::error::{OpenError, ReceiveError, SendError};
 use super::handshake::Handshake;
-use super::link::{Direction, Link, Published, WaitMode};
+use super::link::{Link, Published, WaitMode};
 use super::peer::PeerStatus;
-use super::services::{RunId, ServiceNames};
+use super::services::RunId;
 use super::wire::{ControlMsg, Hello, HelloAck, StateMsg, StepHeader};
 
 /// Configures and opens a [`PlantEndpoint`].
@@ -26,30 +27,7 @@ impl PlantEndpointBuilder {
 
     /// Creates the node and opens (or creates) all services of the run.
     pub fn open_or_create(self) -> Result<PlantEndpoint, OpenError> {
-        let names = ServiceNames::new(self.run_id);
-        let node = super::node::create_node("mannhil-plant")?;
-        let hello = Handshake::open(
-            &node,
-            ("hello", &names.hello),
-            ("hello_ack", &names.hello_ack),
-        )?;
-        let link = Link::open(
-            node,
-            self.run_id.0,
-            self.mode,
-            Direction {
-                leaf: "state",
-                event_leaf: "state_event",
-                step: &names.state,
-                event: &names.state_event,
-            },
-            Direction {
-                leaf: "control",
-                event_leaf: "control_event",
-                step: &names.control,
-                event: &names.control_event,
-            },
-        )?;
+        let (hello, link) = open_side(Side::Plant, self.run_id, self.mode)?;
         Ok(PlantEndpoint {
             run_id: self.run_id,
             mode: self.mode,
