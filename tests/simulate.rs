@@ -168,3 +168,27 @@ fn a_linear_plant_without_its_matrices_is_rejected_naming_the_key() {
         text(&output)
     );
 }
+
+#[test]
+fn a_run_that_ends_before_the_first_change_has_no_peak_or_settling_time() {
+    let out = tempfile::tempdir().unwrap();
+    let cfg = config("ex1_mann_n4.toml");
+    let output = run(
+        &[
+            "simulate",
+            cfg.to_str().unwrap(),
+            "--set",
+            "run.duration_s=3",
+            "--out",
+            out.path().to_str().unwrap(),
+        ],
+        LIMIT,
+    );
+    assert!(output.status.success(), "{:?}", text(&output));
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("metrics.json")).unwrap())
+            .unwrap();
+    assert!(metrics["peak_deviation_deg"].is_null(), "{metrics}");
+    assert!(metrics["settling_time_s"].is_null(), "{metrics}");
+    assert_eq!(metrics["steps"], 3000);
+}

@@ -71,14 +71,16 @@ pub fn describe_scenario(config: &ScenarioConfig) -> String {
 }
 
 fn seconds(value: Option<f64>) -> String {
-    value.map_or_else(|| "never".into(), |s| format!("{s:.3} s"))
+    value.map_or_else(|| "–".into(), |s| format!("{s:.3} s"))
 }
 
 /// The SPEC §3 metrics in a few lines.
 pub fn metrics_summary(metrics: &Metrics) -> String {
+    let peak = metrics
+        .peak_deviation_deg
+        .map_or_else(|| "–".into(), |p| format!("{p:.4}°"));
     let mut text = format!(
-        "  peak deviation      {:.4}°  (after the first change)\n  settling time       {} after the first change, {} after the second\n  max tracking error  {:.6}",
-        metrics.peak_deviation_deg,
+        "  peak deviation      {peak}  (after the first change)\n  settling time       {} after the first change, {} after the second  (–: never settled, or not reached)\n  max tracking error  {:.6}",
         seconds(metrics.settling_time_s),
         seconds(metrics.settling_time_2_s),
         metrics.max_tracking_error,

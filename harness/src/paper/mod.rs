@@ -175,7 +175,7 @@ pub fn run_experiments(
             role: scenario.role,
             config: scenario.name,
             n_hidden,
-            peak_deviation_deg: Summary::of(metrics.iter().map(|m| Some(m.peak_deviation_deg))),
+            peak_deviation_deg: Summary::of(metrics.iter().map(|m| m.peak_deviation_deg)),
             settling_time_s: Summary::of(metrics.iter().map(|m| m.settling_time_s)),
             settling_time_2_s: Summary::of(metrics.iter().map(|m| m.settling_time_2_s)),
             seeds: metrics,

@@ -37,7 +37,12 @@ pub fn reductions(results: &[ScenarioResult]) -> Vec<Reduction> {
                 .seeds
                 .iter()
                 .zip(&base.seeds)
-                .filter(|(c, b)| c.peak_deviation_deg < b.peak_deviation_deg)
+                .filter(
+                    |(c, b)| match (c.peak_deviation_deg, b.peak_deviation_deg) {
+                        (Some(c), Some(b)) => c < b,
+                        _ => false,
+                    },
+                )
                 .count();
             out.push(Reduction {
                 example: base.example,

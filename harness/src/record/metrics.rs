@@ -5,8 +5,9 @@ use serde::{Deserialize, Serialize};
 /// `metrics.json` (SPEC §3 names; angles in degrees).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
-    /// `max |y − s|` over `t ≥` the first abrupt change, degrees.
-    pub peak_deviation_deg: f64,
+    /// `max |y − s|` over `t ≥` the first abrupt change, degrees; `null`
+    /// when the run ended before it.
+    pub peak_deviation_deg: Option<f64>,
     /// Time from the first change until `|y − s| ≤ 0.01 |s|` holds up to the
     /// second change, s; `null` if it never settles.
     pub settling_time_s: Option<f64>,
@@ -53,7 +54,7 @@ pub struct MetricsAccumulator {
     output: usize,
     h: f64,
     peak_from: f64,
-    peak: f64,
+    peak: Option<f64>,
     max_tracking_error: f64,
     windows: [Option<Window>; 2],
     diverged_at: Option<f64>,
@@ -76,7 +77,7 @@ impl MetricsAccumulator {
             output,
             h,
             peak_from: changes.first().copied().unwrap_or(0.0),
-            peak: 0.0,
+            peak: None,
             max_tracking_error: 0.0,
             windows: [window(0), window(1)],
             diverged_at: None,
@@ -103,7 +104,7 @@ impl MetricsAccumulator {
         let deviation = (x[self.output] - s).abs();
         let tolerance = 0.5 * self.h;
         if t >= self.peak_from - tolerance {
-            self.peak = self.peak.max(deviation);
+            self.peak = Some(self.peak.map_or(deviation, |p| p.max(deviation)));
         }
         for window in self.windows.iter_mut().flatten() {
             if t >= window.start - tolerance && t < window.end - tolerance {
@@ -124,7 +125,7 @@ impl MetricsAccumulator {
                 .and_then(|w| w.settling_time(self.h))
         };
         Metrics {
-            peak_deviation_deg: self.peak.to_degrees(),
+            peak_deviation_deg: self.peak.map(f64::to_degrees),
             settling_time_s: if self.diverged_at.is_some() {
                 None
             } else {
