@@ -455,16 +455,29 @@ impl<'a> ControllerLoop<'a> {
             }
             first_unseen = prev.tick + 1;
         }
-        if delta > 0 {
-            // Lost states: the controller or the plant was away (their gaps
-            // tell). Skipped ticks: the plant woke at least a deadline late,
-            // which is how long it was kept from its CPU.
-            let (cause, evidence) = if matches!(class, SeqClass::Lost(_)) {
-                (MissCause::NoControl, msg.max_gap_ns.max(own_gap))
-            } else {
-                (MissCause::PlantWokeLate, self.monitor.deadline_ns())
-            };
-            self.monitor.unseen(first_unseen, delta, cause, evidence);
+        // The unseen ticks are states lost in the ring (the seq jumped) and
+        // ticks the plant skipped (the tick jumped further). Lost states: the
+        // controller or the plant was away, their gaps tell. Skipped ticks:
+        // the plant woke at least a deadline late, kept from its CPU that long.
+        let lost = match class {
+            SeqClass::Lost(k) => k.min(delta),
+            _ => 0,
+        };
+        let skipped = delta - lost;
+        let deadline = self.monitor.deadline_ns();
+        if lost > 0 {
+            let plant_stalled = if skipped > 0 { deadline } else { 0 };
+            let evidence = msg.max_gap_ns.max(own_gap).max(plant_stalled);
+            self.monitor
+                .unseen(first_unseen, lost, MissCause::NoControl, evidence);
+        }
+        if skipped > 0 {
+            self.monitor.unseen(
+                first_unseen + lost,
+                skipped,
+                MissCause::PlantWokeLate,
+                deadline,
+            );
         }
     }
 
