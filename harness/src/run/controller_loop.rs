@@ -502,3 +502,88 @@ impl<'a> ControllerLoop<'a> {
         let _ = err.flush();
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::plant_loop::PREV_ON_TIME;
+
+    const MS: u64 = 1_000_000;
+
+    fn seen(l: &mut ControllerLoop<'_>, tick: u64, gap: u64) {
+        l.pending = Some(TickTimes {
+            tick,
+            tick_ns: tick * MS,
+            wake_ns: tick * MS + 1_000,
+            state_published_ns: tick * MS + 2_000,
+            state_received_ns: tick * MS + 3_000,
+            control_published_ns: tick * MS + 4_000,
+            max_gap_ns: gap,
+        });
+    }
+
+    fn state(tick: u64, seq: u64, misses: u64, prev_status: u32) -> (StepHeader, StateMsg) {
+        let hdr = StepHeader {
+            tick,
+            seq,
+            tick_time_ns: tick * MS,
+            ..StepHeader::default()
+        };
+        let msg = StateMsg {
+            misses,
+            prev_status,
+            prev_control_receive_ns: (tick - 1) * MS + 5_000,
+            ..StateMsg::default()
+        };
+        (hdr, msg)
+    }
+
+    /// Feeds the state message of (`tick`, `seq`) to the loop as `run` does.
+    fn settle(
+        l: &mut ControllerLoop<'_>,
+        tick: u64,
+        seq: u64,
+        misses: u64,
+        prev: u32,
+        own_gap: u64,
+    ) {
+        let (hdr, msg) = state(tick, seq, misses, prev);
+        let class = l.seq.observe(seq);
+        l.settle_previous(&hdr, &msg, class, own_gap);
+    }
+
+    #[test]
+    fn every_tick_is_met_or_missed_and_unseen_ticks_are_split_by_why() {
+        let config = ScenarioConfig::default();
+        let scenario = Scenario::build(&config).unwrap();
+        let mut l = ControllerLoop::new(&config, scenario, 3, 1, false);
+        // Ticks 0..=1 seen and on time.
+        l.seq.observe(0);
+        seen(&mut l, 0, 0);
+        settle(&mut l, 1, 1, 0, PREV_ON_TIME, 0);
+        seen(&mut l, 1, 0);
+        // Tick 1 missed; tick 2 next.
+        settle(&mut l, 2, 2, 1, PREV_MISSED, 0);
+        seen(&mut l, 2, 0);
+        // States of ticks 3..=5 lost in the ring while the controller was away 5 ms.
+        settle(&mut l, 6, 6, 5, PREV_MISSED, 5 * MS);
+        seen(&mut l, 6, 0);
+        // The plant skipped ticks 7 and 8 (no state published: the seq goes on).
+        settle(&mut l, 9, 7, 7, PREV_MISSED, 0);
+        seen(&mut l, 9, 0);
+        let s = l.monitor.summary(0, 0);
+        assert_eq!(s.met, 2, "ticks 0 and 6 met their deadlines: {s:?}");
+        assert_eq!(s.misses, 7, "{s:?}");
+        assert_eq!(s.by_cause["no_control"], 3, "the three lost states");
+        assert_eq!(s.by_cause["plant_woke_late"], 2, "the two skipped ticks");
+        assert_eq!(
+            s.unexplained, 2,
+            "ticks 1 and 2 missed with no stall in sight: {s:?}"
+        );
+        assert_eq!(
+            l.latency.get(Row::RoundTrip).len(),
+            1,
+            "only tick 0 has a known round trip"
+        );
+    }
+}
