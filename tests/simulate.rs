@@ -9,7 +9,8 @@ const LIMIT: Duration = Duration::from_secs(120);
 #[test]
 fn example_one_mann_reproduces_the_oracle_fixture_to_1e9() {
     let out = tempfile::tempdir().unwrap();
-    let init = shared().join("fixtures/oracle/ex1_mann_N4_init.json");
+    assert!(shared().join("fixtures/oracle/ex1_mann_N4_init.json").is_file());
+    // mannhil runs in the repository root: a --set path is relative to it.
     let output = run(
         &[
             "simulate",
@@ -17,7 +18,7 @@ fn example_one_mann_reproduces_the_oracle_fixture_to_1e9() {
             "--set",
             "run.duration_s=12",
             "--set",
-            &format!("controller.init_weights={:?}", init.to_str().unwrap()),
+            "controller.init_weights=../shared/fixtures/oracle/ex1_mann_N4_init.json",
             "--out",
             out.path().to_str().unwrap(),
         ],
