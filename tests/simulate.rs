@@ -9,7 +9,11 @@ const LIMIT: Duration = Duration::from_secs(120);
 #[test]
 fn example_one_mann_reproduces_the_oracle_fixture_to_1e9() {
     let out = tempfile::tempdir().unwrap();
-    assert!(shared().join("fixtures/oracle/ex1_mann_N4_init.json").is_file());
+    assert!(
+        shared()
+            .join("fixtures/oracle/ex1_mann_N4_init.json")
+            .is_file()
+    );
     // mannhil runs in the repository root: a --set path is relative to it.
     let output = run(
         &[
