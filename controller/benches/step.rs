@@ -5,29 +5,28 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use controller::{
-    AdaptiveControl, Controller, ControllerKind, ControllerParams, Design, Weights, b747_plant,
-};
+use controller::{AdaptiveControl, Controller, ControllerKind, ControllerParams, Design, Weights};
 use criterion::{Criterion, criterion_group, criterion_main};
+use plant::{LinearModel, Plant, Uncertainty};
 
 const HIDDEN: [usize; 4] = [4, 16, 64, 256];
 const SLOTS: [usize; 3] = [1, 4, 16];
 const TICKS: usize = 2000;
 
-/// 2 s of states of the b747 under the paper MANN with example 1's uncertainty
-/// (`C_f = 5`, i.e. after the 5 s change) and a 3° step: realistic controller inputs.
+/// The 2 s of B747 states after example 1's change at 5 s, under the paper
+/// MANN and a 3° step (the `plant` crate's RK4): realistic controller inputs.
 fn trajectory(s: f64) -> Vec<[f64; 3]> {
-    let (a, b, b_r) = b747_plant();
+    let uncertainty = Uncertainty::example(1).expect("example 1");
+    let mut plant = Plant::new(LinearModel::b747(), uncertainty, 10, 0.001).expect("b747");
     let mut ctrl = controller(ControllerKind::Mann, 4, 1);
-    let mut x = nalgebra::DVector::<f64>::zeros(3);
     let mut out = Vec::with_capacity(TICKS);
-    for _ in 0..TICKS {
-        out.push([x[0], x[1], x[2]]);
-        let u = ctrl.step(x.as_slice(), s)[0];
-        for _ in 0..10 {
-            let dx = &a * &x + &b * (u + 5.0 * x.dot(&x)) + &b_r * s;
-            x += dx * 1e-4;
+    while out.len() < TICKS {
+        let x = plant.state();
+        if plant.time() >= 5.0 {
+            out.push([x[0], x[1], x[2]]);
         }
+        let u = ctrl.step(x, s)[0];
+        plant.advance(&[u], s);
     }
     out
 }

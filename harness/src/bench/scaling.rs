@@ -6,14 +6,16 @@ use std::hint::black_box;
 
 use controller::{
     AdaptiveControl, Controller, ControllerError, ControllerKind, ControllerParams, Design,
-    DesignError, Weights, b747_plant,
+    DesignError, Weights,
 };
-use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
 use super::fit::{LinearFit, least_squares};
 use super::matrix::kind_name;
 use crate::clock::now_ns;
+use crate::closed_loop::run_closed_loop;
+use crate::config::ScenarioConfig;
+use crate::scenario::{Scenario, ScenarioError};
 
 /// Ticks of replayed plant states the timed steps cycle through.
 const TICKS: usize = 2000;
@@ -27,6 +29,9 @@ pub enum ScalingError {
     /// A controller could not be built.
     #[error("controller: {0}")]
     Controller(#[from] ControllerError),
+    /// The example-1 scenario whose states feed the steps could not be built.
+    #[error("scenario: {0}")]
+    Scenario(#[from] ScenarioError),
 }
 
 /// The grid and the repetitions.
@@ -100,21 +105,26 @@ pub struct ScalingFit {
     pub fit: LinearFit,
 }
 
-/// Plant states of the paper's B747 under a MANN(4, 1) with example 1's
-/// uncertainty after its first change and a 3° step: realistic inputs.
-fn trajectory(design: &Design, s: f64) -> Result<Vec<[f64; 3]>, ScalingError> {
-    let (a, b, b_r) = b747_plant();
-    let mut ctrl = controller(ControllerKind::Mann, 4, 1, design)?;
-    let mut x = DVector::<f64>::zeros(3);
+/// The plant states of the paper's example 1 (MANN, 3° step, 1 kHz) in the
+/// [`TICKS`] ticks after its change at 5 s, from the closed loop `simulate`
+/// runs: realistic inputs.
+fn trajectory() -> Result<Vec<[f64; 3]>, ScalingError> {
+    let config = ScenarioConfig::default();
+    let mut scenario = Scenario::build(&config)?;
     let mut out = Vec::with_capacity(TICKS);
-    for _ in 0..TICKS {
-        out.push([x[0], x[1], x[2]]);
-        let u = ctrl.step(x.as_slice(), s)[0];
-        for _ in 0..10 {
-            let dx = &a * &x + &b * (u + 5.0 * x.dot(&x)) + &b_r * s;
-            x += dx * 1e-4;
-        }
-    }
+    let first = (5.0 * config.run.rate_hz) as u64;
+    let (_, outcome) = run_closed_loop(
+        &mut scenario,
+        first + TICKS as u64,
+        config.plant.output_index,
+        |row| -> Result<(), std::convert::Infallible> {
+            if row.t >= 5.0 {
+                out.push([row.x[0], row.x[1], row.x[2]]);
+            }
+            Ok(())
+        },
+    );
+    let Ok(()) = outcome;
     Ok(out)
 }
 
@@ -187,7 +197,7 @@ pub fn run_scaling(
     mut progress: impl FnMut(),
 ) -> Result<Vec<ScalingPoint>, ScalingError> {
     let design = Design::b747(1.0, 1.0, 0.001)?;
-    let xs = trajectory(&design, 3f64.to_radians())?;
+    let xs = trajectory()?;
     let mut points = Vec::new();
     for &n_hidden in &grid.hidden {
         for &n_s in &grid.slots {
