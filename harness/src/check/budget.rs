@@ -69,19 +69,9 @@ impl Gate {
 
 /// Why there were the misses there were: causes, host stalls, the worst one.
 fn miss_why(d: &DeadlineSummary) -> String {
-    let causes: Vec<String> = d
-        .by_cause
-        .iter()
-        .filter(|(_, n)| **n > 0)
-        .map(|(c, n)| format!("{c} {n}"))
-        .collect();
     let mut why = format!(
         "by cause: {}; host stalls explain {} of {} misses",
-        if causes.is_empty() {
-            "none".to_string()
-        } else {
-            causes.join(", ")
-        },
+        d.causes_text(),
         d.explained_by_host_stall,
         d.misses
     );

@@ -119,6 +119,23 @@ pub struct DeadlineSummary {
     pub worst: Vec<MissEvent>,
 }
 
+impl DeadlineSummary {
+    /// The non-zero causes as `cause n, cause n`, or `none`.
+    pub fn causes_text(&self) -> String {
+        let causes: Vec<String> = self
+            .by_cause
+            .iter()
+            .filter(|(_, n)| **n > 0)
+            .map(|(c, n)| format!("{c} {n}"))
+            .collect();
+        if causes.is_empty() {
+            "none".to_string()
+        } else {
+            causes.join(", ")
+        }
+    }
+}
+
 /// Accumulates misses, streaks and the worst events without allocating.
 #[derive(Debug, Clone)]
 pub struct DeadlineMonitor {

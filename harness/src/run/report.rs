@@ -214,23 +214,13 @@ impl RunReport {
             );
         }
         if let Some(d) = &self.deadline {
-            let causes: Vec<String> = d
-                .by_cause
-                .iter()
-                .filter(|(_, n)| **n > 0)
-                .map(|(c, n)| format!("{c} {n}"))
-                .collect();
             let _ = writeln!(
                 s,
                 "  deadline misses {} (host stalls explain {}, unexplained {}; {}), longest streak {}, overruns {}, late discarded {}",
                 d.misses,
                 d.explained_by_host_stall,
                 d.unexplained,
-                if causes.is_empty() {
-                    "none".to_string()
-                } else {
-                    causes.join(", ")
-                },
+                d.causes_text(),
                 d.max_streak,
                 d.overruns,
                 d.late_discarded
