@@ -40,7 +40,7 @@ fn paper_reproduces_the_spec_reference_medians_and_mann_wins_every_seed() {
             .map(|s| s["peak_deviation_deg"]["median"].as_f64().unwrap())
             .unwrap()
     };
-    // SPEC §3: an independent implementation's medians over 40 seeds.
+    // docs/model.md §3: an independent implementation's medians over 40 seeds.
     for (example, role, reference) in [
         (1, "nn_i", 0.431),
         (1, "nn_ii", 0.404),
@@ -52,7 +52,7 @@ fn paper_reproduces_the_spec_reference_medians_and_mann_wins_every_seed() {
         let got = median(example, role);
         assert!(
             (got - reference).abs() / reference < 0.05,
-            "example {example} {role}: median peak {got} vs SPEC §3 {reference}"
+            "example {example} {role}: median peak {got} vs docs/model.md §3 {reference}"
         );
     }
     for red in report["reductions"].as_array().unwrap() {

@@ -2,18 +2,14 @@
 
 use std::time::Duration;
 
-use mannhil_e2e::{compare_trajectories, config, run, shared, text};
+use mannhil_e2e::{compare_trajectories, config, fixture, run, text};
 
 const LIMIT: Duration = Duration::from_secs(120);
 
 #[test]
 fn example_one_mann_reproduces_the_oracle_fixture_to_1e9() {
     let out = tempfile::tempdir().unwrap();
-    assert!(
-        shared()
-            .join("fixtures/oracle/ex1_mann_N4_init.json")
-            .is_file()
-    );
+    fixture("oracle/ex1_mann_N4_init.json");
     // mannhil runs in the repository root: a --set path is relative to it.
     let output = run(
         &[
@@ -22,7 +18,7 @@ fn example_one_mann_reproduces_the_oracle_fixture_to_1e9() {
             "--set",
             "run.duration_s=12",
             "--set",
-            "controller.init_weights=../shared/fixtures/oracle/ex1_mann_N4_init.json",
+            "controller.init_weights=tests/fixtures/oracle/ex1_mann_N4_init.json",
             "--out",
             out.path().to_str().unwrap(),
         ],
@@ -31,7 +27,7 @@ fn example_one_mann_reproduces_the_oracle_fixture_to_1e9() {
     assert!(output.status.success(), "{:?}", text(&output));
     let ours = std::fs::read_to_string(out.path().join("trajectory.csv")).unwrap();
     let oracle =
-        std::fs::read_to_string(shared().join("fixtures/oracle/ex1_mann_N4_12s.csv")).unwrap();
+        std::fs::read_to_string(fixture("oracle/ex1_mann_N4_12s.csv")).unwrap();
     let (worst, at) = compare_trajectories(&ours, &oracle, 1e-9);
     eprintln!("largest difference from the oracle: {worst:e} at {at}");
 }

@@ -1,5 +1,5 @@
 //! Criterion benchmarks of the MANN and NN step and of each of its timed parts
-//! (SPEC §4: forward = observe + control, memory_read, memory_write, nn_update),
+//! (docs/timing.md: forward = observe + control, memory_read, memory_write, nn_update),
 //! for N ∈ {4, 16, 64, 256} × n_s ∈ {1, 4, 16} on the paper's b747 design.
 
 use std::hint::black_box;

@@ -1,4 +1,4 @@
-//! The step interface shared by every controller, split into the parts SPEC §4 times.
+//! The step interface shared by every controller, split into the parts docs/timing.md times.
 
 use crate::weights::Weights;
 
@@ -9,23 +9,23 @@ use crate::weights::Weights;
 /// which may be sent before the updates. `memory_write` and `nn_update` must
 /// both come after `control` and before the next `observe`; they read only
 /// values frozen by `control` (`a`, `p`, `z`, `q_μ`, `r = Ŵ q_μᵀ` with the
-/// start-of-tick `Ŵ`), so SPEC §2's "all right-hand sides at the start of the
+/// start-of-tick `Ŵ`), so docs/model.md §2's "all right-hand sides at the start of the
 /// tick" holds in the order `memory_write` then `nn_update` (and in the other).
 /// No method allocates.
 pub trait AdaptiveControl {
-    /// SPEC §2 steps 1–2: stores `x_k`, `s_k`; `e = x_k − x_ref`, `p = V̂ᵀ x + b̂_v`, `a = σ(p)`.
+    /// docs/model.md §2 steps 1–2: stores `x_k`, `s_k`; `e = x_k − x_ref`, `p = V̂ᵀ x + b̂_v`, `a = σ(p)`.
     ///
     /// Panics if `x` does not have length [`n`](AdaptiveControl::n).
     fn observe(&mut self, x: &[f64], s: f64);
-    /// SPEC §2 step 3: `z = softmax(μᵀ a)`, `M_r = μ z`; a no-op for the plain NN (`M_r = 0`).
+    /// docs/model.md §2 step 3: `z = softmax(μᵀ a)`, `M_r = μ z`; a no-op for the plain NN (`M_r = 0`).
     fn memory_read(&mut self);
-    /// SPEC §2 steps 4–7: `u_ad`, `u_bl = −K x`, `v`, the (clamped) `u`, and `q_μ = eᵀ P B`; returns `u`.
+    /// docs/model.md §2 steps 4–7: `u_ad`, `u_bl = −K x`, `v`, the (clamped) `u`, and `q_μ = eᵀ P B`; returns `u`.
     fn control(&mut self) -> &[f64];
-    /// SPEC §2 step 8, Memory Write (forward Euler); a no-op for the plain NN.
+    /// docs/model.md §2 step 8, Memory Write (forward Euler); a no-op for the plain NN.
     fn memory_write(&mut self);
-    /// SPEC §2 step 8, the `Ŵ, b̂_w, V̂, b̂_v` updates (forward Euler) and `x_ref ← Φ x_ref + Γ s`.
+    /// docs/model.md §2 step 8, the `Ŵ, b̂_w, V̂, b̂_v` updates (forward Euler) and `x_ref ← Φ x_ref + Γ s`.
     fn nn_update(&mut self);
-    /// A whole tick in SPEC order; returns `u_k`.
+    /// A whole tick in the order of docs/model.md Â§2; returns `u_k`.
     fn step(&mut self, x: &[f64], s: f64) -> &[f64] {
         self.observe(x, s);
         self.memory_read();

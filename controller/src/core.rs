@@ -1,4 +1,4 @@
-//! The NN part shared by both controllers: SPEC §2 steps 1–2 and 4–8 (all but the memory).
+//! The NN part shared by both controllers: docs/model.md §2 steps 1–2 and 4–8 (all but the memory).
 
 use crate::design::Design;
 use crate::error::ControllerError;
@@ -114,20 +114,20 @@ impl NnCore {
         })
     }
 
-    /// SPEC §2 steps 1–2.
+    /// docs/model.md §2 steps 1–2.
     pub(crate) fn observe(&mut self, x: &[f64], s: f64) {
         let n = self.x.len();
         assert_eq!(x.len(), n, "observe: state has the wrong length");
         self.x.copy_from_slice(x);
         self.s = s;
-        // SPEC §2.1: e = x_k − x_ref (paper: e = x − x_ref).
+        // docs/model.md §2.1: e = x_k − x_ref (paper: e = x − x_ref).
         let mut e2 = 0.0;
         for ((e, xi), xr) in self.e.iter_mut().zip(x).zip(&self.x_ref) {
             *e = xi - xr;
             e2 += *e * *e;
         }
         self.e_norm = e2.sqrt();
-        // SPEC §2.2: p = V̂ᵀ x_k + b̂_v, a = σ(p) (paper eq. writevec, x̃ = x).
+        // docs/model.md §2.2: p = V̂ᵀ x_k + b̂_v, a = σ(p) (paper eq. writevec, x̃ = x).
         let columns = self.weights.v.as_slice().chunks_exact(n);
         let outs = self.p.iter_mut().zip(self.a.iter_mut());
         for ((col, bv), (p, a)) in columns.zip(self.weights.b_v.iter()).zip(outs) {
@@ -136,12 +136,12 @@ impl NnCore {
         }
     }
 
-    /// SPEC §2 steps 4–7, plus the start-of-tick products step 8 needs.
+    /// docs/model.md §2 steps 4–7, plus the start-of-tick products step 8 needs.
     pub(crate) fn control(&mut self) -> &[f64] {
         let n = self.x.len();
         let nh = self.a.len();
         let w = self.weights.w.as_slice();
-        // SPEC §2.4: u_ad = −(Ŵᵀ (a + M_r) + b̂_w) (paper eq. memop, "NN Output").
+        // docs/model.md §2.4: u_ad = −(Ŵᵀ (a + M_r) + b̂_w) (paper eq. memop, "NN Output").
         for ((am, a), mr) in self.a_m.iter_mut().zip(&self.a).zip(&self.m_r) {
             *am = a + mr;
         }
@@ -153,13 +153,13 @@ impl NnCore {
         {
             *u_ad = -(dot(col, &self.a_m) + bw);
         }
-        // SPEC §2.5: v = −k_z (‖Ŵ‖_F + ‖V̂‖_F + Z_m) ‖e‖ (paper eq. robterm); exactly 0 when k_z = 0.
+        // docs/model.md §2.5: v = −k_z (‖Ŵ‖_F + ‖V̂‖_F + Z_m) ‖e‖ (paper eq. robterm); exactly 0 when k_z = 0.
         let v = if self.k_z == 0.0 {
             0.0
         } else {
             -self.k_z * (self.weights.w.norm() + self.weights.v.norm() + self.z_m) * self.e_norm
         };
-        // SPEC §2.5–2.6: u_bl = −K x_k, u = clamp(u_bl + u_ad + v) (paper eq. claw).
+        // docs/model.md §2.5–2.6: u_bl = −K x_k, u = clamp(u_bl + u_ad + v) (paper eq. claw).
         for ((u, u_ad), k) in self
             .u
             .iter_mut()
@@ -168,7 +168,7 @@ impl NnCore {
         {
             *u = (-dot(k, &self.x) + u_ad + v).clamp(self.u_lo, self.u_hi);
         }
-        // SPEC §2.7: q_μ = eᵀ P B (paper §MRAC).
+        // docs/model.md §2.7: q_μ = eᵀ P B (paper §MRAC).
         for (q, col) in self
             .q
             .iter_mut()
@@ -176,7 +176,7 @@ impl NnCore {
         {
             *q = dot(&self.e, col);
         }
-        // Start-of-tick products of SPEC §2.8: r = Ŵ q_μᵀ, d = a ⊙ (1 − a), g = r ⊙ d.
+        // Start-of-tick products of docs/model.md §2.8: r = Ŵ q_μᵀ, d = a ⊙ (1 − a), g = r ⊙ d.
         self.r.fill(0.0);
         for (col, q) in w.chunks_exact(nh).zip(&self.q) {
             for (r, wjk) in self.r.iter_mut().zip(col) {
@@ -196,7 +196,7 @@ impl NnCore {
         &self.u
     }
 
-    /// SPEC §2 step 8 without the Memory Write: `Ŵ, b̂_w, V̂, b̂_v` and `x_ref`.
+    /// docs/model.md §2 step 8 without the Memory Write: `Ŵ, b̂_w, V̂, b̂_v` and `x_ref`.
     pub(crate) fn nn_update(&mut self) {
         let h = self.design.h;
         let n = self.x.len();
@@ -205,7 +205,7 @@ impl NnCore {
             WRegressor::Sigma => &self.a,
             WRegressor::SigmaPlusMemory => &self.a_m,
         };
-        // SPEC §2.8 (paper eq. NNupdate, first line):
+        // docs/model.md §2.8 (paper eq. NNupdate, first line):
         // [Ŵ; b̂_wᵀ]˙ = γ_w (σ̂ − σ̂' p) q_μ − κ γ_w ‖e‖ [Ŵ; b̂_wᵀ], σ̂ = [σ; 1], σ̂' p = [d ⊙ p; 0].
         let decay_w = self.kappa * self.gamma_w * self.e_norm;
         let w = self.weights.w.as_mut_slice();
@@ -219,7 +219,7 @@ impl NnCore {
             }
             *bw += h * (self.gamma_w * q - decay_w * *bw);
         }
-        // SPEC §2.8 (paper eq. NNupdate, second line), with q_μ [Ŵ; b̂_wᵀ]ᵀ σ̂' = gᵀ:
+        // docs/model.md §2.8 (paper eq. NNupdate, second line), with q_μ [Ŵ; b̂_wᵀ]ᵀ σ̂' = gᵀ:
         // [V̂; b̂_vᵀ]˙ = γ_v [x; 1] gᵀ − κ γ_v ‖e‖ [V̂; b̂_vᵀ].
         let decay_v = self.kappa * self.gamma_v * self.e_norm;
         let v = self.weights.v.as_mut_slice();
@@ -233,7 +233,7 @@ impl NnCore {
             }
             *bv += h * (self.gamma_v * g - decay_v * *bv);
         }
-        // SPEC §2.8: x_ref ← Φ x_ref + Γ s_k (exact ZOH of ẋ_ref = A_ref x_ref + B_r s).
+        // docs/model.md §2.8: x_ref ← Φ x_ref + Γ s_k (exact ZOH of ẋ_ref = A_ref x_ref + B_r s).
         let rows = self.phi_rows.chunks_exact(n);
         for ((t, gamma), phi) in self.tmp.iter_mut().zip(self.design.gamma.iter()).zip(rows) {
             *t = dot(phi, &self.x_ref) + gamma * self.s;

@@ -44,7 +44,7 @@ pub enum DesignError {
     NotStabilisable,
 }
 
-/// Everything SPEC §2 precomputes once, for a plant `ẋ = A x + B (u + f) + B_r s`.
+/// Everything docs/model.md §2 precomputes once, for a plant `ẋ = A x + B (u + f) + B_r s`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Design {
     /// LQR gain `K` (`m × n`) of `(A, B)` with `Q = K_v I`, `R = K_r I`; `u_bl = −K x`.
@@ -117,7 +117,7 @@ impl Design {
         })
     }
 
-    /// The paper's plant ("b747", SPEC §1) designed with LQR weights `k_v`, `k_r` and period `h`.
+    /// The paper's plant ("b747", docs/model.md §1) designed with LQR weights `k_v`, `k_r` and period `h`.
     pub fn b747(k_v: f64, k_r: f64, h: f64) -> Result<Design, DesignError> {
         let (a, b, b_r) = b747_plant();
         Design::new(&a, &b, &b_r, k_v, k_r, h)
@@ -134,7 +134,7 @@ impl Design {
     }
 }
 
-/// The paper's plant matrices `(A, B, B_r)` of SPEC §1 (Boeing 747 longitudinal
+/// The paper's plant matrices `(A, B, B_r)` of docs/model.md §1 (Boeing 747 longitudinal
 /// dynamics with the angle-of-attack error integrator, `x = [e_I, α, q]`).
 pub fn b747_plant() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let a = DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, 0.0, -0.32, 0.86, 0.0, -0.93, -0.43]);

@@ -1,15 +1,15 @@
 //! The MANN and NN model-reference adaptive controllers of Muthirayan &
 //! Khargonekar, "Memory Augmented Neural Network Adaptive Controllers", as a
-//! pure library: the math of SPEC §2 and nothing else (no I/O, no clocks).
+//! pure library: the math of docs/model.md §2 and nothing else (no I/O, no clocks).
 //!
 //! - [`Design`]: the offline part (LQR gain `K`, `A_ref`, `P`, `PB`, the exact
 //!   ZOH `Φ`, `Γ` of the reference model), with its own CARE and Lyapunov solvers
 //!   ([`solve_care`], [`solve_lyapunov`]);
 //! - [`ControllerParams`]: gains and options, `Default` = the paper's;
-//! - [`Weights`]: `V̂, b̂_v, Ŵ, b̂_w, μ`, numpy-compatible seeding and the SPEC JSON form;
+//! - [`Weights`]: `V̂, b̂_v, Ŵ, b̂_w, μ`, numpy-compatible seeding and the JSON form of docs/files.md;
 //! - [`NnController`], [`MannController`] and the run-time choice [`Controller`],
 //!   all driven through [`AdaptiveControl`], whose step is split into the parts
-//!   SPEC §4 times. Nothing allocates after construction.
+//!   docs/timing.md times. Nothing allocates after construction.
 //!
 //! ```
 //! use controller::{AdaptiveControl, Controller, ControllerParams, Design, Weights};

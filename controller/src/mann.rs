@@ -8,7 +8,7 @@ use crate::memory::{self, WriteGains};
 use crate::params::ControllerParams;
 use crate::weights::Weights;
 
-/// The paper's MANN controller: the NN of SPEC §2 plus the external memory `μ`.
+/// The paper's MANN controller: the NN of docs/model.md §2 plus the external memory `μ`.
 #[derive(Debug, Clone)]
 pub struct MannController {
     core: NnCore,
@@ -55,7 +55,7 @@ impl AdaptiveControl for MannController {
     }
 
     fn memory_read(&mut self) {
-        // SPEC §2.3 (paper eq. memop "Memory Read", query q = a, keys k_i = μ_i).
+        // docs/model.md §2.3 (paper eq. memop "Memory Read", query q = a, keys k_i = μ_i).
         let core = &mut self.core;
         memory::read(
             core.weights.mu.as_slice(),
@@ -70,7 +70,7 @@ impl AdaptiveControl for MannController {
     }
 
     fn memory_write(&mut self) {
-        // SPEC §2.8 Memory Write (paper eq. memop "Memory Write", write vector a).
+        // docs/model.md §2.8 Memory Write (paper eq. memop "Memory Write", write vector a).
         let core = &mut self.core;
         memory::write(
             core.weights.mu.as_mut_slice(),

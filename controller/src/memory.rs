@@ -1,7 +1,7 @@
 //! The MANN's external working memory: Memory Read and Memory Write (paper eq. memop).
 
 /// Replaces `v` by `softmax(v)`, subtracting `max v` before `exp` so that large
-/// scores cannot overflow (SPEC §2.3).
+/// scores cannot overflow (docs/model.md §2.3).
 pub fn softmax_in_place(v: &mut [f64]) {
     let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mut sum = 0.0;
@@ -14,7 +14,7 @@ pub fn softmax_in_place(v: &mut [f64]) {
     }
 }
 
-/// SPEC §2.3: `z = softmax(μᵀ a)`, `M_r = μ z`, for the column-major `N × n_s` slice `mu`.
+/// docs/model.md §2.3: `z = softmax(μᵀ a)`, `M_r = μ z`, for the column-major `N × n_s` slice `mu`.
 pub(crate) fn read(mu: &[f64], a: &[f64], z: &mut [f64], m_r: &mut [f64]) {
     let nh = a.len();
     for (zi, col) in z.iter_mut().zip(mu.chunks_exact(nh)) {
@@ -40,7 +40,7 @@ pub(crate) struct WriteGains {
     pub(crate) w_q: f64,
 }
 
-/// SPEC §2.8 Memory Write, forward Euler, for every column `i` of the column-major `mu`:
+/// docs/model.md §2.8 Memory Write, forward Euler, for every column `i` of the column-major `mu`:
 /// `μ_i ← μ_i + h (−z_i μ_i + c_w z_i a + w_q z_i r)` with `r = Ŵ q_μᵀ` (start-of-tick `Ŵ`).
 pub(crate) fn write(mu: &mut [f64], z: &[f64], a: &[f64], r: &[f64], gains: WriteGains) {
     let nh = a.len();

@@ -7,7 +7,7 @@ use crate::error::ControllerError;
 use crate::params::ControllerParams;
 use crate::weights::Weights;
 
-/// The NN adaptive controller of the paper's comparison: SPEC §2 with `M_r = 0`.
+/// The NN adaptive controller of the paper's comparison: docs/model.md §2 with `M_r = 0`.
 #[derive(Debug, Clone)]
 pub struct NnController {
     core: NnCore,

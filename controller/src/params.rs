@@ -1,4 +1,4 @@
-//! Controller kind, gains and options (SPEC §2 and the `[controller]` keys of §5).
+//! Controller kind, gains and options (docs/model.md §2 and the `[controller]` keys of §5).
 
 use serde::{Deserialize, Serialize};
 
@@ -6,14 +6,14 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ControllerKind {
-    /// Memory-augmented NN controller (the paper's MANN; SPEC key `"mann"`).
+    /// Memory-augmented NN controller (the paper's MANN; config key `"mann"`).
     #[default]
     Mann,
-    /// Plain two-layer NN controller, `M_r = 0` (SPEC key `"nn"`).
+    /// Plain two-layer NN controller, `M_r = 0` (config key `"nn"`).
     Nn,
 }
 
-/// The regressor multiplying `q_μ` in the `Ŵ` update (SPEC key `w_regressor`).
+/// The regressor multiplying `q_μ` in the `Ŵ` update (config key `w_regressor`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum WRegressor {

@@ -9,7 +9,7 @@ use crate::numpy_rng::NumpyRandom;
 /// Why weights could not be read or do not fit a controller.
 #[derive(Debug, Error)]
 pub enum WeightsError {
-    /// The text is not JSON of the SPEC §2 schema (a missing or unknown key is named).
+    /// The text is not JSON of the docs/model.md §2 schema (a missing or unknown key is named).
     #[error("weights JSON: {0}")]
     Json(#[from] serde_json::Error),
     /// An array has the wrong shape.
@@ -36,7 +36,7 @@ pub enum WeightsError {
     },
 }
 
-/// The controller's adaptive parameters (SPEC §2 "State").
+/// The controller's adaptive parameters (docs/model.md §2 "State").
 #[derive(Debug, Clone, PartialEq)]
 pub struct Weights {
     /// Hidden-layer weights `V̂` (`n × N`).
@@ -51,7 +51,7 @@ pub struct Weights {
     pub mu: DMatrix<f64>,
 }
 
-/// The SPEC §2 JSON schema: all matrices row-major, as lists of rows.
+/// The docs/model.md §2 JSON schema: all matrices row-major, as lists of rows.
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct WeightsJson {
@@ -65,7 +65,7 @@ struct WeightsJson {
 }
 
 impl Weights {
-    /// The SPEC §2 initial values: `Ŵ = 0`, `b̂_w = 0`, and `V̂`, `b̂_v`, `μ`
+    /// The docs/model.md §2 initial values: `Ŵ = 0`, `b̂_w = 0`, and `V̂`, `b̂_v`, `μ`
     /// uniform in `[0, 1)`, drawn exactly as numpy does
     /// (`rng = numpy.random.default_rng(seed)`) in this order:
     /// `V = rng.random((n, N))` (row-major), `b_v = rng.random(N)`,
@@ -85,7 +85,7 @@ impl Weights {
         }
     }
 
-    /// Parses the SPEC §2 JSON schema and checks it against `n`, `m`, `N = n_hidden`, `n_s`.
+    /// Parses the docs/model.md §2 JSON schema and checks it against `n`, `m`, `N = n_hidden`, `n_s`.
     pub fn from_json_str(
         s: &str,
         n: usize,
@@ -103,7 +103,7 @@ impl Weights {
         })
     }
 
-    /// The SPEC §2 JSON form (shortest round-trip floats; a non-finite entry becomes `null`).
+    /// The docs/model.md §2 JSON form (shortest round-trip floats; a non-finite entry becomes `null`).
     pub fn to_json_string(&self) -> String {
         let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
             m.row_iter().map(|r| r.iter().copied().collect()).collect()

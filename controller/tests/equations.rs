@@ -1,5 +1,5 @@
-//! Every SPEC §2 equation, on a hand-computed scalar case and against a literal
-//! block-matrix transcription of the SPEC.
+//! Every docs/model.md §2 equation, on a hand-computed scalar case and against a literal
+//! block-matrix transcription of docs/model.md Â§2.
 
 use controller::{
     AdaptiveControl, Controller, ControllerError, ControllerKind, ControllerParams, Design,
@@ -140,7 +140,7 @@ fn hand_checked_scalar_variants() {
     assert_eq!(c.u_ad(), &[-2.75], "u_ad is reported before the clamp");
 }
 
-/// SPEC §2 transcribed literally with block matrices: returns (u, u_ad, M_r) and updates the state.
+/// docs/model.md §2 transcribed literally with block matrices: returns (u, u_ad, M_r) and updates the state.
 struct Reference {
     w: Weights,
     x_ref: DVector<f64>,

@@ -1,4 +1,4 @@
-//! Open-loop replay of the independent implementation's trajectory (SPEC §6).
+//! Open-loop replay of the independent implementation's trajectory (tests/fixtures/README.md).
 
 use std::path::PathBuf;
 
@@ -6,10 +6,10 @@ use controller::{AdaptiveControl, Controller, ControllerParams, Design, Weights}
 
 const TOL: f64 = 1e-9;
 
-/// `shared/fixtures/oracle/<name>`; `shared` sits beside the repository checkout.
+/// `tests/fixtures/oracle/<name>` of the repository (provenance in its README).
 fn fixture(name: &str) -> String {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/fixtures/oracle")
+        .join("../tests/fixtures/oracle")
         .join(name);
     std::fs::read_to_string(&path).unwrap_or_else(|e| {
         panic!(

@@ -1,4 +1,4 @@
-//! Seeded initialisation (numpy-exact) and the SPEC §2 JSON form.
+//! Seeded initialisation (numpy-exact) and the docs/model.md §2 JSON form.
 
 use std::path::PathBuf;
 
@@ -6,7 +6,7 @@ use controller::{Weights, WeightsError};
 
 fn fixture_init() -> String {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/fixtures/oracle/ex1_mann_N4_init.json");
+        .join("../tests/fixtures/oracle/ex1_mann_N4_init.json");
     std::fs::read_to_string(&path).unwrap_or_else(|e| {
         panic!(
             "oracle fixture {} is required but could not be read: {e}",

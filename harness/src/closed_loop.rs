@@ -1,4 +1,4 @@
-//! The closed loop in one process (SPEC §1–§3): the reference every
+//! The closed loop in one process (docs/model.md §1–§3): the reference every
 //! real-time run is compared against.
 
 use controller::AdaptiveControl;
@@ -7,10 +7,10 @@ use crate::record::{Metrics, MetricsAccumulator, TickRow};
 use crate::scenario::Scenario;
 
 /// Runs `steps` ticks of the loop: read `x_k`, `s_k`, compute and apply `u_k`,
-/// integrate one period. `on_tick` sees every row (SPEC §5 values at the start
+/// integrate one period. `on_tick` sees every row (docs/files.md values at the start
 /// of the tick) before the plant moves; an error from it stops the loop and is
 /// returned beside the metrics of the ticks run so far. Stops early, marked
-/// diverged, when the state leaves the SPEC §3 bounds.
+/// diverged, when the state leaves the docs/model.md §3 bounds.
 pub fn run_closed_loop<E>(
     scenario: &mut Scenario,
     steps: u64,

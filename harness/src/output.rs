@@ -74,7 +74,7 @@ fn seconds(value: Option<f64>) -> String {
     value.map_or_else(|| "–".into(), |s| format!("{s:.3} s"))
 }
 
-/// The SPEC §3 metrics in a few lines.
+/// The docs/model.md §3 metrics in a few lines.
 pub fn metrics_summary(metrics: &Metrics) -> String {
     let peak = metrics
         .peak_deviation_deg

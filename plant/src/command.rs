@@ -32,7 +32,7 @@ pub enum Command {
 }
 
 impl Command {
-    /// The paper's command: a step of `degrees` applied at `t = 0` (SPEC §1).
+    /// The paper's command: a step of `degrees` applied at `t = 0` (docs/model.md §1).
     pub fn step_deg(degrees: f64) -> Command {
         Command::Step {
             amplitude: degrees.to_radians(),

@@ -129,7 +129,7 @@ fn axpy_to(out: &mut [f64], x: &[f64], c: f64, k: &[f64]) {
     }
 }
 
-/// SPEC §1: `ẋ = A x + B (u + f_t(x)) + B_r s`, the matched uncertainty
+/// docs/model.md §1: `ẋ = A x + B (u + f_t(x)) + B_r s`, the matched uncertainty
 /// entering every input channel.
 fn derivative(
     model: &LinearModel,

@@ -1,6 +1,6 @@
 //! Linear plants with matched, abruptly changing uncertainty, as a pure library.
 //!
-//! The plant of SPEC §1 is `ẋ = A x + B (u + f_t(x)) + B_r s`. This crate holds
+//! The plant of docs/model.md §1 is `ẋ = A x + B (u + f_t(x)) + B_r s`. This crate holds
 //! the model ([`LinearModel`], with the paper's Boeing-747 preset), the
 //! uncertainty and its schedule of abrupt changes ([`Uncertainty`], the paper's
 //! examples 1–4), the command signals ([`Command`]) and the fixed-step

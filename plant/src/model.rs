@@ -4,7 +4,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::PlantError;
 
-/// The matrices `A` (n×n), `B` (n×m) and `B_r` (n) of SPEC §1.
+/// The matrices `A` (n×n), `B` (n×m) and `B_r` (n) of docs/model.md §1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearModel {
     /// State matrix `A`.
@@ -59,7 +59,7 @@ impl LinearModel {
 
     /// The paper's Boeing-747 longitudinal model at 0.8 Mach / 6000 m with the
     /// integrator of the angle-of-attack error appended: `x = [e_I, α, q]`
-    /// (SPEC §1, preset `"b747"`).
+    /// (docs/model.md §1, preset `"b747"`).
     pub fn b747() -> LinearModel {
         LinearModel {
             a: DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, 0.0, -0.32, 0.86, 0.0, -0.93, -0.43]),

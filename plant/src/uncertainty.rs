@@ -1,4 +1,4 @@
-//! The matched uncertainty `f_t(x)` and its schedule of abrupt changes (SPEC §1).
+//! The matched uncertainty `f_t(x)` and its schedule of abrupt changes (docs/model.md §1).
 
 use crate::PlantError;
 
@@ -141,7 +141,7 @@ impl Uncertainty {
         }
     }
 
-    /// The paper's examples 1–4 (SPEC §1 table), `C_f = 0.1` initially.
+    /// The paper's examples 1–4 (docs/model.md §1 table), `C_f = 0.1` initially.
     pub fn example(number: u32) -> Result<Uncertainty, PlantError> {
         use Change::{NormScaled, Scale};
         let (form, changes) = match number {

@@ -1,5 +1,5 @@
 //! Helpers shared by the end-to-end tests in `tests/`: where the real
-//! `mannhil` binary is, where the repository and its `shared/` fixtures are,
+//! `mannhil` binary is, where the repository and its fixtures are,
 //! and running the binary with a bounded time.
 
 use std::path::{Path, PathBuf};
@@ -12,15 +12,11 @@ pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The `shared/` folder that sits beside the checkout (SPEC, paper, fixtures).
-pub fn shared() -> PathBuf {
-    let dir = repo().join("../shared");
-    assert!(
-        dir.join("SPEC.md").is_file(),
-        "the shared/ folder with SPEC.md and fixtures must sit beside the checkout, at {}",
-        dir.display()
-    );
-    dir
+/// A reference fixture in `tests/fixtures/` (provenance in its README).
+pub fn fixture(relative: &str) -> PathBuf {
+    let path = repo().join("tests/fixtures").join(relative);
+    assert!(path.is_file(), "fixture {} is missing", path.display());
+    path
 }
 
 /// A config in `configs/`.
@@ -66,7 +62,7 @@ pub fn text(output: &Output) -> (String, String) {
     )
 }
 
-/// Compares two SPEC §5 trajectory CSVs: same header and rows, every value
+/// Compares two docs/files.md trajectory CSVs: same header and rows, every value
 /// within `tolerance`. Returns the largest difference and where it was.
 pub fn compare_trajectories(a: &str, b: &str, tolerance: f64) -> (f64, String) {
     let mut a_lines = a.lines();

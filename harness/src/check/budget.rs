@@ -102,7 +102,7 @@ fn latency_why(name: &str, q: &str, value: u64, s: &LatencySummary, d: &Deadline
     )
 }
 
-/// The SPEC §5 summary of `row` in `report` (all zeros when the row is absent).
+/// The docs/files.md summary of `row` in `report` (all zeros when the row is absent).
 pub fn latency(report: &RunReport, row: &str) -> LatencySummary {
     report
         .latency_ns

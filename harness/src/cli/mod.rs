@@ -38,7 +38,7 @@ pub struct Cli {
 pub enum Command {
     /// Run one scenario's closed loop offline, in one process (no IPC).
     ///
-    /// Writes trajectory.csv and metrics.json (SPEC §5) and prints a summary.
+    /// Writes trajectory.csv and metrics.json (docs/files.md) and prints a summary.
     #[command(
         after_help = "Examples:\n  mannhil simulate configs/ex1_mann_n4.toml\n  mannhil simulate configs/ex1_nn_n5.toml --set controller.seed=3 --out runs/nn5-seed3\n  mannhil simulate configs/ex2_mann_n5.toml --set run.rate_hz=500 --set run.duration_s=30"
     )]
@@ -55,7 +55,7 @@ pub enum Command {
     /// Run one scenario in real time: plant and controller as two processes
     /// pinned to their own cores, exchanging state and control through iceoryx2.
     ///
-    /// Writes report.json (latency percentiles of every SPEC §4 row, deadline
+    /// Writes report.json (latency percentiles of every docs/timing.md row, deadline
     /// misses by cause, processes, host), latency.hlog (HdrHistogram log),
     /// trajectory.csv and metrics.json. Ctrl-C stops both processes and still
     /// writes everything gathered, marked incomplete.

@@ -1,4 +1,4 @@
-//! Scenario configuration: the TOML file of SPEC §5, `--set key=value`
+//! Scenario configuration: the TOML file of docs/files.md, `--set key=value`
 //! overrides, and validation with errors that name the key and the value.
 //!
 //! Loading goes file → TOML table → overrides → typed [`ScenarioConfig`]

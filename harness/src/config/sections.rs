@@ -1,4 +1,4 @@
-//! The four sections of a scenario config, with the SPEC §5 keys and defaults.
+//! The four sections of a scenario config, with the docs/files.md keys and defaults.
 //! `configs/README.md` documents every key for users.
 
 use std::path::PathBuf;
@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PlantModel {
-    /// The paper's Boeing-747 longitudinal model (SPEC §1).
+    /// The paper's Boeing-747 longitudinal model (docs/model.md §1).
     B747,
     /// A generic linear plant given by `plant.a`, `plant.b`, `plant.b_r`.
     Linear,
@@ -100,7 +100,7 @@ impl Default for CommandSection {
     }
 }
 
-/// `[controller]`: SPEC §2's knobs.
+/// `[controller]`: docs/model.md §2's knobs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerSection {
@@ -140,7 +140,7 @@ pub struct ControllerSection {
     pub u_max: Option<f64>,
     /// Seed of the initial weights.
     pub seed: u64,
-    /// Initial weights in the SPEC §2 JSON schema, replacing the seeded ones.
+    /// Initial weights in the docs/model.md §2 JSON schema, replacing the seeded ones.
     pub init_weights: Option<PathBuf>,
 }
 

@@ -1,5 +1,5 @@
 //! `mannhil paper`: the paper's experiments over many seeds, summarised beside
-//! the paper's numbers and SPEC §3's independent reference values.
+//! the paper's numbers and docs/model.md §3's independent reference values.
 
 mod plot;
 mod reference;

@@ -1,5 +1,5 @@
 //! The numbers `mannhil paper` is compared with: the paper's Tables 1 and 2
-//! and the independent implementation's medians of SPEC §3.
+//! and the independent implementation's medians of docs/model.md §3.
 
 use super::Role;
 
@@ -56,7 +56,7 @@ pub const PAPER: &[Reference] = &[
     },
 ];
 
-/// SPEC §3: medians over 40 seeds of an independent implementation of the spec.
+/// docs/model.md §3: medians over 40 seeds of an independent implementation of the spec.
 pub const REFERENCE: &[Reference] = &[
     Reference {
         example: 1,

@@ -1,8 +1,8 @@
-//! The SPEC §3 metrics, accumulated online tick by tick.
+//! The docs/model.md §3 metrics, accumulated online tick by tick.
 
 use serde::{Deserialize, Serialize};
 
-/// `metrics.json` (SPEC §3 names; angles in degrees).
+/// `metrics.json` (docs/model.md §3 names; angles in degrees).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// `max |y − s|` over `t ≥` the first abrupt change, degrees; `null`
@@ -23,7 +23,7 @@ pub struct Metrics {
     pub steps: u64,
 }
 
-/// The bound on `‖x‖` beyond which a run counts as diverged (SPEC §3).
+/// The bound on `‖x‖` beyond which a run counts as diverged (docs/model.md §3).
 pub const DIVERGENCE_NORM: f64 = 1.0e4;
 
 /// One settling window: from a change to the next change (or the end).
@@ -86,7 +86,7 @@ impl MetricsAccumulator {
     }
 
     /// Takes the tick at `t`; returns `false` once the run has diverged
-    /// (SPEC §3: the run stops there).
+    /// (docs/model.md §3: the run stops there).
     pub fn observe(&mut self, t: f64, x: &[f64], x_ref: &[f64], s: f64) -> bool {
         self.steps += 1;
         let norm: f64 = x.iter().map(|v| v * v).sum::<f64>().sqrt();

@@ -1,4 +1,4 @@
-//! What a run leaves behind: the trajectory CSV and the SPEC §3 metrics.
+//! What a run leaves behind: the trajectory CSV and the docs/model.md §3 metrics.
 
 mod metrics;
 mod trajectory;

@@ -1,10 +1,10 @@
-//! `trajectory.csv` in the SPEC §5 layout, streamed row by row so that a
+//! `trajectory.csv` in the docs/files.md layout, streamed row by row so that a
 //! crash or Ctrl-C loses at most the unflushed tail.
 
 use std::fmt::Write as _;
 use std::io::{self, BufWriter, Write};
 
-/// The values of one tick, at the start of the tick (SPEC §5).
+/// The values of one tick, at the start of the tick (docs/files.md).
 #[derive(Debug, Clone, Copy)]
 pub struct TickRow<'a> {
     /// Time `t_k`, s.

@@ -1,6 +1,6 @@
 //! The controller process: receives `x_k`, runs the adaptive controller's
 //! step part by part with a clock read between parts, publishes `u_k` before
-//! the updates, and collects every SPEC §4 row, since each state message
+//! the updates, and collects every docs/timing.md row, since each state message
 //! also reports how the plant fared with the previous control.
 
 use std::fmt::Write as _;

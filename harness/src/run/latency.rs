@@ -1,5 +1,5 @@
-//! The SPEC §4 latency rows as HdrHistograms (ns, 3 significant digits),
-//! their SPEC §5 summaries, and the HdrHistogram interval log they are saved in.
+//! The docs/timing.md latency rows as HdrHistograms (ns, 3 significant digits),
+//! their docs/files.md summaries, and the HdrHistogram interval log they are saved in.
 
 use std::io::Write;
 use std::time::Duration;
@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 /// The highest latency a histogram holds, ns (larger values are clamped to it).
 pub const HIGHEST_NS: u64 = 60_000_000_000;
 
-/// Each SPEC §4 row, in report order.
+/// Each docs/timing.md row, in report order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Row {
     /// Scheduled tick time → the plant's actual wake-up.
@@ -49,7 +49,7 @@ impl Row {
         Row::RoundTrip,
     ];
 
-    /// The snake_case name of SPEC §5.
+    /// The snake_case name of docs/files.md.
     pub fn name(self) -> &'static str {
         match self {
             Row::WakeJitter => "wake_jitter",
@@ -65,7 +65,7 @@ impl Row {
     }
 }
 
-/// The SPEC §5 summary of one histogram.
+/// The docs/files.md summary of one histogram.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LatencySummary {
     /// Values recorded.
@@ -102,7 +102,7 @@ impl LatencySummary {
     }
 }
 
-/// One histogram per SPEC §4 row; recording never allocates.
+/// One histogram per docs/timing.md row; recording never allocates.
 #[derive(Debug, Clone)]
 pub struct LatencySet {
     histograms: Vec<Histogram<u64>>,
@@ -135,7 +135,7 @@ impl LatencySet {
         &self.histograms[row as usize]
     }
 
-    /// The summaries of every row, keyed by SPEC §5 name.
+    /// The summaries of every row, keyed by docs/files.md name.
     pub fn summaries(&self) -> serde_json::Map<String, serde_json::Value> {
         Row::ALL
             .iter()
@@ -155,7 +155,7 @@ impl LatencySet {
         let mut serializer = V2Serializer::new();
         let mut log = IntervalLogWriterBuilder::new()
             .add_comment(
-                "mannhil latency histograms, values in ns; one tagged interval per SPEC §4 row",
+                "mannhil latency histograms, values in ns; one tagged interval per docs/timing.md row",
             )
             .with_max_value_divisor(1.0)
             .begin_log_with(out, &mut serializer)?;

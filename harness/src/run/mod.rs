@@ -4,7 +4,7 @@
 //!
 //! The parent ([`orchestrate`]) spawns `mannhil controller …` and `mannhil
 //! plant …`; the plant ([`run_plant`]) is the clock, the controller
-//! ([`run_controller`]) collects every SPEC §4 row, because each state message
+//! ([`run_controller`]) collects every docs/timing.md row, because each state message
 //! also reports how the plant fared with the previous control. Both write
 //! their results into the run directory, which the parent merges into
 //! `report.json` ([`RunReport`]).

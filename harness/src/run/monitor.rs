@@ -94,7 +94,7 @@ pub struct MissEvent {
 /// How many of the worst misses a report keeps.
 pub const WORST_KEPT: usize = 10;
 
-/// The deadline section of a report (SPEC §5 `deadline` plus attribution).
+/// The deadline section of a report (docs/files.md `deadline` plus attribution).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DeadlineSummary {
     /// Ticks whose control reached the plant by the deadline.

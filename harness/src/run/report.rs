@@ -1,4 +1,4 @@
-//! `report.json` of a real-time run (SPEC §5), merged by the parent from the
+//! `report.json` of a real-time run (docs/files.md), merged by the parent from the
 //! children's results, and its one-screen summary.
 
 use std::fmt::Write as _;
@@ -59,7 +59,7 @@ pub struct RunReport {
     pub steps_per_s: f64,
     /// Deadline misses, overruns, late discards, attribution.
     pub deadline: Option<DeadlineSummary>,
-    /// SPEC §4 rows: count, mean, p50, p90, p99, p999, p9999, max (ns).
+    /// docs/timing.md rows: count, mean, p50, p90, p99, p999, p9999, max (ns).
     pub latency_ns: serde_json::Map<String, serde_json::Value>,
     /// pid, core and grants of each process.
     pub processes: Processes,

@@ -48,7 +48,7 @@ pub enum Ending {
     Interrupted,
     /// `run.abort_after_misses` consecutive misses.
     Aborted,
-    /// The closed loop diverged (SPEC §3) and the controller ended the run.
+    /// The closed loop diverged (docs/model.md §3) and the controller ended the run.
     Diverged,
     /// The other process vanished.
     PeerLost,
@@ -77,7 +77,7 @@ pub struct PlantResult {
     pub error: Option<String>,
 }
 
-/// `controller.json`: the controller's view, which holds every SPEC §4 row.
+/// `controller.json`: the controller's view, which holds every docs/timing.md row.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControllerResult {
     /// Where it ran.
@@ -90,7 +90,7 @@ pub struct ControllerResult {
     pub loop_ns: u64,
     /// Deadline misses, attributed.
     pub deadline: DeadlineSummary,
-    /// The SPEC §5 latency summaries, by row name.
+    /// The docs/files.md latency summaries, by row name.
     pub latency_ns: serde_json::Map<String, serde_json::Value>,
     /// State sequence numbers as received.
     pub state_seq: SeqCounts,

@@ -47,7 +47,7 @@ impl TrajectoryBuffer {
         self.values.is_empty()
     }
 
-    /// Writes every row in the SPEC §5 layout.
+    /// Writes every row in the docs/files.md layout.
     pub fn write_csv(&self, out: impl Write) -> std::io::Result<()> {
         let (n, m) = (self.n, self.m);
         let mut writer = TrajectoryWriter::new(out, n, m)?;

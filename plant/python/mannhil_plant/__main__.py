@@ -83,7 +83,7 @@ def parser() -> argparse.ArgumentParser:
                    help="the run id `mannhil run` printed (16 hex digits); the services "
                         "live under mannhil/<run id>/")
     p.add_argument("--example", type=int, choices=range(0, 5), default=1, metavar="{0..4}",
-                   help="uncertainty example of SPEC §1, 0 for none (default 1)")
+                   help="uncertainty example of docs/model.md §1, 0 for none (default 1)")
     p.add_argument("--rate-hz", type=positive(float), default=1000.0,
                    help="tick rate, must equal the controller's run.rate_hz (default 1000)")
     p.add_argument("--duration-s", type=positive(float), default=50.0,

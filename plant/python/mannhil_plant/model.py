@@ -1,4 +1,4 @@
-"""The paper's plant (SPEC §1): B747 dynamics, uncertainty examples 1-4, RK4.
+"""The paper's plant (docs/model.md §1): B747 dynamics, uncertainty examples 1-4, RK4.
 
 ``ẋ = A x + B (u + f_t(x)) + B_r s``, integrated over one control period with
 ``u`` and ``s`` held (zero-order hold) by classic RK4 with ``substeps`` equal
@@ -75,7 +75,7 @@ class Uncertainty:
 
 
 def example(number: int) -> Uncertainty:
-    """The paper's uncertainty example 1-4 (SPEC §1 table); 0 means none.
+    """The paper's uncertainty example 1-4 (docs/model.md §1 table); 0 means none.
 
     Raises ``ValueError`` for any other number.
     """
