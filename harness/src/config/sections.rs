@@ -239,6 +239,8 @@ pub struct RunSection {
     pub startup_timeout_s: f64,
     /// Silence after which the peer counts as gone, ms.
     pub peer_timeout_ms: f64,
+    /// Record the adaptive law's signals into `signals.csv` (off the critical path).
+    pub record_signals: bool,
 }
 
 impl Default for RunSection {
@@ -260,6 +262,7 @@ impl Default for RunSection {
             stall_us: 50.0,
             startup_timeout_s: 10.0,
             peer_timeout_ms: 200.0,
+            record_signals: true,
         }
     }
 }

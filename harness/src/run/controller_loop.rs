@@ -17,6 +17,8 @@ use super::monitor::{DeadlineMonitor, MissCause, TickTimes};
 use super::plant_loop::PREV_MISSED;
 use super::results::{ControllerResult, Ending, ProcessInfo};
 use super::setup::{ProcessSetup, check_hello, hello_for, period_ns};
+use super::signals::SignalRecorder;
+use super::tick_log::{TickLog, TickTiming, sat32, write_misses_csv};
 use super::trajectory_buffer::TrajectoryBuffer;
 use crate::clock::{calibrate_clock_cost, now_ns, sleep_until_then_spin};
 use crate::config::{ClockMode, ScenarioConfig, WaitMode as ConfigWait};
@@ -75,6 +77,7 @@ pub fn run_controller(
         std::fs::File::create(out.join("latency.hlog")).context("creating latency.hlog")?;
     let elapsed = Duration::from_nanos(run.last_ns.saturating_sub(run.first_ns));
     run.latency.write_interval_log(&mut log, elapsed)?;
+    write_tick_files(out, &run)?;
     let mut process = ProcessInfo::current(config.run.controller_core, &setup.granted);
     process.cpu_at_end = crate::realtime::current_cpu();
     Ok(ControllerResult {
@@ -92,6 +95,21 @@ pub fn run_controller(
     })
 }
 
+/// Writes `ticks.csv`, `misses.csv` and (when recorded) `signals.csv` into `out`.
+fn write_tick_files(out: &Path, run: &ControllerLoop<'_>) -> anyhow::Result<()> {
+    let create = |name: &str| {
+        std::fs::File::create(out.join(name))
+            .map(std::io::BufWriter::new)
+            .with_context(|| format!("creating {name}"))
+    };
+    run.ticks.write_ticks_csv(create("ticks.csv")?)?;
+    write_misses_csv(run.monitor.miss_log(), create("misses.csv")?)?;
+    if let Some(rec) = &run.signals {
+        rec.write_csv(create("signals.csv")?)?;
+    }
+    Ok(())
+}
+
 struct ControllerLoop<'a> {
     config: &'a ScenarioConfig,
     controller: Controller,
@@ -101,6 +119,8 @@ struct ControllerLoop<'a> {
     monitor: DeadlineMonitor,
     metrics: MetricsAccumulator,
     trajectory: TrajectoryBuffer,
+    ticks: TickLog,
+    signals: Option<SignalRecorder>,
     seq: SeqTracker,
     pending: Option<TickTimes>,
     steps: u64,
@@ -132,6 +152,9 @@ impl<'a> ControllerLoop<'a> {
     ) -> ControllerLoop<'a> {
         let period = period_ns(config);
         let steps = config.steps() as usize;
+        let signals = SignalRecorder::new(config, &scenario.controller)
+            .ok()
+            .flatten();
         ControllerLoop {
             config,
             controller: scenario.controller,
@@ -141,13 +164,16 @@ impl<'a> ControllerLoop<'a> {
             monitor: DeadlineMonitor::new(
                 (config.run.deadline_periods * period as f64) as u64,
                 (config.run.stall_us * 1e3) as u64,
-            ),
+            )
+            .with_miss_log(steps + 1),
             metrics: MetricsAccumulator::new(
                 config.plant.output_index,
                 scenario.plant.uncertainty().change_times(),
                 config.period(),
             ),
             trajectory: TrajectoryBuffer::with_capacity(n, m, steps + 1),
+            ticks: TickLog::with_capacity(steps + 1),
+            signals,
             seq: SeqTracker::new(),
             pending: None,
             steps: 0,
@@ -343,6 +369,19 @@ impl<'a> ControllerLoop<'a> {
             self.latency.record(Row::MemWrite, t5 - t4);
             self.latency.record(Row::NnGrad, t6 - t5);
             self.latency.record(Row::StepTotal, step_total);
+            self.ticks.push(TickTiming {
+                tick: hdr.tick,
+                round_trip: 0,
+                compute: sat32(published.publish_ns.saturating_sub(received_ns)),
+                step_total: sat32(step_total),
+                mem_read: sat32(t2 - t1),
+                forward: sat32((t1 - t0) + (t3 - t2)),
+                mem_write: sat32(t5 - t4),
+                nn_grad: sat32(t6 - t5),
+                wait_gap: sat32(wait_gap),
+                probe: 0,
+                signals: 0,
+            });
             if step_total > self.budget_ns {
                 self.overruns += 1;
             }
@@ -372,6 +411,11 @@ impl<'a> ControllerLoop<'a> {
                 f: msg.f[0],
             };
             self.trajectory.push(&row);
+            let t7 = now_ns();
+            if let Some(rec) = self.signals.as_mut() {
+                rec.record(hdr.tick, msg.t, &self.controller, x, &x_ref[..n]);
+            }
+            self.ticks.set_probe(t7 - t6, now_ns() - t7);
             self.steps += 1;
             if !self.metrics.observe(msg.t, x, &x_ref[..n], msg.s) {
                 endpoint.publish_control(|h, _| h.flags = FLAG_END)?;
@@ -446,11 +490,11 @@ impl<'a> ControllerLoop<'a> {
             } else {
                 self.monitor.on_time();
                 if between == 0 {
-                    self.latency.record(
-                        Row::RoundTrip,
-                        msg.prev_control_receive_ns
-                            .saturating_sub(prev.state_published_ns),
-                    );
+                    let rt = msg
+                        .prev_control_receive_ns
+                        .saturating_sub(prev.state_published_ns);
+                    self.latency.record(Row::RoundTrip, rt);
+                    self.ticks.set_round_trip(prev.tick, rt);
                 }
             }
             first_unseen = prev.tick + 1;

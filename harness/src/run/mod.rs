@@ -18,6 +18,8 @@ mod plant_loop;
 mod report;
 mod results;
 mod setup;
+mod signals;
+mod tick_log;
 mod trajectory_buffer;
 
 pub use controller_loop::run_controller;
@@ -29,4 +31,6 @@ pub use plant_loop::{PREV_MISSED, PREV_NONE, PREV_ON_TIME, run_plant};
 pub use report::RunReport;
 pub use results::{ControllerResult, Ending, PlantResult, ProcessInfo};
 pub use setup::check_hello;
+pub use signals::SignalRecorder;
+pub use tick_log::{TickLog, TickTiming};
 pub use trajectory_buffer::TrajectoryBuffer;

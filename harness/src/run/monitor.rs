@@ -149,6 +149,7 @@ pub struct DeadlineMonitor {
     unexplained_by_cause: [u64; 5],
     host_stall: u64,
     worst: [Option<MissEvent>; WORST_KEPT],
+    log: Vec<MissEvent>,
 }
 
 impl DeadlineMonitor {
@@ -166,7 +167,19 @@ impl DeadlineMonitor {
             unexplained_by_cause: [0; 5],
             host_stall: 0,
             worst: [None; WORST_KEPT],
+            log: Vec::new(),
         }
+    }
+
+    /// Also keeps every miss, up to `capacity` of them (reserved now, never grown).
+    pub fn with_miss_log(mut self, capacity: usize) -> DeadlineMonitor {
+        self.log = Vec::with_capacity(capacity);
+        self
+    }
+
+    /// Every miss kept by [`DeadlineMonitor::with_miss_log`], in settling order.
+    pub fn miss_log(&self) -> &[MissEvent] {
+        &self.log
     }
 
     /// A tick whose control reached the plant in time.
@@ -234,6 +247,9 @@ impl DeadlineMonitor {
     }
 
     fn record(&mut self, event: MissEvent) {
+        if self.log.len() < self.log.capacity() {
+            self.log.push(event);
+        }
         self.misses += 1;
         self.streak += 1;
         self.max_streak = self.max_streak.max(self.streak);
