@@ -9,6 +9,7 @@ pub mod closed_loop;
 pub mod config;
 pub mod floor;
 pub mod host;
+pub mod html;
 pub mod output;
 pub mod paper;
 pub mod realtime;

@@ -6,6 +6,7 @@ mod check;
 mod child;
 mod exit;
 mod paper;
+mod report;
 mod run;
 mod simulate;
 
@@ -84,6 +85,15 @@ pub enum Command {
         after_help = "Examples:\n  mannhil check configs/check_ex1_mann_1k.toml --junit check.xml --markdown check.md"
     )]
     Check(check::CheckArgs),
+    /// Write the self-contained HTML page of a run, simulate, bench or check
+    /// directory (DIR/report.html), or compare runs side by side.
+    ///
+    /// run, simulate, bench and check write the page themselves at the end
+    /// (unless --no-report); this redraws it, e.g. for an older directory.
+    #[command(
+        after_help = "Examples:\n  mannhil report runs/run-ex1_mann_n4\n  mannhil report runs/bench\n  # MANN against NN, side by side\n  mannhil report runs/run-ex1_mann_n4 runs/run-ex1_nn_n5 --out mann-vs-nn.html"
+    )]
+    Report(report::ReportArgs),
     /// The plant process of a run (started by `mannhil run`).
     #[command(hide = true)]
     Plant(child::ChildArgs),
@@ -101,6 +111,7 @@ pub fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Check(args) => check::run(args),
+        Command::Report(args) => report::run(args),
         Command::Plant(args) => child::plant(args),
         Command::Controller(args) => child::controller(args),
     };

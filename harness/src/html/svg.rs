@@ -1,0 +1,447 @@
+//! A small inline-SVG line chart: linear or log axes, polylines, a rug of
+//! event marks along the top, shaded bands and labelled vertical lines.
+//! Every chart carries `data-points` (the points it drew) so a test can tell
+//! an empty plot from a full one.
+
+use std::fmt::Write as _;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use super::page::escape;
+
+/// Distinct, print-safe line colours, cycled.
+pub const PALETTE: [&str; 8] = [
+    "#1f5fbf", "#d0462c", "#e8a21a", "#2e9a52", "#8444b0", "#5a5a5a", "#17a2b8", "#b5477d",
+];
+
+/// How an axis maps values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    /// Linear.
+    Linear,
+    /// Base-10 logarithmic (values ≤ 0 are dropped).
+    Log,
+}
+
+/// One axis: its range, scale, title and optional hand-placed ticks.
+#[derive(Debug, Clone)]
+pub struct Axis {
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+    /// Mapping.
+    pub scale: Scale,
+    /// Title.
+    pub label: String,
+    /// Ticks as (value, text); computed when empty.
+    pub ticks: Vec<(f64, String)>,
+}
+
+impl Axis {
+    /// An axis over `[lo, hi]`, widened when degenerate.
+    pub fn new(lo: f64, hi: f64, scale: Scale, label: &str) -> Axis {
+        let (mut lo, mut hi) = (lo, hi);
+        if scale == Scale::Log {
+            lo = lo.max(hi * 1e-9).max(f64::MIN_POSITIVE);
+        }
+        if !(lo.is_finite() && hi.is_finite()) || hi <= lo {
+            let mid = if lo.is_finite() { lo } else { 0.0 };
+            (lo, hi) = match scale {
+                Scale::Linear => (mid - 1.0, mid + 1.0),
+                Scale::Log => ((mid / 2.0).max(1e-3), mid.max(1e-3) * 2.0),
+            };
+        }
+        Axis {
+            lo,
+            hi,
+            scale,
+            label: label.to_string(),
+            ticks: Vec::new(),
+        }
+    }
+
+    /// The axis fitted to `values` (a margin of 5 %, ×1.3 on a log axis).
+    pub fn fit(values: impl Iterator<Item = f64>, scale: Scale, label: &str) -> Axis {
+        let (lo, hi) = values
+            .filter(|v| v.is_finite() && (scale == Scale::Linear || *v > 0.0))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        match scale {
+            Scale::Linear => {
+                let pad = ((hi - lo) * 0.05).max(hi.abs() * 1e-6).max(1e-12);
+                Axis::new(lo - pad, hi + pad, scale, label)
+            }
+            Scale::Log => Axis::new(lo / 1.3, hi * 1.3, scale, label),
+        }
+    }
+
+    fn unit(&self, v: f64) -> f64 {
+        match self.scale {
+            Scale::Linear => (v - self.lo) / (self.hi - self.lo),
+            Scale::Log => (v.log10() - self.lo.log10()) / (self.hi.log10() - self.lo.log10()),
+        }
+    }
+
+    fn auto_ticks(&self) -> Vec<(f64, String)> {
+        match self.scale {
+            Scale::Log => {
+                let (a, b) = (
+                    self.lo.log10().floor() as i32,
+                    self.hi.log10().ceil() as i32,
+                );
+                let steps: &[f64] = if b - a <= 2 { &[1.0, 2.0, 5.0] } else { &[1.0] };
+                (a..=b)
+                    .flat_map(|e| steps.iter().map(move |m| m * 10f64.powi(e)))
+                    .filter(|v| *v >= self.lo && *v <= self.hi)
+                    .map(|v| (v, number(v)))
+                    .collect()
+            }
+            Scale::Linear => {
+                let raw = (self.hi - self.lo) / 5.0;
+                let mag = 10f64.powf(raw.log10().floor());
+                let step = [1.0, 2.0, 5.0, 10.0]
+                    .iter()
+                    .map(|m| m * mag)
+                    .find(|s| *s >= raw)
+                    .unwrap_or(raw);
+                let first = (self.lo / step).ceil() as i64;
+                let last = (self.hi / step).floor() as i64;
+                (first..=last)
+                    .map(|k| k as f64 * step)
+                    .map(|v| (v, number(v)))
+                    .collect()
+            }
+        }
+    }
+}
+
+/// A compact number: 3 significant digits, SI-free.
+pub fn number(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if !(1e-3..1e6).contains(&a) {
+        format!("{v:.0e}")
+    } else if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
+    } else if a >= 1.0 {
+        format!("{v:.2}")
+    } else {
+        let digits = (-a.log10().floor()) as usize + 2;
+        format!("{v:.digits$}")
+    }
+}
+
+/// A line.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend text.
+    pub name: String,
+    /// CSS colour.
+    pub colour: String,
+    /// The points, in drawing order.
+    pub points: Vec<(f64, f64)>,
+    /// Dashed (e.g. a floor or a reference).
+    pub dashed: bool,
+}
+
+impl Series {
+    /// A solid line.
+    pub fn new(name: &str, colour: &str, points: Vec<(f64, f64)>) -> Series {
+        Series {
+            name: name.to_string(),
+            colour: colour.to_string(),
+            points,
+            dashed: false,
+        }
+    }
+
+    /// The same line, dashed.
+    pub fn dashed(mut self) -> Series {
+        self.dashed = true;
+        self
+    }
+}
+
+/// A mark in the rug along the top of the plot (e.g. one deadline miss).
+#[derive(Debug, Clone)]
+pub struct Mark {
+    /// Where, on the x axis.
+    pub x: f64,
+    /// CSS class (e.g. `miss cause-state_late`).
+    pub class: String,
+    /// CSS colour.
+    pub colour: String,
+    /// Hover text.
+    pub title: String,
+}
+
+/// A chart of lines, marks, shaded bands and vertical lines.
+#[derive(Debug, Clone)]
+pub struct Chart {
+    /// Title drawn above the plot.
+    pub title: String,
+    /// Width and height, px.
+    pub size: (u32, u32),
+    /// Horizontal axis.
+    pub x: Axis,
+    /// Vertical axis.
+    pub y: Axis,
+    /// The lines.
+    pub series: Vec<Series>,
+    /// The rug marks.
+    pub marks: Vec<Mark>,
+    /// Shaded x intervals (e.g. host stalls).
+    pub bands: Vec<(f64, f64)>,
+    /// Labelled vertical lines (e.g. the paper's change times).
+    pub vlines: Vec<(f64, String)>,
+}
+
+static NEXT_ID: AtomicUsize = AtomicUsize::new(0);
+const MARGIN: (f64, f64, f64, f64) = (70.0, 14.0, 26.0, 40.0); // left, right, top, bottom
+
+impl Chart {
+    /// An empty chart.
+    pub fn new(title: &str, x: Axis, y: Axis) -> Chart {
+        Chart {
+            title: title.to_string(),
+            size: (620, 250),
+            x,
+            y,
+            series: Vec::new(),
+            marks: Vec::new(),
+            bands: Vec::new(),
+            vlines: Vec::new(),
+        }
+    }
+
+    fn px(&self, x: f64, y: f64) -> (f64, f64) {
+        let (l, r, t, b) = MARGIN;
+        let (w, h) = (self.size.0 as f64 - l - r, self.size.1 as f64 - t - b);
+        (l + self.x.unit(x) * w, t + (1.0 - self.y.unit(y)) * h)
+    }
+
+    fn drawable(&self, (x, y): (f64, f64)) -> bool {
+        x.is_finite()
+            && y.is_finite()
+            && (self.x.scale == Scale::Linear || x > 0.0)
+            && (self.y.scale == Scale::Linear || y > 0.0)
+    }
+
+    /// The chart as an `<svg>` element.
+    pub fn render(&self) -> String {
+        let id = NEXT_ID.fetch_add(1, Ordering::Relaxed);
+        let (w, h) = self.size;
+        let (l, r, t, b) = MARGIN;
+        let (pw, ph) = (w as f64 - l - r, h as f64 - t - b);
+        let drawn: usize = self
+            .series
+            .iter()
+            .map(|s| s.points.iter().filter(|p| self.drawable(**p)).count())
+            .sum();
+        let mut o = String::new();
+        let _ = write!(
+            o,
+            r#"<svg class="plot" viewBox="0 0 {w} {h}" width="{w}" height="{h}" data-points="{drawn}" data-marks="{}" role="img"><title>{}</title><defs><clipPath id="c{id}"><rect x="{l}" y="{t}" width="{pw}" height="{ph}"/></clipPath></defs><rect x="{l}" y="{t}" width="{pw}" height="{ph}" class="area"/>"#,
+            self.marks.len(),
+            escape(&self.title)
+        );
+        let _ = write!(
+            o,
+            r#"<text x="{l}" y="16" class="ct">{}</text>"#,
+            escape(&self.title)
+        );
+        self.render_grid(&mut o);
+        let _ = write!(o, r#"<g clip-path="url(#c{id})">"#);
+        for (x0, x1) in &self.bands {
+            let (a, _) = self.px(*x0, self.y.lo);
+            let (z, _) = self.px(*x1, self.y.lo);
+            let _ = write!(
+                o,
+                r#"<rect class="stall" x="{a:.1}" y="{t}" width="{:.1}" height="{ph}"/>"#,
+                (z - a).max(1.5)
+            );
+        }
+        for (x, label) in &self.vlines {
+            let (px, _) = self.px(*x, self.y.lo);
+            let _ = write!(
+                o,
+                r#"<line class="vline" x1="{px:.1}" x2="{px:.1}" y1="{t}" y2="{}"/><text class="vl" x="{:.1}" y="{}">{}</text>"#,
+                t + ph,
+                px + 3.0,
+                t + ph - 4.0,
+                escape(label)
+            );
+        }
+        for s in &self.series {
+            self.render_series(&mut o, s);
+        }
+        for m in &self.marks {
+            let (px, _) = self.px(m.x, self.y.lo);
+            let _ = write!(
+                o,
+                r#"<rect class="{}" x="{:.1}" y="{t}" width="2" height="9" fill="{}"><title>{}</title></rect>"#,
+                m.class,
+                px - 1.0,
+                m.colour,
+                escape(&m.title)
+            );
+        }
+        o.push_str("</g>");
+        self.render_legend(&mut o);
+        o.push_str("</svg>");
+        o
+    }
+
+    fn render_series(&self, o: &mut String, s: &Series) {
+        let mut pts = String::new();
+        for p in s.points.iter().filter(|p| self.drawable(**p)) {
+            let (x, y) = self.px(p.0, p.1);
+            let _ = write!(pts, "{x:.1},{y:.1} ");
+        }
+        let dash = if s.dashed {
+            r#" stroke-dasharray="5 3""#
+        } else {
+            ""
+        };
+        let _ = write!(
+            o,
+            r#"<polyline class="line" fill="none" stroke="{}" stroke-width="1.3"{dash} points="{}"><title>{}</title></polyline>"#,
+            s.colour,
+            pts.trim_end(),
+            escape(&s.name)
+        );
+    }
+
+    fn render_grid(&self, o: &mut String) {
+        let (l, _, t, b) = MARGIN;
+        let (w, h) = (self.size.0 as f64, self.size.1 as f64);
+        let xt = if self.x.ticks.is_empty() {
+            self.x.auto_ticks()
+        } else {
+            self.x.ticks.clone()
+        };
+        let yt = if self.y.ticks.is_empty() {
+            self.y.auto_ticks()
+        } else {
+            self.y.ticks.clone()
+        };
+        for (v, text) in xt {
+            let (x, _) = self.px(v, self.y.lo);
+            let _ = write!(
+                o,
+                r#"<line class="grid" x1="{x:.1}" x2="{x:.1}" y1="{t}" y2="{:.1}"/><text class="tk" x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+                h - b,
+                h - b + 14.0,
+                escape(&text)
+            );
+        }
+        for (v, text) in yt {
+            let (_, y) = self.px(self.x.lo, v);
+            let _ = write!(
+                o,
+                r#"<line class="grid" x1="{l}" x2="{:.1}" y1="{y:.1}" y2="{y:.1}"/><text class="tk" x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#,
+                w - MARGIN.1,
+                l - 5.0,
+                y + 4.0,
+                escape(&text)
+            );
+        }
+        let _ = write!(
+            o,
+            r#"<text class="al" x="{:.1}" y="{:.1}" text-anchor="middle">{}</text><text class="al" transform="translate(14 {:.1}) rotate(-90)" text-anchor="middle">{}</text>"#,
+            l + (w - l - MARGIN.1) / 2.0,
+            h - 6.0,
+            escape(&self.x.label),
+            t + (h - t - b) / 2.0,
+            escape(&self.y.label)
+        );
+    }
+
+    fn render_legend(&self, o: &mut String) {
+        let mut x = self.size.0 as f64 - MARGIN.1;
+        for s in self.series.iter().rev() {
+            let width = 22.0 + 6.2 * s.name.chars().count() as f64;
+            x -= width;
+            let _ = write!(
+                o,
+                r#"<rect x="{x:.1}" y="9" width="14" height="3" fill="{}"/><text class="lg" x="{:.1}" y="15">{}</text>"#,
+                s.colour,
+                x + 17.0,
+                escape(&s.name)
+            );
+        }
+    }
+}
+
+/// At most `buckets` × 2 points: the min and max of each bucket, in x order,
+/// so spikes survive the thinning.
+pub fn envelope(points: &[(f64, f64)], buckets: usize) -> Vec<(f64, f64)> {
+    if points.len() <= 2 * buckets.max(1) {
+        return points.to_vec();
+    }
+    let size = points.len().div_ceil(buckets.max(1));
+    let mut out = Vec::with_capacity(2 * buckets + 2);
+    for chunk in points.chunks(size) {
+        let lo = chunk.iter().min_by(|a, b| a.1.total_cmp(&b.1));
+        let hi = chunk.iter().max_by(|a, b| a.1.total_cmp(&b.1));
+        if let (Some(lo), Some(hi)) = (lo, hi) {
+            if lo.0 <= hi.0 {
+                out.extend([*lo, *hi]);
+            } else {
+                out.extend([*hi, *lo]);
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_chart_counts_its_points_and_marks_and_drops_non_positive_values_on_a_log_axis() {
+        let mut c = Chart::new(
+            "t<1>",
+            Axis::new(0.0, 10.0, Scale::Linear, "s"),
+            Axis::new(1.0, 1000.0, Scale::Log, "ns"),
+        );
+        c.series.push(Series::new(
+            "a",
+            PALETTE[0],
+            vec![(1.0, 10.0), (2.0, 0.0), (3.0, 100.0)],
+        ));
+        c.marks.push(Mark {
+            x: 2.0,
+            class: "miss".into(),
+            colour: "red".into(),
+            title: "tick 2".into(),
+        });
+        let svg = c.render();
+        assert!(svg.contains(r#"data-points="2""#), "{svg}");
+        assert!(svg.contains(r#"data-marks="1""#));
+        assert!(svg.contains("t&lt;1&gt;"), "titles are escaped");
+        assert_eq!(svg.matches(r#"class="miss""#).count(), 1);
+    }
+
+    #[test]
+    fn the_envelope_keeps_the_spike() {
+        let mut pts: Vec<(f64, f64)> = (0..10_000).map(|i| (i as f64, 1.0)).collect();
+        pts[7777].1 = 500.0;
+        let thin = envelope(&pts, 100);
+        assert!(thin.len() <= 200);
+        assert!(thin.contains(&(7777.0, 500.0)));
+    }
+
+    #[test]
+    fn numbers_are_short() {
+        assert_eq!(number(12345.0), "12345");
+        assert_eq!(number(0.000123), "0.00012");
+        assert_eq!(number(2.5), "2.50");
+        assert_eq!(number(0.0), "0");
+    }
+}
