@@ -75,6 +75,9 @@ pub struct BenchArgs {
     /// A metric regresses when new / baseline exceeds this ratio.
     #[arg(long, default_value_t = 1.25, value_parser = positive)]
     pub threshold: f64,
+    /// Do not write report.html (the sweep's and each row's).
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 /// What a bench produced, before the baseline steps.
@@ -200,6 +203,12 @@ fn write_sweep(args: &BenchArgs, groups: &[FloorGroup], duration_s: f64) -> Resu
         "wrote {}/{{bench.json,bench.csv,round_trip_percentiles_<rate>hz.svg}} and one run directory per row",
         out.display()
     );
+    let rows: Vec<_> = groups
+        .iter()
+        .flat_map(|g| &g.rows)
+        .map(|r| r.dir.clone())
+        .collect();
+    crate::html::finish_bench(out, &rows, args.no_report);
     Ok(())
 }
 

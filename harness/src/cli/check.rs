@@ -37,6 +37,9 @@ pub struct CheckArgs {
     /// Directory holding one run directory per scenario.
     #[arg(long, default_value = "runs/check")]
     pub out: PathBuf,
+    /// Do not write report.html.
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 /// A scenario ready to run.
@@ -166,6 +169,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
         outcomes.push(outcome);
     }
     write_outputs(&args, &outcomes)?;
+    crate::html::finish_check(&args.out, &outcomes, args.no_report);
     let harness = outcomes
         .iter()
         .filter(|o| matches!(o.verdict, Verdict::HarnessFailed(_)))

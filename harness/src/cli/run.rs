@@ -36,6 +36,9 @@ pub struct RunArgs {
     /// Use an external plant instead of the built-in one (same as plant.model = "external").
     #[arg(long, value_enum)]
     pub plant: Option<PlantArg>,
+    /// Do not write report.html.
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 /// Runs the subcommand.
@@ -62,6 +65,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
         plant,
         stop: stop.clone(),
     })
+    .inspect_err(|_| crate::html::finish_with_report(&out, args.no_report))
     .map_err(CliError::harness)?;
     if let Ok(text) = std::fs::read_to_string(out.join("metrics.json"))
         && let Ok(metrics) = serde_json::from_str(&text)
@@ -73,6 +77,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
         "  wrote {}/{{report.json,trajectory.csv,metrics.json,latency.hlog,config.toml}}",
         out.display()
     );
+    crate::html::finish_with_report(&out, args.no_report);
     if report.complete {
         Ok(ExitCode::SUCCESS)
     } else {

@@ -28,6 +28,9 @@ pub struct SimulateArgs {
     /// Output directory [default: runs/<config name>].
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Do not write report.html.
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 /// Runs the subcommand.
@@ -86,6 +89,7 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CliError> {
         metrics.steps as f64 / elapsed.as_secs_f64(),
         out.display()
     );
+    crate::html::finish_with_report(&out, args.no_report);
     outcome.map_err(CliError::failed)?;
     if metrics.diverged {
         return Err(CliError::failed(anyhow::anyhow!(

@@ -70,3 +70,41 @@ pub fn finish_with_report(dir: &Path, disabled: bool) {
         Err(e) => eprintln!("warning: no report.html for {}: {e:#}", dir.display()),
     }
 }
+
+/// After a check: writes `out/check.json`, each scenario's page and the
+/// check's page (printing its path), unless `disabled`.
+pub fn finish_check(out: &Path, outcomes: &[crate::check::ScenarioOutcome], disabled: bool) {
+    if disabled {
+        return;
+    }
+    if let Err(e) = std::fs::create_dir_all(out)
+        .map_err(anyhow::Error::from)
+        .and_then(|()| write_check_json(out, outcomes))
+    {
+        eprintln!("warning: no check.json in {}: {e:#}", out.display());
+        return;
+    }
+    for o in outcomes
+        .iter()
+        .filter(|o| o.out.join("report.json").is_file())
+    {
+        if let Err(e) = write_report(&o.out) {
+            eprintln!("warning: no report.html for {}: {e:#}", o.out.display());
+        }
+    }
+    finish_with_report(out, false);
+}
+
+/// After a bench sweep: writes every row directory's page and the bench's
+/// page (printing its path), unless `disabled`.
+pub fn finish_bench(out: &Path, rows: &[PathBuf], disabled: bool) {
+    if disabled {
+        return;
+    }
+    for dir in rows.iter().filter(|d| d.join("report.json").is_file()) {
+        if let Err(e) = write_report(dir) {
+            eprintln!("warning: no report.html for {}: {e:#}", dir.display());
+        }
+    }
+    finish_with_report(out, false);
+}
