@@ -122,7 +122,7 @@ pub fn number(v: f64) -> String {
     if a == 0.0 {
         "0".into()
     } else if !(1e-3..1e6).contains(&a) {
-        format!("{v:.0e}")
+        format!("{v:.1e}")
     } else if a >= 100.0 {
         format!("{v:.0}")
     } else if a >= 10.0 {
@@ -440,7 +440,8 @@ mod tests {
     #[test]
     fn numbers_are_short() {
         assert_eq!(number(12345.0), "12345");
-        assert_eq!(number(0.000123), "0.00012");
+        assert_eq!(number(0.000123), "1.2e-4");
+        assert_eq!(number(0.0123), "0.0123");
         assert_eq!(number(2.5), "2.50");
         assert_eq!(number(0.0), "0");
     }
