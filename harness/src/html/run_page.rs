@@ -170,11 +170,11 @@ fn config_html(run: &RunDir) -> String {
             ));
         }
     }
-    let mut o = key_values(&pairs);
+    let mut o = format!(r#"<div class="cols"><div>{}</div>"#, key_values(&pairs));
     if let Some(text) = &run.config_text {
-        o += &format!("<h3>config.toml</h3><pre>{}</pre>", escape(text));
+        o += &format!("<div><pre>{}</pre></div>", escape(text));
     }
-    o
+    o + "</div>"
 }
 
 /// The paced iceoryx2 floor of the bench group this run belongs to, if any.

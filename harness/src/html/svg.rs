@@ -173,9 +173,9 @@ pub struct Mark {
     pub x: f64,
     /// CSS class (e.g. `miss cause-state_late`).
     pub class: String,
-    /// CSS colour.
+    /// CSS colour (empty: the class's style sheet colour).
     pub colour: String,
-    /// Hover text.
+    /// Hover text (left out when empty).
     pub title: String,
 }
 
@@ -283,12 +283,19 @@ impl Chart {
             let (px, _) = self.px(m.x, self.y.lo);
             let _ = write!(
                 o,
-                r#"<rect class="{}" x="{:.1}" y="{t}" width="2" height="9" fill="{}"><title>{}</title></rect>"#,
+                r#"<rect class="{}" x="{:.1}" y="{t}" width="2" height="9""#,
                 m.class,
-                px - 1.0,
-                m.colour,
-                escape(&m.title)
+                px - 1.0
             );
+            if !m.colour.is_empty() {
+                let _ = write!(o, r#" fill="{}""#, m.colour);
+            }
+            if m.title.is_empty() {
+                o.push_str("/>");
+            } else {
+                o.push('>');
+                let _ = write!(o, "<title>{}</title></rect>", escape(&m.title));
+            }
         }
         o.push_str("</g>");
         self.render_legend(&mut o);

@@ -25,6 +25,8 @@ const ZOOM_TICKS: u64 = 40;
 const ZOOM_PANELS: usize = 3;
 /// Buckets of the whole-run plots (each keeps its min and max).
 const BUCKETS: usize = 1200;
+/// Marks later than the this-many-th latest miss carry no hover text (page size).
+const TITLED: usize = 300;
 
 fn series_of(ticks: &Csv, col: &str, period: f64, range: Option<(u64, u64)>) -> Vec<(f64, f64)> {
     let (Some(t), Some(v)) = (ticks.col("tick"), ticks.col(col)) else {
@@ -72,20 +74,27 @@ fn stall_bands(run: &RunDir, misses: &[Miss], period: f64) -> Vec<(f64, f64)> {
 }
 
 fn marks(misses: &[Miss], period: f64, class: &str, range: Option<(u64, u64)>) -> Vec<Mark> {
+    let mut late: Vec<f64> = misses.iter().map(|m| m.late_ns).collect();
+    late.sort_by(|a, b| b.total_cmp(a));
+    let titled_from = late.get(TITLED).copied().unwrap_or(f64::NEG_INFINITY);
     misses
         .iter()
         .filter(|m| range.is_none_or(|(a, b)| m.tick >= a && m.tick <= b))
         .map(|m| Mark {
             x: m.tick as f64 * period,
             class: format!("{class} cause-{}", m.cause),
-            colour: cause_colour(&m.cause).to_string(),
-            title: format!(
-                "tick {}: {}, {:.0} µs late{}",
-                m.tick,
-                m.cause,
-                m.late_ns / 1e3,
-                if m.host_stall { ", host stall" } else { "" }
-            ),
+            colour: String::new(),
+            title: if m.late_ns > titled_from || range.is_some() {
+                format!(
+                    "tick {}: {}, {:.0} µs late{}",
+                    m.tick,
+                    m.cause,
+                    m.late_ns / 1e3,
+                    if m.host_stall { ", host stall" } else { "" }
+                )
+            } else {
+                String::new()
+            },
         })
         .collect()
 }
@@ -188,7 +197,7 @@ pub fn timeline_section(run: &RunDir) -> String {
     o += &legend(&misses);
     o += &mann.render();
     o += &note(&format!(
-        "{} ticks handled, {} misses marked; whole-run lines keep each bucket's min and max so no spike is thinned away. Hover a mark for its tick, cause and lateness.",
+        "{} ticks handled, {} misses marked; whole-run lines keep each bucket's min and max so no spike is thinned away. Hover a mark (the {TITLED} latest, and all in the zooms) for its tick, cause and lateness; misses.csv lists them all.",
         ticks.len(),
         misses.len()
     ));
