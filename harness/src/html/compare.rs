@@ -70,7 +70,11 @@ fn outputs(runs: &[RunDir]) -> String {
 
 fn diff_row(name: &str, values: &[f64], fmt: fn(f64) -> String) -> Vec<String> {
     let mut r = vec![escape(name)];
-    r.extend(values.iter().map(|v| fmt(*v)));
+    r.extend(
+        values
+            .iter()
+            .map(|v| if v.is_finite() { fmt(*v) } else { "–".into() }),
+    );
     let (a, b) = (values[0], values[values.len() - 1]);
     r.push(if a.is_finite() && b.is_finite() && a != 0.0 {
         format!("{:.2}×", b / a)
@@ -150,8 +154,11 @@ pub fn compare_page(runs: &[RunDir]) -> String {
             Some(d) => misses_text(d),
             None => "offline simulate: no timing".into(),
         };
+        let unexplained = r.at("/deadline/unexplained").and_then(Value::as_u64);
         let class = if r.at("/complete").and_then(Value::as_bool) == Some(false) {
             "bad"
+        } else if unexplained.is_some_and(|n| n > 0) {
+            "warn"
         } else {
             "ok"
         };

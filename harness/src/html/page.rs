@@ -23,7 +23,7 @@ th,td{padding:3px 9px;border-bottom:1px solid var(--line);text-align:right;white
 th{background:#eef1f6;font-weight:600}
 td:first-child,th:first-child{text-align:left}
 .figs{display:flex;flex-wrap:wrap;gap:10px 18px}
-figure{margin:0;display:flex;flex-direction:column;gap:0}
+figure{margin:0;display:flex;flex-direction:column;align-items:flex-start;gap:0}
 figure table{margin:2px 0 6px 70px}
 svg.plot{background:#fff;font-family:inherit;max-width:100%;height:auto}
 svg .area{fill:#fcfcfd;stroke:#c9cfd9}

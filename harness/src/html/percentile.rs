@@ -7,6 +7,9 @@ use serde_json::Value;
 use super::page::{escape, table};
 use super::svg::{Axis, Chart, PALETTE, Scale, Series};
 
+/// Colours of the dashed reference lines, apart from [`PALETTE`]'s first ones.
+const REF_COLOURS: [&str; 4] = ["#5a5a5a", "#b5477d", "#17a2b8", "#8444b0"];
+
 /// The points of `h` (ns → µs) at 20 quantiles per decade of `1/(1−q)`, and its max.
 pub fn percentile_points(h: &Histogram<u64>) -> Vec<(f64, f64)> {
     let count = h.len().max(1) as f64;
@@ -80,7 +83,7 @@ pub fn percentile_chart(
         .map(|(i, (name, h))| Series::new(name, PALETTE[i % PALETTE.len()], percentile_points(h)))
         .collect();
     for (i, (name, pts)) in refs.iter().enumerate() {
-        let colour = PALETTE[(dists.len() + i + 5) % PALETTE.len()];
+        let colour = REF_COLOURS[i % REF_COLOURS.len()];
         series.push(Series::new(name, colour, pts.clone()).dashed());
     }
     let all = || series.iter().flat_map(|s| s.points.iter());

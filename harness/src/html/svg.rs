@@ -201,7 +201,7 @@ pub struct Chart {
 }
 
 static NEXT_ID: AtomicUsize = AtomicUsize::new(0);
-const MARGIN: (f64, f64, f64, f64) = (70.0, 14.0, 26.0, 40.0); // left, right, top, bottom
+const MARGIN: (f64, f64, f64, f64) = (70.0, 14.0, 40.0, 40.0); // left, right, top, bottom
 
 impl Chart {
     /// An empty chart.
@@ -369,17 +369,22 @@ impl Chart {
     }
 
     fn render_legend(&self, o: &mut String) {
-        let mut x = self.size.0 as f64 - MARGIN.1;
-        for s in self.series.iter().rev() {
-            let width = 22.0 + 6.2 * s.name.chars().count() as f64;
-            x -= width;
+        let mut x = MARGIN.0;
+        for s in &self.series {
+            let dash = if s.dashed {
+                r#" stroke-dasharray="4 2""#
+            } else {
+                ""
+            };
             let _ = write!(
                 o,
-                r#"<rect x="{x:.1}" y="9" width="14" height="3" fill="{}"/><text class="lg" x="{:.1}" y="15">{}</text>"#,
+                r#"<line x1="{x:.1}" x2="{:.1}" y1="28" y2="28" stroke="{}" stroke-width="2.5"{dash}/><text class="lg" x="{:.1}" y="32">{}</text>"#,
+                x + 14.0,
                 s.colour,
                 x + 17.0,
                 escape(&s.name)
             );
+            x += 26.0 + 6.0 * s.name.chars().count() as f64;
         }
     }
 }

@@ -127,7 +127,12 @@ pub fn bench_page(dir: &Path) -> anyhow::Result<String> {
     if let Some(host) = bench.get("host").and_then(Value::as_object) {
         let pairs: Vec<(&str, String)> = host
             .iter()
-            .map(|(k, v)| (k.as_str(), v.to_string()))
+            .map(|(k, v)| {
+                (
+                    k.as_str(),
+                    v.as_str().map_or_else(|| v.to_string(), str::to_string),
+                )
+            })
             .collect();
         head += &key_values(&pairs);
     }
