@@ -169,7 +169,6 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
         outcomes.push(outcome);
     }
     write_outputs(&args, &outcomes)?;
-    crate::html::finish_check(&args.out, &outcomes, args.no_report);
     let harness = outcomes
         .iter()
         .filter(|o| matches!(o.verdict, Verdict::HarnessFailed(_)))
@@ -183,6 +182,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
         outcomes.len() - over - harness,
         planned.len()
     );
+    crate::html::finish_check(&args.out, &outcomes, args.no_report);
     if stop.load(Ordering::Relaxed) {
         Err(CliError::harness(anyhow::anyhow!("interrupted by Ctrl-C")))
     } else if harness > 0 {
