@@ -14,6 +14,7 @@ mod percentile;
 mod run_page;
 mod svg;
 mod sweep_page;
+mod thin;
 mod timeline;
 
 use std::path::{Path, PathBuf};
