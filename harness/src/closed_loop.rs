@@ -3,6 +3,7 @@
 
 use controller::AdaptiveControl;
 
+use crate::fmu::StepFailure;
 use crate::record::{Metrics, MetricsAccumulator, TickRow};
 use crate::scenario::Scenario;
 
@@ -10,8 +11,9 @@ use crate::scenario::Scenario;
 /// integrate one period. `on_tick` sees every row (docs/files.md values at the start
 /// of the tick) before the plant moves; an error from it stops the loop and is
 /// returned beside the metrics of the ticks run so far. Stops early, marked
-/// diverged, when the state leaves the docs/model.md §3 bounds.
-pub fn run_closed_loop<E>(
+/// diverged, when the state leaves the docs/model.md §3 bounds. A plant step
+/// that fails (an FMU's `Discard`/`Error`/`Fatal`) stops the loop the same way.
+pub fn run_closed_loop<E: From<StepFailure>>(
     scenario: &mut Scenario,
     steps: u64,
     output_index: usize,
@@ -23,7 +25,7 @@ pub fn run_closed_loop<E>(
         command,
     } = scenario;
     let h = plant.period();
-    let mut metrics = MetricsAccumulator::new(output_index, plant.uncertainty().change_times(), h);
+    let mut metrics = MetricsAccumulator::new(output_index, plant.change_times(), h);
     let mut x_ref = vec![0.0; controller.n()];
     for _ in 0..steps {
         let t = plant.time();
@@ -47,7 +49,9 @@ pub fn run_closed_loop<E>(
         if !keep_going {
             break;
         }
-        plant.advance(controller.u(), s);
+        if let Err(e) = plant.advance(controller.u(), s) {
+            return (metrics.finish(), Err(e.into()));
+        }
     }
     (metrics.finish(), Ok(()))
 }

@@ -7,6 +7,9 @@ use controller::{Controller, ControllerParams, Design, Weights};
 use nalgebra::{DMatrix, DVector};
 use plant::{Command, LinearModel, Plant, Uncertainty};
 
+use crate::fmu::FmuError;
+use crate::plant_sim::PlantSim;
+
 use crate::config::{CommandKind, PlantModel, ScenarioConfig};
 
 /// Why a valid config still could not be turned into a runnable scenario.
@@ -37,6 +40,9 @@ pub enum ScenarioError {
         /// What is wrong with it.
         message: String,
     },
+    /// The FMU, its mapping or its nominal model was rejected.
+    #[error("{0}")]
+    Fmu(#[from] FmuError),
     /// A config vector has the wrong length.
     #[error("{key} must have {expected} entries, got {got}")]
     Length {
@@ -51,8 +57,8 @@ pub enum ScenarioError {
 
 /// The parts of a closed loop, built and checked.
 pub struct Scenario {
-    /// The plant integrator at its initial state.
-    pub plant: Plant,
+    /// The plant at its initial state.
+    pub plant: PlantSim,
     /// The adaptive controller at its initial weights.
     pub controller: Controller,
     /// The command signal.
@@ -62,6 +68,19 @@ pub struct Scenario {
 impl Scenario {
     /// Builds the plant, command and controller a config describes.
     pub fn build(config: &ScenarioConfig) -> Result<Scenario, ScenarioError> {
+        Scenario::build_with(config, false)
+    }
+
+    /// As [`Scenario::build`], for a process that never steps the plant (the
+    /// controller): an FMU is not loaded, a stand-in carries its nominal model.
+    pub fn build_for_controller(config: &ScenarioConfig) -> Result<Scenario, ScenarioError> {
+        Scenario::build_with(config, true)
+    }
+
+    fn build_with(
+        config: &ScenarioConfig,
+        controller_side: bool,
+    ) -> Result<Scenario, ScenarioError> {
         let model = nominal_model(config)?;
         let (n, m) = (model.n(), model.m());
         let h = config.period();
@@ -88,8 +107,15 @@ impl Scenario {
             Some(x0) => x0.clone(),
             None => vec![0.0; n],
         };
-        let mut plant = Plant::new(model, uncertainty, config.plant.substeps, h)?;
-        plant.set_state(&x0);
+        let plant = match config.plant.model {
+            PlantModel::Fmu if controller_side => PlantSim::stand_in(config, model)?,
+            PlantModel::Fmu => PlantSim::fmu(config, model)?,
+            _ => {
+                let mut plant = Plant::new(model, uncertainty, config.plant.substeps, h)?;
+                plant.set_state(&x0);
+                PlantSim::Linear(plant)
+            }
+        };
         let params = controller_params(config);
         let weights = initial_weights(config, n, m)?;
         let controller = Controller::new(&params, design, weights, &x0)?;
@@ -114,6 +140,10 @@ pub fn nominal_model(config: &ScenarioConfig) -> Result<LinearModel, ScenarioErr
             DVector::from_column_slice(b_r),
         )?),
         _ if p.model == PlantModel::Linear => unreachable!("validated: linear needs a, b, b_r"),
+        _ if p.model == PlantModel::Fmu => Err(ScenarioError::Fmu(FmuError::Missing {
+            key: "plant.a, plant.b, plant.b_r",
+            hint: " (the nominal model the LQR design uses; `mannhil fmu linearize FMU --config CONFIG` prints it)",
+        })),
         _ => Ok(LinearModel::b747()),
     }
 }

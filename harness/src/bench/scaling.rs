@@ -117,14 +117,14 @@ fn trajectory() -> Result<Vec<[f64; 3]>, ScalingError> {
         &mut scenario,
         first + TICKS as u64,
         config.plant.output_index,
-        |row| -> Result<(), std::convert::Infallible> {
+        |row| -> Result<(), crate::fmu::StepFailure> {
             if row.t >= 5.0 {
                 out.push([row.x[0], row.x[1], row.x[2]]);
             }
             Ok(())
         },
     );
-    let Ok(()) = outcome;
+    outcome.expect("the built-in RK4 plant never fails a step");
     Ok(out)
 }
 

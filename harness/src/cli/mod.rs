@@ -5,6 +5,7 @@ mod bench;
 mod check;
 mod child;
 mod exit;
+mod fmu;
 mod paper;
 mod run;
 mod simulate;
@@ -84,6 +85,11 @@ pub enum Command {
         after_help = "Examples:\n  mannhil check configs/check_ex1_mann_1k.toml --junit check.xml --markdown check.md"
     )]
     Check(check::CheckArgs),
+    /// Inspect an FMU, or linearize it for the nominal model of `plant.model = "fmu"`.
+    #[command(
+        after_help = "Examples:\n  mannhil fmu inspect model.fmu\n  mannhil fmu linearize model.fmu --config configs/fmu_b747_mann.toml"
+    )]
+    Fmu(fmu::FmuArgs),
     /// The plant process of a run (started by `mannhil run`).
     #[command(hide = true)]
     Plant(child::ChildArgs),
@@ -101,6 +107,7 @@ pub fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Check(args) => check::run(args),
+        Command::Fmu(args) => fmu::run(args),
         Command::Plant(args) => child::plant(args),
         Command::Controller(args) => child::controller(args),
     };

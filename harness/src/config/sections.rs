@@ -16,13 +16,15 @@ pub enum PlantModel {
     Linear,
     /// An external simulator speaking the wire protocol (`docs/protocol.md`).
     External,
+    /// An FMI 2.0 / 3.0 Co-Simulation FMU, `plant.fmu`, mapped by `[plant.mapping]`.
+    Fmu,
 }
 
 /// `[plant]`: the model, its uncertainty and the integrator.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlantSection {
-    /// `"b747"`, `"linear"` or `"external"`.
+    /// `"b747"`, `"linear"`, `"external"` or `"fmu"`.
     pub model: PlantModel,
     /// The paper's uncertainty example 1–4, or 0 for none.
     pub example: u32,
@@ -38,6 +40,10 @@ pub struct PlantSection {
     pub x0: Option<Vec<f64>>,
     /// Index of the state that tracks the command (α for the B747), for the metrics.
     pub output_index: usize,
+    /// The FMU file, only with `model = "fmu"`.
+    pub fmu: Option<PathBuf>,
+    /// Which FMU variables are `x`, `u`, `s`, `f`, only with `model = "fmu"`.
+    pub mapping: Option<crate::fmu::FmuMapping>,
 }
 
 impl Default for PlantSection {
@@ -51,6 +57,8 @@ impl Default for PlantSection {
             b_r: None,
             x0: None,
             output_index: 1,
+            fmu: None,
+            mapping: None,
         }
     }
 }

@@ -90,6 +90,7 @@ impl ScenarioConfig {
                     }
                 }
             }
+            PlantModel::Fmu => self.validate_fmu()?,
             PlantModel::External => {
                 let given = linear_keys.iter().filter(|(_, present)| *present).count();
                 if given != 0 && given != 3 {
@@ -110,6 +111,38 @@ impl ScenarioConfig {
             for v in values.into_iter().flatten() {
                 finite(key, *v)?;
             }
+        }
+        Ok(())
+    }
+
+    /// `model = "fmu"`: the file and the mapping are there; `a`, `b`, `b_r`
+    /// come together (they are checked against the FMU when it is opened).
+    fn validate_fmu(&self) -> Result<(), ConfigError> {
+        let p = &self.plant;
+        if p.fmu.is_none() {
+            return Err(range(
+                "plant.fmu",
+                "is required with plant.model = \"fmu\"",
+                "nothing",
+            ));
+        }
+        if p.mapping.is_none() {
+            return Err(range(
+                "plant.mapping",
+                "is required with plant.model = \"fmu\" (states, inputs; see configs/README.md)",
+                "nothing",
+            ));
+        }
+        let given = [p.a.is_some(), p.b.is_some(), p.b_r.is_some()];
+        if given.iter().any(|g| *g) && !given.iter().all(|g| *g) {
+            return Err(range(
+                "plant.a",
+                "and plant.b, plant.b_r must be given together (the FMU's nominal model)",
+                "some of them",
+            ));
+        }
+        for t in p.mapping.iter().flat_map(|m| &m.change_times_s) {
+            finite("plant.mapping.change_times_s", *t)?;
         }
         Ok(())
     }

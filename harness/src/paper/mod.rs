@@ -141,7 +141,7 @@ pub fn run_experiments(
                 &mut built,
                 config.steps(),
                 config.plant.output_index,
-                |row| -> Result<(), std::convert::Infallible> {
+                |row| -> Result<(), crate::fmu::StepFailure> {
                     if keep {
                         points.push((
                             row.t,

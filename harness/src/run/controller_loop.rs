@@ -43,7 +43,7 @@ pub fn run_controller(
     progress: bool,
 ) -> anyhow::Result<ControllerResult> {
     let setup = ProcessSetup::enter(config.run.controller_core, config)?;
-    let scenario = Scenario::build(config)?;
+    let scenario = Scenario::build_for_controller(config)?;
     let (n, m) = (scenario.plant.model().n(), scenario.plant.model().m());
     let mut endpoint = ControllerEndpoint::builder(run_id)
         .wait(setup.wait_mode)
@@ -144,7 +144,7 @@ impl<'a> ControllerLoop<'a> {
             ),
             metrics: MetricsAccumulator::new(
                 config.plant.output_index,
-                scenario.plant.uncertainty().change_times(),
+                scenario.plant.change_times(),
                 config.period(),
             ),
             trajectory: TrajectoryBuffer::with_capacity(n, m, steps + 1),

@@ -33,11 +33,14 @@ pub enum Row {
     StepTotal,
     /// Plant publishes `x_k` → the plant has received `u_k`.
     RoundTrip,
+    /// The plant's integration of one period, timed in the plant process:
+    /// the built-in RK4, or an FMU's set inputs + `doStep` + get state.
+    PlantStep,
 }
 
 impl Row {
     /// Every row, in report order.
-    pub const ALL: [Row; 9] = [
+    pub const ALL: [Row; 10] = [
         Row::WakeJitter,
         Row::StateOneWay,
         Row::Compute,
@@ -47,6 +50,7 @@ impl Row {
         Row::NnGrad,
         Row::StepTotal,
         Row::RoundTrip,
+        Row::PlantStep,
     ];
 
     /// The snake_case name of docs/files.md.
@@ -61,6 +65,7 @@ impl Row {
             Row::NnGrad => "nn_grad",
             Row::StepTotal => "step_total",
             Row::RoundTrip => "round_trip",
+            Row::PlantStep => "plant_step",
         }
     }
 }

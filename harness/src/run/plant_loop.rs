@@ -11,10 +11,13 @@ use std::time::Duration;
 use anyhow::{Context, bail};
 use plant::Command;
 
+use super::latency::{LatencySet, LatencySummary, Row};
 use super::results::{Ending, PlantResult, ProcessInfo};
 use super::setup::{ProcessSetup, hello_for, period_ns};
 use crate::clock::{now_ns, sleep_until_then_spin};
 use crate::config::{ClockMode, ScenarioConfig, StallPolicy};
+use crate::fmu::StepFailure;
+use crate::plant_sim::PlantSim;
 use crate::scenario::Scenario;
 use crate::transport::wire::{FLAG_END, MAX_INPUT, MAX_STATE};
 use crate::transport::{PlantEndpoint, RunId, SeqTracker, StepHeader};
@@ -78,8 +81,9 @@ pub fn run_plant(
 
 struct PlantLoop<'a> {
     config: &'a ScenarioConfig,
-    plant: plant::Plant,
+    plant: PlantSim,
     command: Command,
+    latency: LatencySet,
     endpoint: PlantEndpoint,
     seq: SeqTracker,
     held_u: [f64; MAX_INPUT],
@@ -96,6 +100,7 @@ impl<'a> PlantLoop<'a> {
             config,
             plant: scenario.plant,
             command: scenario.command,
+            latency: LatencySet::new(),
             endpoint,
             seq: SeqTracker::new(),
             held_u: [0.0; MAX_INPUT],
@@ -143,7 +148,10 @@ impl<'a> PlantLoop<'a> {
             if passed && run.on_stall == StallPolicy::Skip {
                 self.c.skipped += 1;
                 self.miss();
-                self.advance();
+                if let Err(e) = self.advance() {
+                    (ending, error) = (Ending::PlantFailed, Some(e.to_string()));
+                    break;
+                }
                 tick += 1;
                 continue;
             }
@@ -169,7 +177,10 @@ impl<'a> PlantLoop<'a> {
                     break;
                 }
             }
-            self.advance();
+            if let Err(e) = self.advance() {
+                (ending, error) = (Ending::PlantFailed, Some(e.to_string()));
+                break;
+            }
             tick += 1;
             if run.abort_after_misses > 0 && self.c.streak >= run.abort_after_misses {
                 ending = Ending::Aborted;
@@ -193,6 +204,8 @@ impl<'a> PlantLoop<'a> {
             max_gap_ns: self.c.max_gap_ns,
             control_seq: self.seq.counts(),
             error,
+            latency_ns: self.plant_rows(),
+            fmu_warnings: self.plant.warnings(),
         })
     }
 
@@ -203,12 +216,23 @@ impl<'a> PlantLoop<'a> {
         self.c.prev_receive_ns = 0;
     }
 
-    fn advance(&mut self) {
+    /// Integrates one period with the held control, timed as `plant_step`.
+    fn advance(&mut self) -> Result<(), StepFailure> {
         let t = self.plant.time();
         let s = self.command.value(t);
         let m = self.plant.model().m();
         let u = self.held_u;
-        self.plant.advance(&u[..m], s);
+        let start = now_ns();
+        let result = self.plant.advance(&u[..m], s);
+        self.latency.record(Row::PlantStep, now_ns() - start);
+        result
+    }
+
+    /// The summaries of the rows timed here, for `plant.json`.
+    fn plant_rows(&self) -> serde_json::Map<String, serde_json::Value> {
+        let summary = LatencySummary::of(self.latency.get(Row::PlantStep));
+        let value = serde_json::to_value(summary).expect("plain struct");
+        serde_json::Map::from_iter([(Row::PlantStep.name().to_string(), value)])
     }
 
     fn publish(

@@ -97,6 +97,19 @@ pub struct Collected {
     pub errors: Vec<String>,
 }
 
+/// The controller's rows, with the rows the plant process timed itself.
+fn merged_latency(
+    controller: &Option<ControllerResult>,
+    plant: &Option<PlantResult>,
+) -> serde_json::Map<String, serde_json::Value> {
+    let mut rows = controller
+        .as_ref()
+        .map(|r| r.latency_ns.clone())
+        .unwrap_or_default();
+    rows.extend(plant.iter().flat_map(|p| p.latency_ns.clone()));
+    rows
+}
+
 fn loop_time_s(controller: &Option<ControllerResult>) -> f64 {
     controller.as_ref().map_or(0.0, |r| r.loop_ns as f64 / 1e9)
 }
@@ -149,11 +162,7 @@ impl RunReport {
             loop_time_s: loop_time_s(&c.controller),
             steps_per_s: steps as f64 / loop_time_s(&c.controller).max(1e-9),
             deadline: c.controller.as_ref().map(|r| r.deadline.clone()),
-            latency_ns: c
-                .controller
-                .as_ref()
-                .map(|r| r.latency_ns.clone())
-                .unwrap_or_default(),
+            latency_ns: merged_latency(&c.controller, &c.plant),
             processes: Processes {
                 plant: c.plant.as_ref().map(|p| p.process.clone()),
                 controller: c.controller.as_ref().map(|p| p.process.clone()),
@@ -168,6 +177,7 @@ impl RunReport {
                 serde_json::json!({
                     "ticks": p.ticks, "misses": p.misses, "late_discarded": p.late_discarded,
                     "skipped": p.skipped, "max_gap_ns": p.max_gap_ns,
+                    "fmu_warnings": p.fmu_warnings,
                 })
             }),
             measurement: MEASUREMENT_NOTE,

@@ -52,6 +52,8 @@ pub enum Ending {
     Diverged,
     /// The other process vanished.
     PeerLost,
+    /// The plant model failed a step (an FMU's `Discard`, `Error` or `Fatal`).
+    PlantFailed,
 }
 
 /// `plant.json`: the plant's own view of the run.
@@ -75,6 +77,12 @@ pub struct PlantResult {
     pub control_seq: SeqCounts,
     /// What went wrong, when the ending is not `complete`.
     pub error: Option<String>,
+    /// The rows timed in the plant process (`plant_step`), by row name.
+    #[serde(default)]
+    pub latency_ns: serde_json::Map<String, serde_json::Value>,
+    /// FMI calls that returned `Warning` (0 for the built-in plant).
+    #[serde(default)]
+    pub fmu_warnings: u64,
 }
 
 /// `controller.json`: the controller's view, which holds every docs/timing.md row.

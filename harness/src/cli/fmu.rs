@@ -1,0 +1,86 @@
+//! `mannhil fmu inspect|linearize`: what a user needs to attach an FMU.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Subcommand};
+
+use super::CliError;
+use crate::config::ScenarioConfig;
+use crate::fmu::{Fmu, FmuError, inspect, linearize};
+
+/// Arguments of `mannhil fmu`.
+#[derive(Debug, Args)]
+pub struct FmuArgs {
+    /// What to do with the FMU.
+    #[command(subcommand)]
+    pub action: FmuAction,
+}
+
+/// The `mannhil fmu` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum FmuAction {
+    /// Print the FMI version, interfaces, step-size limits and every variable
+    /// (value reference, causality, variability, initial, type, start).
+    Inspect {
+        /// The FMU file.
+        fmu: PathBuf,
+    },
+    /// Print `a`, `b`, `b_r` at the operating point (`plant.x0`, u = 0, s = 0)
+    /// by central differences of one period, as TOML for `[plant]`.
+    Linearize {
+        /// The FMU file [default: the config's plant.fmu].
+        fmu: Option<PathBuf>,
+        /// The config whose `[plant.mapping]`, `plant.x0` and `run.rate_hz` are used.
+        #[arg(long)]
+        config: PathBuf,
+        /// Override a config key (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// The perturbation of each state and input.
+        #[arg(long, default_value_t = 1e-6)]
+        delta: f64,
+    },
+}
+
+/// Runs the subcommand.
+pub fn run(args: FmuArgs) -> Result<ExitCode, CliError> {
+    match args.action {
+        FmuAction::Inspect { fmu } => {
+            let fmu = Fmu::open(&fmu).map_err(CliError::input)?;
+            print!("{}", inspect(&fmu));
+            Ok(ExitCode::SUCCESS)
+        }
+        FmuAction::Linearize {
+            fmu,
+            config,
+            overrides,
+            delta,
+        } => {
+            let config = ScenarioConfig::load(&config, &overrides).map_err(CliError::input)?;
+            let path = match (fmu, &config.plant.fmu) {
+                (Some(p), _) => p,
+                (None, Some(p)) => config.resolve(p),
+                (None, None) => {
+                    return Err(CliError::input(FmuError::Missing {
+                        key: "plant.fmu",
+                        hint: " (or give the FMU on the command line)",
+                    }));
+                }
+            };
+            let fmu = Fmu::open(&path).map_err(CliError::input)?;
+            let mapping = config.plant.mapping.clone().unwrap_or_default();
+            let n = mapping.states.len();
+            let x_op = config.plant.x0.clone().unwrap_or_else(|| vec![0.0; n]);
+            let lin = linearize(&fmu, &mapping, &x_op, config.period(), delta)
+                .map_err(CliError::input)?;
+            println!(
+                "# mannhil fmu linearize {}: x_op = {x_op:?}, u = 0, s = 0, h = {} s, delta = {delta}",
+                path.display(),
+                config.period()
+            );
+            print!("{}", lin.to_toml());
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

@@ -1,0 +1,388 @@
+//! Opening an FMU and describing it independently of its FMI version: what
+//! `mannhil fmu inspect` prints and what the mapping is checked against.
+
+use std::path::{Path, PathBuf};
+
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi3::import::Fmi3Import;
+use fmi::schema::fmi3::{AbstractVariableTrait, InitializableVariableTrait, Variable};
+use fmi::traits::FmiImport;
+
+use super::FmuError;
+
+/// The FMI major version of an FMU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FmiVersion {
+    /// FMI 2.0.
+    V2,
+    /// FMI 3.0.
+    V3,
+}
+
+/// The scalar type of a variable, as far as the mapping cares.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum VarType {
+    /// FMI 2 `Real` / FMI 3 `Float64`.
+    Real,
+    /// FMI 2 `Integer` / FMI 3 `Int32`.
+    Integer,
+    /// Any other type, by its model-description name.
+    Other(String),
+}
+
+impl VarType {
+    /// The model-description name of the type in FMI version `v`.
+    pub fn name(&self, v: FmiVersion) -> &str {
+        match (self, v) {
+            (VarType::Real, FmiVersion::V2) => "Real",
+            (VarType::Real, FmiVersion::V3) => "Float64",
+            (VarType::Integer, FmiVersion::V2) => "Integer",
+            (VarType::Integer, FmiVersion::V3) => "Int32",
+            (VarType::Other(name), _) => name,
+        }
+    }
+}
+
+/// One model variable.
+#[derive(Debug, Clone)]
+pub struct VarInfo {
+    /// Its name.
+    pub name: String,
+    /// Its value reference.
+    pub vr: u32,
+    /// `parameter`, `input`, `output`, `local`, … (lower case, as in the XML).
+    pub causality: String,
+    /// `constant`, `fixed`, `tunable`, `discrete` or `continuous`.
+    pub variability: String,
+    /// `exact`, `approx` or `calculated`, when given.
+    pub initial: Option<String>,
+    /// Its type.
+    pub ty: VarType,
+    /// Its start value, formatted, when given.
+    pub start: Option<String>,
+}
+
+impl VarInfo {
+    /// Whether its value may be set before initialisation (a start value that is not calculated).
+    pub fn settable_start(&self) -> bool {
+        self.start.is_some() && self.initial.as_deref() != Some("calculated")
+    }
+}
+
+/// What an FMU's model description says, in version-independent terms.
+#[derive(Debug, Clone)]
+pub struct FmuDescription {
+    /// FMI 2.0 or 3.0.
+    pub version: FmiVersion,
+    /// The `fmiVersion` attribute.
+    pub fmi_version: String,
+    /// The `modelName` attribute.
+    pub model_name: String,
+    /// The Co-Simulation model identifier, when the FMU has that interface.
+    pub cs_identifier: Option<String>,
+    /// Whether it also offers Model Exchange.
+    pub model_exchange: bool,
+    /// Whether it offers Scheduled Execution (FMI 3).
+    pub scheduled_execution: bool,
+    /// `canGetAndSetFMUState` of the Co-Simulation interface.
+    pub can_get_set_state: bool,
+    /// `providesDirectionalDerivative(s)` of the Co-Simulation interface.
+    pub directional_derivatives: bool,
+    /// `canHandleVariableCommunicationStepSize`.
+    pub variable_step: Option<bool>,
+    /// `fixedInternalStepSize` (FMI 3), s.
+    pub fixed_internal_step: Option<f64>,
+    /// The default experiment's step size, s.
+    pub default_step: Option<f64>,
+    /// Every model variable, in model-description order.
+    pub variables: Vec<VarInfo>,
+}
+
+impl FmuDescription {
+    /// The variable called `name`.
+    pub fn variable(&self, name: &str) -> Option<&VarInfo> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// Up to three variable names closest to `name` (edit distance), for error messages.
+    pub fn nearest(&self, name: &str) -> Vec<&str> {
+        let mut scored: Vec<(usize, &str)> = self
+            .variables
+            .iter()
+            .map(|v| {
+                (
+                    edit_distance(&name.to_lowercase(), &v.name.to_lowercase()),
+                    &*v.name,
+                )
+            })
+            .collect();
+        scored.sort();
+        scored.into_iter().take(3).map(|(_, n)| n).collect()
+    }
+}
+
+/// Levenshtein distance of two strings (by chars).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+/// An FMU unpacked into its own temporary directory (removed when dropped).
+pub enum Import {
+    /// An FMI 2.0 FMU.
+    V2(Fmi2Import),
+    /// An FMI 3.0 FMU.
+    V3(Fmi3Import),
+}
+
+/// An opened FMU: the unpacked archive and its description.
+pub struct Fmu {
+    /// Where it was read from.
+    pub path: PathBuf,
+    /// The unpacked archive.
+    pub import: Import,
+    /// Its description.
+    pub description: FmuDescription,
+}
+
+impl Fmu {
+    /// Unpacks `path` into a fresh temporary directory and reads its model description.
+    /// Fails with a message naming the file when it is missing, not a zip, not
+    /// FMI 2.0 or 3.0, or has no Co-Simulation interface.
+    pub fn open(path: &Path) -> Result<Fmu, FmuError> {
+        let fail = |message: String| FmuError::File {
+            path: path.to_path_buf(),
+            message,
+        };
+        if !path.is_file() {
+            return Err(fail("no such file".into()));
+        }
+        let peek = fmi::import::peek_descr_path(path).map_err(|e| match e {
+            fmi::Error::Zip(z) => fail(format!("is not an FMU: not a zip archive ({z})")),
+            other => fail(format!("is not an FMU: {other}")),
+        })?;
+        let import = match peek.fmi_version.split('.').next() {
+            Some("2") => Import::V2(fmi::import::from_path(path).map_err(|e| fail(e.to_string()))?),
+            Some("3") => Import::V3(fmi::import::from_path(path).map_err(|e| fail(e.to_string()))?),
+            _ => {
+                return Err(fail(format!(
+                    "has fmiVersion {:?}; only FMI 2.0 and 3.0 are supported",
+                    peek.fmi_version
+                )));
+            }
+        };
+        let description = match &import {
+            Import::V2(i) => describe2(i),
+            Import::V3(i) => describe3(i),
+        };
+        let fmu = Fmu {
+            path: path.to_path_buf(),
+            import,
+            description,
+        };
+        Ok(fmu)
+    }
+
+    /// Checks that the FMU has a Co-Simulation interface with a binary for this platform.
+    pub fn require_cs_binary(&self) -> Result<&str, FmuError> {
+        let fail = |message: String| FmuError::File {
+            path: self.path.clone(),
+            message,
+        };
+        let d = &self.description;
+        let Some(id) = d.cs_identifier.as_deref() else {
+            let has = if d.model_exchange {
+                "only Model Exchange"
+            } else {
+                "no Co-Simulation interface"
+            };
+            return Err(fail(format!(
+                "has {has}; mannhil runs FMUs for Co-Simulation (CoSimulation element in modelDescription.xml)"
+            )));
+        };
+        let (root, lib) = match &self.import {
+            Import::V2(i) => (i.archive_path(), i.shared_lib_path(id)),
+            Import::V3(i) => (i.archive_path(), i.shared_lib_path(id)),
+        };
+        let lib = lib.map_err(|e| fail(e.to_string()))?;
+        if !root.join(&lib).is_file() {
+            let found: Vec<String> = std::fs::read_dir(root.join("binaries"))
+                .map(|dir| {
+                    dir.flatten()
+                        .map(|e| e.file_name().to_string_lossy().into_owned())
+                        .collect()
+                })
+                .unwrap_or_default();
+            return Err(fail(format!(
+                "has no binary for this platform: {} is missing (binaries/ holds: {})",
+                lib.display(),
+                if found.is_empty() {
+                    "nothing".to_string()
+                } else {
+                    found.join(", ")
+                }
+            )));
+        }
+        Ok(id)
+    }
+}
+
+fn describe2(import: &Fmi2Import) -> FmuDescription {
+    let md = import.model_description();
+    let cs = md.co_simulation.as_ref();
+    let variables = md
+        .model_variables
+        .variables
+        .iter()
+        .map(|v| {
+            use fmi::schema::fmi2::ScalarVariableElement as E;
+            let (ty, start) = match &v.elem {
+                E::Real(r) => (VarType::Real, r.start.map(|s| s.to_string())),
+                E::Integer(i) => (VarType::Integer, i.start.map(|s| s.to_string())),
+                E::Boolean(b) => (
+                    VarType::Other("Boolean".into()),
+                    b.start.map(|s| s.to_string()),
+                ),
+                E::String => (VarType::Other("String".into()), None),
+                E::Enumeration => (VarType::Other("Enumeration".into()), None),
+            };
+            let default_variability = if ty == VarType::Real {
+                "continuous"
+            } else {
+                "discrete"
+            };
+            VarInfo {
+                name: v.name.clone(),
+                vr: v.value_reference,
+                causality: v.causality.to_string(),
+                variability: v
+                    .variability
+                    .map_or(default_variability.to_string(), |x| x.to_string()),
+                initial: v.initial.as_ref().map(|i| i.to_string()),
+                ty,
+                start,
+            }
+        })
+        .collect();
+    FmuDescription {
+        version: FmiVersion::V2,
+        fmi_version: md.fmi_version.clone(),
+        model_name: md.model_name.clone(),
+        cs_identifier: cs.map(|c| c.model_identifier.clone()),
+        model_exchange: md.model_exchange.is_some(),
+        scheduled_execution: false,
+        can_get_set_state: cs
+            .and_then(|c| c.can_get_and_set_fmu_state)
+            .unwrap_or(false),
+        directional_derivatives: cs
+            .and_then(|c| c.provides_directional_derivative)
+            .unwrap_or(false),
+        variable_step: cs.and_then(|c| c.can_handle_variable_communication_step_size),
+        fixed_internal_step: None,
+        default_step: md.default_experiment.as_ref().and_then(|d| d.step_size),
+        variables,
+    }
+}
+
+/// The type and formatted start value of an FMI 3 variable.
+fn type_and_start3(v: &Variable) -> (VarType, Option<String>, Option<String>) {
+    fn fmt<T: ToString>(s: Option<&[T]>) -> Option<String> {
+        s.map(|s| s.iter().map(T::to_string).collect::<Vec<_>>().join(" "))
+    }
+    let initial = |i: Option<fmi::schema::fmi3::Initial>| i.map(|i| i.to_string());
+    match v {
+        Variable::Float64(x) => (VarType::Real, fmt(x.start()), initial(x.initial())),
+        Variable::Int32(x) => (VarType::Integer, fmt(x.start()), initial(x.initial())),
+        Variable::Float32(x) => (
+            VarType::Other("Float32".into()),
+            fmt(x.start()),
+            initial(x.initial()),
+        ),
+        Variable::Int64(x) => (
+            VarType::Other("Int64".into()),
+            fmt(x.start()),
+            initial(x.initial()),
+        ),
+        Variable::Boolean(x) => (
+            VarType::Other("Boolean".into()),
+            fmt(x.start()),
+            initial(x.initial()),
+        ),
+        other => (
+            VarType::Other(format!("{:?}", abstract3(other).data_type())),
+            None,
+            None,
+        ),
+    }
+}
+
+fn describe3(import: &Fmi3Import) -> FmuDescription {
+    let md = import.model_description();
+    let cs = md.co_simulation.as_ref();
+    let variables = md
+        .model_variables
+        .variables
+        .iter()
+        .map(|v| {
+            let a = abstract3(v);
+            let (ty, start, initial) = type_and_start3(v);
+            VarInfo {
+                name: a.name().to_string(),
+                vr: a.value_reference(),
+                causality: a.causality().to_string(),
+                variability: a.variability().to_string(),
+                initial,
+                ty,
+                start,
+            }
+        })
+        .collect();
+    FmuDescription {
+        version: FmiVersion::V3,
+        fmi_version: md.fmi_version.clone(),
+        model_name: md.model_name.clone(),
+        cs_identifier: cs.map(|c| c.model_identifier.clone()),
+        model_exchange: md.model_exchange.is_some(),
+        scheduled_execution: md.scheduled_execution.is_some(),
+        can_get_set_state: cs
+            .and_then(|c| c.can_get_and_set_fmu_state)
+            .unwrap_or(false),
+        directional_derivatives: cs
+            .and_then(|c| c.provides_directional_derivatives)
+            .unwrap_or(false),
+        variable_step: cs.and_then(|c| c.can_handle_variable_communication_step_size),
+        fixed_internal_step: cs.and_then(|c| c.fixed_internal_step_size),
+        default_step: md.default_experiment.as_ref().and_then(|d| d.step_size),
+        variables,
+    }
+}
+
+/// The version-independent view of an FMI 3 variable.
+fn abstract3(v: &Variable) -> &dyn AbstractVariableTrait {
+    match v {
+        Variable::Int8(x) => x,
+        Variable::UInt8(x) => x,
+        Variable::Int16(x) => x,
+        Variable::UInt16(x) => x,
+        Variable::Int32(x) => x,
+        Variable::UInt32(x) => x,
+        Variable::Int64(x) => x,
+        Variable::UInt64(x) => x,
+        Variable::Float32(x) => x,
+        Variable::Float64(x) => x,
+        Variable::Boolean(x) => x,
+        Variable::String(x) => x,
+        Variable::Binary(x) => x,
+        Variable::Clock(x) => x,
+    }
+}

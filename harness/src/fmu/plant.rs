@@ -1,0 +1,251 @@
+//! [`FmuPlant`]: an FMU stepped once per control period with `u` and `s`
+//! held over the step, its state read back after each step. After setup,
+//! [`FmuPlant::advance`] allocates nothing: value references and values live
+//! in buffers sized once.
+
+use plant::LinearModel;
+
+use super::FmuError;
+use super::describe::Fmu;
+use super::instance::{Failure, FmuInstance, StepCode, last_log, with_log};
+use super::mapping::{FmuMapping, Resolved};
+
+/// A `doStep` (or the get/set around it) that ended the run.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("the FMU's {call} at tick {tick} (t = {t} s) returned {status}: {message}")]
+pub struct StepFailure {
+    /// The tick whose step failed.
+    pub tick: u64,
+    /// Its time, s.
+    pub t: f64,
+    /// The FMI call, e.g. `doStep`.
+    pub call: &'static str,
+    /// `Discard`, `Error`, `Fatal` or `terminateSimulation`.
+    pub status: &'static str,
+    /// The FMU's last log message.
+    pub message: String,
+}
+
+/// Instantiates and initialises one instance: parameters, then (when given)
+/// the initial state as the state variables' start values, then inputs.
+pub(crate) fn start_instance(
+    fmu: &Fmu,
+    r: &Resolved,
+    x0: Option<&[f64]>,
+    inputs: &[f64],
+) -> Result<FmuInstance, FmuError> {
+    let mut inst = FmuInstance::new(fmu, "mannhil-plant")?;
+    let setup = |during: &str, f: Failure| FmuError::Setup {
+        path: fmu.path.clone(),
+        during: during.to_string(),
+        message: with_log(f.name()),
+    };
+    let (vrs, vals): (Vec<u32>, Vec<f64>) = r.real_params.iter().copied().unzip();
+    inst.set_reals(&vrs, &vals)
+        .map_err(|f| setup("setting the real parameters", f))?;
+    let (vrs, vals): (Vec<u32>, Vec<i32>) = r.int_params.iter().copied().unzip();
+    inst.set_integers(&vrs, &vals)
+        .map_err(|f| setup("setting the integer parameters", f))?;
+    if let Some(x0) = x0 {
+        if !r.states_settable {
+            return Err(FmuError::Missing {
+                key: "plant.mapping.states with start values",
+                hint: " to set plant.x0 (a state variable has no settable start; drop plant.x0)",
+            });
+        }
+        inst.set_reals(&r.states, x0)
+            .map_err(|f| setup("setting plant.x0 as start values", f))?;
+    }
+    inst.enter_initialization(0.0)
+        .map_err(|f| setup("entering initialisation mode", f))?;
+    let (vrs, _) = input_vrs(r);
+    inst.set_reals(&vrs, inputs)
+        .map_err(|f| setup("setting the inputs", f))?;
+    inst.exit_initialization()
+        .map_err(|f| setup("leaving initialisation mode", f))?;
+    Ok(inst)
+}
+
+/// The value references written every step: `u`, then `s` when mapped.
+pub(crate) fn input_vrs(r: &Resolved) -> (Vec<u32>, usize) {
+    let mut vrs = r.inputs.clone();
+    vrs.extend(r.command);
+    let m = r.inputs.len();
+    (vrs, m)
+}
+
+/// The value references read every step: `x`, then `f` when mapped.
+pub(crate) fn output_vrs(r: &Resolved) -> Vec<u32> {
+    let mut vrs = r.states.clone();
+    vrs.extend(r.uncertainty);
+    vrs
+}
+
+/// An FMU as the plant of a closed loop.
+pub struct FmuPlant {
+    instance: FmuInstance,
+    fmu: Fmu,
+    nominal: LinearModel,
+    change_times: Vec<f64>,
+    write_vrs: Vec<u32>,
+    write: Vec<f64>,
+    read_vrs: Vec<u32>,
+    read: Vec<f64>,
+    n: usize,
+    m: usize,
+    has_f: bool,
+    h: f64,
+    tick: u64,
+    warnings: u64,
+}
+
+impl FmuPlant {
+    /// Opens nothing itself: takes an opened `fmu`, checks `mapping` against
+    /// it and `nominal` (the controller's model) against the mapping, and
+    /// initialises one instance at `x0` (the FMU's own start values when absent).
+    pub fn new(
+        fmu: Fmu,
+        mapping: &FmuMapping,
+        nominal: LinearModel,
+        x0: Option<&[f64]>,
+        h: f64,
+    ) -> Result<FmuPlant, FmuError> {
+        let r = mapping.resolve(&fmu.description)?;
+        let (n, m) = (r.states.len(), r.inputs.len());
+        check_dims(&nominal, n, m)?;
+        if let Some(x0) = x0.filter(|x0| x0.len() != n) {
+            return Err(FmuError::Dimension {
+                key: "plant.x0",
+                expected: format!("{n} entries"),
+                got: format!("{} entries", x0.len()),
+            });
+        }
+        let (write_vrs, _) = input_vrs(&r);
+        let write = vec![0.0; write_vrs.len()];
+        let instance = start_instance(&fmu, &r, x0, &write)?;
+        let read_vrs = output_vrs(&r);
+        let mut plant = FmuPlant {
+            instance,
+            fmu,
+            nominal,
+            change_times: mapping.change_times_s.clone(),
+            read: vec![0.0; read_vrs.len()],
+            read_vrs,
+            write,
+            write_vrs,
+            n,
+            m,
+            has_f: r.uncertainty.is_some(),
+            h,
+            tick: 0,
+            warnings: 0,
+        };
+        plant
+            .read_outputs("getting the initial state")
+            .map_err(|e| FmuError::Setup {
+                path: plant.fmu.path.clone(),
+                during: e.call.to_string(),
+                message: format!("{}: {}", e.status, e.message),
+            })?;
+        Ok(plant)
+    }
+
+    fn fail(&self, call: &'static str, f: Failure) -> StepFailure {
+        StepFailure {
+            tick: self.tick,
+            t: self.time(),
+            call,
+            status: f.name(),
+            message: last_log(),
+        }
+    }
+
+    fn count(&mut self, code: StepCode) {
+        if code == StepCode::Warning {
+            self.warnings += 1;
+            last_log();
+        }
+    }
+
+    fn read_outputs(&mut self, call: &'static str) -> Result<(), StepFailure> {
+        let code = (self.instance)
+            .get_reals(&self.read_vrs, &mut self.read)
+            .map_err(|f| self.fail(call, f))?;
+        self.count(code);
+        Ok(())
+    }
+
+    /// Sets `u` (length m) and `s`, steps one period, reads the state back.
+    pub fn advance(&mut self, u: &[f64], s: f64) -> Result<(), StepFailure> {
+        self.write[..self.m].copy_from_slice(u);
+        if let Some(slot) = self.write.get_mut(self.m) {
+            *slot = s;
+        }
+        let code = (self.instance)
+            .set_reals(&self.write_vrs, &self.write)
+            .map_err(|f| self.fail("setting u and s", f))?;
+        self.count(code);
+        let code = (self.instance)
+            .do_step(self.time(), self.h)
+            .map_err(|f| self.fail("doStep", f))?;
+        self.count(code);
+        self.read_outputs("reading x after doStep")?;
+        self.tick += 1;
+        Ok(())
+    }
+
+    /// The current state `x_k`.
+    pub fn state(&self) -> &[f64] {
+        &self.read[..self.n]
+    }
+
+    /// `f` as the FMU reports it (0 when not mapped).
+    pub fn uncertainty_now(&self) -> f64 {
+        if self.has_f { self.read[self.n] } else { 0.0 }
+    }
+
+    /// `t_k = k h`, s.
+    pub fn time(&self) -> f64 {
+        self.tick as f64 * self.h
+    }
+
+    /// The control period, s.
+    pub fn period(&self) -> f64 {
+        self.h
+    }
+
+    /// The nominal model the controller is designed for.
+    pub fn nominal(&self) -> &LinearModel {
+        &self.nominal
+    }
+
+    /// `plant.mapping.change_times_s`.
+    pub fn change_times(&self) -> &[f64] {
+        &self.change_times
+    }
+
+    /// FMI calls that returned `Warning` so far.
+    pub fn warnings(&self) -> u64 {
+        self.warnings
+    }
+}
+
+/// Checks `a` (n×n), `b` (n×m) and `b_r` (n) against the mapping's n and m.
+fn check_dims(nominal: &LinearModel, n: usize, m: usize) -> Result<(), FmuError> {
+    let shape = |r: usize, c: usize| format!("{r}x{c}");
+    if nominal.a.nrows() != n {
+        return Err(FmuError::Dimension {
+            key: "plant.a",
+            expected: shape(n, n),
+            got: shape(nominal.a.nrows(), nominal.a.ncols()),
+        });
+    }
+    if nominal.b.ncols() != m {
+        return Err(FmuError::Dimension {
+            key: "plant.b",
+            expected: shape(n, m),
+            got: shape(nominal.b.nrows(), nominal.b.ncols()),
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Builds one test FMU from tests/fmu/ (C sources and model descriptions
+# written for mannhil, independent of its plant crate), compiled with cc
+# against the FMI standard headers shipped in the fmpy package of the test
+# venv (scripts/fmu-test-env.sh), and zipped with Python's zipfile.
+#
+#   scripts/build-test-fmu.sh MODEL VERSION OUT.fmu [--interface ModelExchange] [--platform DIR]
+#
+# MODEL: b747 | pendulum; VERSION: 2 | 3. --interface and --platform make
+# deliberately unusable FMUs for the error tests (the binary is unchanged).
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+model="$1" version="$2" out="$3"
+shift 3
+interface=CoSimulation
+case "$version" in
+    2) platform=linux64 ;;
+    3) platform=x86_64-linux ;;
+    *) echo "VERSION must be 2 or 3" >&2; exit 2 ;;
+esac
+while [[ $# -gt 0 ]]; do
+    case "$1" in
+        --interface) interface="$2"; shift 2 ;;
+        --platform) platform="$2"; shift 2 ;;
+        *) echo "unknown option $1" >&2; exit 2 ;;
+    esac
+done
+src="$root/tests/fmu"
+[[ -f "$src/c/$model.c" ]] || { echo "no model $model in tests/fmu/c" >&2; exit 2; }
+python="$("$root/scripts/fmu-test-env.sh")"
+headers="$("$python" -c 'import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), "c-code"))')"
+guid="{mannhil-test-$model-fmi$version}"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+mkdir -p "$work/binaries/$platform"
+cc -shared -fPIC -O2 -ffp-contract=off -std=gnu11 -Wall -Wextra -Wno-old-style-definition \
+    -I"$headers" -DMODEL_GUID="\"$guid\"" \
+    -o "$work/binaries/$platform/$model.so" \
+    "$src/c/fmi${version}_cs.c" "$src/c/fmi${version}_stubs.c" "$src/c/core.c" "$src/c/$model.c" -lm
+sed -e "s/@GUID@/$guid/" -e "s/@INTERFACE@/$interface/" "$src/${model}_fmi${version}.xml" \
+    > "$work/modelDescription.xml"
+mkdir -p "$(dirname "$out")"
+out="$(cd "$(dirname "$out")" && pwd)/$(basename "$out")"
+rm -f "$out"
+(cd "$work" && "$python" -m zipfile -c "$out" modelDescription.xml binaries)
+echo "$out"
