@@ -37,7 +37,9 @@ cc -shared -fPIC -O2 -ffp-contract=off -std=gnu11 -Wall -Wextra -Wno-old-style-d
     -I"$headers" -DMODEL_GUID="\"$guid\"" \
     -o "$work/binaries/$platform/$model.so" \
     "$src/c/fmi${version}_cs.c" "$src/c/fmi${version}_stubs.c" "$src/c/core.c" "$src/c/$model.c" -lm
-sed -e "s/@GUID@/$guid/" -e "s/@INTERFACE@/$interface/" "$src/${model}_fmi${version}.xml" \
+# Model Exchange has no communication step: drop that Co-Simulation attribute.
+[[ "$interface" == CoSimulation ]] || cs_only='s/ canHandleVariableCommunicationStepSize="true"//'
+sed -e "s/@GUID@/$guid/" -e "s/@INTERFACE@/$interface/" -e "${cs_only:-}" "$src/${model}_fmi${version}.xml" \
     > "$work/modelDescription.xml"
 mkdir -p "$(dirname "$out")"
 out="$(cd "$(dirname "$out")" && pwd)/$(basename "$out")"

@@ -41,7 +41,7 @@ pub enum ScenarioError {
         message: String,
     },
     /// The FMU, its mapping or its nominal model was rejected.
-    #[error("{0}")]
+    #[error(transparent)]
     Fmu(#[from] FmuError),
     /// A config vector has the wrong length.
     #[error("{key} must have {expected} entries, got {got}")]

@@ -2,6 +2,8 @@
 //! `mannhil` binary is, where the repository and its fixtures are,
 //! and running the binary with a bounded time.
 
+pub mod fmu;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::sync::OnceLock;
