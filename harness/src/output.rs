@@ -56,15 +56,20 @@ pub fn describe_scenario(config: &ScenarioConfig) -> String {
         ),
         ControllerKind::Nn => String::new(),
     };
+    let p = &config.plant;
+    let plant = match (&p.model, &p.fmu) {
+        (crate::config::PlantModel::Fmu, Some(fmu)) => format!("FMU {}", fmu.display()),
+        _ => format!(
+            "{:?}, example {}, {} RK4 sub-steps",
+            p.model, p.example, p.substeps
+        ),
+    };
     format!(
-        "  controller  {} (γ_w={}, γ_v={}{extras}), seed {}\n  plant       {:?}, example {}, {} RK4 sub-steps, {} Hz, {} s",
+        "  controller  {} (γ_w={}, γ_v={}{extras}), seed {}\n  plant       {plant}, {} Hz, {} s",
         controller_label(config),
         c.gamma_w,
         c.gamma_v,
         c.seed,
-        config.plant.model,
-        config.plant.example,
-        config.plant.substeps,
         config.run.rate_hz,
         config.run.duration_s,
     )
