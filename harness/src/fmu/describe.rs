@@ -386,3 +386,17 @@ fn abstract3(v: &Variable) -> &dyn AbstractVariableTrait {
         Variable::Clock(x) => x,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::edit_distance;
+
+    #[test]
+    fn edit_distance_counts_insertions_deletions_and_substitutions() {
+        assert_eq!(edit_distance("alpha", "alpha"), 0);
+        assert_eq!(edit_distance("alpah", "alpha"), 2);
+        assert_eq!(edit_distance("alph", "alpha"), 1);
+        assert_eq!(edit_distance("", "q"), 1);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+    }
+}

@@ -172,3 +172,33 @@ fn psi_series(m: &DMatrix<f64>) -> DMatrix<f64> {
     }
     sum
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `exp(M)` by its Taylor series (small `M`).
+    fn expm(m: &DMatrix<f64>) -> DMatrix<f64> {
+        let n = m.nrows();
+        let (mut term, mut sum) = (DMatrix::identity(n, n), DMatrix::identity(n, n));
+        for k in 1..40 {
+            term = &term * m / k as f64;
+            sum += &term;
+        }
+        sum
+    }
+
+    #[test]
+    fn the_series_invert_the_zero_order_hold_discretisation() {
+        // A singular A (an integrator state), as the B747's is.
+        let a = DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, 0.0, -0.5, 2.0, 0.0, -3.0, -0.7]);
+        let b = DMatrix::from_row_slice(3, 1, &[0.0, 0.3, -1.2]);
+        let h = 1e-3;
+        let phi = expm(&(&a * h));
+        let gamma = &psi_series(&(&a * h)) * &b * h;
+        let a_back = log_series(&phi) / h;
+        assert!((&a_back - &a).amax() < 1e-9, "{a_back} vs {a}");
+        let b_back = psi_series(&(&a_back * h)).try_inverse().unwrap() * gamma / h;
+        assert!((&b_back - &b).amax() < 1e-9, "{b_back} vs {b}");
+    }
+}
