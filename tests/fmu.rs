@@ -30,6 +30,29 @@ fn mannhil(args: &[String]) -> std::process::Output {
     run(&refs, LIMIT)
 }
 
+/// Runs `mannhil ARGS` with `TMPDIR=tmp` (where the FMU is unpacked), bounded.
+fn mannhil_with_tmpdir(args: &[String], tmp: &Path) -> std::process::Output {
+    let child = std::process::Command::new(mannhil_e2e::mannhil())
+        .args(args)
+        .env("TMPDIR", tmp)
+        .current_dir(mannhil_e2e::repo())
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("mannhil starts");
+    mannhil_e2e::wait_bounded(child, LIMIT)
+}
+
+/// What the processes left in their temporary directory.
+fn leftovers(tmp: &Path) -> Vec<String> {
+    std::fs::read_dir(tmp)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect()
+}
+
 fn simulate(cfg: &Path, out: &Path, extra: &[String]) -> String {
     let mut args = vec![
         "simulate".into(),
@@ -123,7 +146,13 @@ fn a_realtime_run_at_1khz_for_5s_with_the_fmu_completes_with_consistent_counts()
         s(&out).into(),
     ];
     args.extend(with_fmu(&fmu, &["--set", "run.duration_s=5"]));
-    let output = mannhil(&args);
+    let tmp = tempfile::tempdir().unwrap();
+    let output = mannhil_with_tmpdir(&args, tmp.path());
+    let left = leftovers(tmp.path());
+    assert!(
+        left.is_empty(),
+        "the unpacked FMU was not removed: {left:?}"
+    );
     assert!(output.status.success(), "{:?}", text(&output));
     let report = read_json(&out.join("report.json"));
     assert_eq!(report["complete"], true, "{report}");
@@ -271,7 +300,13 @@ fn an_fmu_error_at_tick_k_ends_the_run_naming_the_tick_and_keeps_the_report() {
         "--set".into(),
         "plant.mapping.parameters.warn_at_step=10".into(),
     ]);
-    let output = mannhil(&args);
+    let tmp = tempfile::tempdir().unwrap();
+    let output = mannhil_with_tmpdir(&args, tmp.path());
+    let left = leftovers(tmp.path());
+    assert!(
+        left.is_empty(),
+        "the unpacked FMU was not removed: {left:?}"
+    );
     let (_, stderr) = text(&output);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     let report = read_json(&out.join("report.json"));
