@@ -94,7 +94,7 @@ pub fn markdown(results: &[ScenarioResult], reductions: &[Reduction], seeds: u64
     writeln!(w, "# mannhil paper: {seeds} seeds, 1 kHz, 50 s, 3° step\n").unwrap();
     writeln!(
         w,
-        "Median [IQR] over seeds 0..{seeds}. *paper*: the paper's Tables 1–2; *docs/model.md §3*: an independent implementation of the spec (median over 40 seeds).\n"
+        "Median [IQR] over seeds 0..{seeds}. *paper*: the paper's Tables 1–2; *independent*: an independent implementation of docs/model.md, median over 40 seeds (docs/model.md §3).\n"
     )
     .unwrap();
     let mut examples: Vec<u32> = results.iter().map(|r| r.example).collect();
@@ -103,7 +103,7 @@ pub fn markdown(results: &[ScenarioResult], reductions: &[Reduction], seeds: u64
         writeln!(w, "## Example {example}\n").unwrap();
         writeln!(
             w,
-            "| controller | N | peak ° | paper | docs/model.md §3 | settling s (5 s change) | paper | docs/model.md §3 | settling s (25 s change) |"
+            "| controller | N | peak ° | paper | independent | settling s (5 s change) | paper | independent | settling s (25 s change) |"
         )
         .unwrap();
         writeln!(w, "|---|---|---|---|---|---|---|---|---|").unwrap();
