@@ -293,6 +293,7 @@ impl IoxPorts {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use serial_test::file_serial;
 
     #[test]
     fn too_small_payload_is_rejected() {
@@ -304,5 +305,28 @@ mod tests {
             udp_ping_pong(&cfg),
             Err(FloorError::PayloadTooSmall(4))
         ));
+    }
+
+    #[test]
+    #[file_serial(rt)]
+    fn print_transport_floor() {
+        let cfg = FloorConfig {
+            iterations: 50_000,
+            ..FloorConfig::default()
+        };
+        for (name, hist) in [
+            ("iceoryx2", iceoryx2_ping_pong(&cfg).unwrap()),
+            ("udp", udp_ping_pong(&cfg).unwrap()),
+        ] {
+            assert_eq!(hist.len(), cfg.iterations as u64);
+            println!(
+                "floor {name} {} B round trip ns: p50 {} p99 {} p99.9 {} max {}",
+                cfg.payload_bytes,
+                hist.value_at_quantile(0.5),
+                hist.value_at_quantile(0.99),
+                hist.value_at_quantile(0.999),
+                hist.max()
+            );
+        }
     }
 }

@@ -4,15 +4,14 @@
 pub mod bench;
 pub mod check;
 pub mod cli;
-pub mod clock;
 pub mod closed_loop;
 pub mod config;
 pub mod floor;
 pub mod host;
 pub mod output;
 pub mod paper;
-pub mod realtime;
 pub mod record;
 pub mod run;
 pub mod scenario;
-pub mod transport;
+
+pub use mannhil_sdk::{clock, realtime, transport};

@@ -10,11 +10,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::thread;
 use std::time::Duration;
 
-use harness::clock::now_ns;
-use harness::floor::{FloorConfig, iceoryx2_ping_pong, udp_ping_pong};
-use harness::realtime::pin_to_core;
-use harness::transport::wire::{FLAG_END, PROTOCOL_VERSION};
-use harness::transport::{
+use mannhil_sdk::clock::now_ns;
+use mannhil_sdk::realtime::pin_to_core;
+use mannhil_sdk::transport::wire::{FLAG_END, PROTOCOL_VERSION};
+use mannhil_sdk::transport::{
     ControllerEndpoint, Hello, HelloAck, PeerStatus, PlantEndpoint, RunId, SeqTracker, WaitMode,
     cleanup_dead_nodes,
 };
@@ -321,27 +320,4 @@ fn dead_peer_is_detected_and_cleaned_up() {
     plant.publish_state(|h, _| h.tick = 42).unwrap();
     let (h, _) = ctrl.wait_state(now_ns() + WAIT_NS).unwrap().unwrap();
     assert_eq!((h.seq, h.tick), (0, 42));
-}
-
-#[test]
-#[file_serial(rt)]
-fn print_transport_floor() {
-    let cfg = FloorConfig {
-        iterations: 50_000,
-        ..FloorConfig::default()
-    };
-    for (name, hist) in [
-        ("iceoryx2", iceoryx2_ping_pong(&cfg).unwrap()),
-        ("udp", udp_ping_pong(&cfg).unwrap()),
-    ] {
-        assert_eq!(hist.len(), cfg.iterations as u64);
-        println!(
-            "floor {name} {} B round trip ns: p50 {} p99 {} p99.9 {} max {}",
-            cfg.payload_bytes,
-            hist.value_at_quantile(0.5),
-            hist.value_at_quantile(0.99),
-            hist.value_at_quantile(0.999),
-            hist.max()
-        );
-    }
 }

@@ -1,17 +1,17 @@
 //! docs/mannhil_wire.h cannot drift from the Rust wire types: a tiny C
 //! program compiled against the header prints the size, alignment and every
 //! field's offset and size, and the iceoryx2 type names and constants it
-//! defines; each must equal what Rust says about `harness::transport::wire`.
+//! defines; each must equal what Rust says about `mannhil_sdk::transport::wire`.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::Command;
 
-use harness::transport::wire::{
+use iceoryx2::prelude::ZeroCopySend;
+use mannhil_sdk::transport::wire::{
     CLOCK_LOCKSTEP, CLOCK_REALTIME, ControlMsg, FLAG_END, Hello, HelloAck, ICEORYX2_VERSION,
     MAX_INPUT, MAX_STATE, PROTOCOL_VERSION, StateMsg, StepHeader,
 };
-use iceoryx2::prelude::ZeroCopySend;
 
 /// One line per fact, `key value`, from both languages.
 type Facts = BTreeMap<String, String>;
@@ -129,7 +129,7 @@ fn rust_constants() -> Facts {
         ("ICEORYX2_VERSION", ICEORYX2_VERSION.to_string()),
         (
             "service.state",
-            harness::transport::ServiceNames::new(harness::transport::RunId(0xab)).state,
+            mannhil_sdk::transport::ServiceNames::new(mannhil_sdk::transport::RunId(0xab)).state,
         ),
     ] {
         facts.insert(k.to_string(), v);
@@ -138,7 +138,7 @@ fn rust_constants() -> Facts {
 }
 
 fn header() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/mannhil_wire.h")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/mannhil_wire.h")
 }
 
 /// Compiles and runs the C program; its output parsed as facts.

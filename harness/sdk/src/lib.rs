@@ -1,0 +1,22 @@
+//! The mannhil plant SDK: what a process needs to close the loop with the
+//! mannhil controller, and nothing else (no CLI, no plotting, no config).
+//!
+//! - [`transport`]: the repr(C) wire messages ([`transport::wire`]), the
+//!   per-run iceoryx2 service names, the Hello/HelloAck handshake and the two
+//!   endpoints ([`transport::PlantEndpoint`], [`transport::ControllerEndpoint`]);
+//! - [`clock`]: `CLOCK_MONOTONIC` nanoseconds and the sleep-then-spin wait;
+//! - [`realtime`]: pinning to a core and asking for SCHED_FIFO / `mlockall`.
+//!
+//! The protocol is specified in `docs/protocol.md`; `examples/rust_plant.rs`
+//! is a complete plant built on this crate.
+//!
+//! ```
+//! use mannhil_sdk::transport::{RunId, ServiceNames};
+//!
+//! let names = ServiceNames::new(RunId(0x3f2a));
+//! assert_eq!(names.state, "mannhil/0000000000003f2a/state");
+//! ```
+
+pub mod clock;
+pub mod realtime;
+pub mod transport;
