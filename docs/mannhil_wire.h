@@ -72,7 +72,7 @@ typedef struct mannhil_state {
     uint64_t misses;                    /* deadline misses so far (cumulative) */
     uint64_t late_discarded;            /* late controls discarded so far (cumulative) */
     uint32_t prev_status;               /* MANNHIL_PREV_* of the previous tick */
-    uint32_t _pad;                      /* always 0 */
+    uint32_t wake_gap_us;               /* longest pause while waking for this tick, us; 0 if unmeasured */
 } mannhil_state_t;
 
 /* Payload of `control`, controller -> plant: 272 bytes, align 8. */
@@ -142,7 +142,7 @@ MANNHIL_STATIC_ASSERT(offsetof(mannhil_state_t, max_gap_ns) == 200, "StateMsg.ma
 MANNHIL_STATIC_ASSERT(offsetof(mannhil_state_t, misses) == 208, "StateMsg.misses");
 MANNHIL_STATIC_ASSERT(offsetof(mannhil_state_t, late_discarded) == 216, "StateMsg.late_discarded");
 MANNHIL_STATIC_ASSERT(offsetof(mannhil_state_t, prev_status) == 224, "StateMsg.prev_status");
-MANNHIL_STATIC_ASSERT(offsetof(mannhil_state_t, _pad) == 228, "StateMsg._pad");
+MANNHIL_STATIC_ASSERT(offsetof(mannhil_state_t, wake_gap_us) == 228, "StateMsg.wake_gap_us");
 
 MANNHIL_STATIC_ASSERT(sizeof(mannhil_control_t) == 272, "ControlMsg size");
 MANNHIL_STATIC_ASSERT(MANNHIL_ALIGNOF(mannhil_control_t) == 8, "ControlMsg alignment");

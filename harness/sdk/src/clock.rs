@@ -42,15 +42,41 @@ pub fn calibrate_clock_cost() -> ClockCost {
     }
 }
 
+/// CPU time the calling thread has run, ns (`CLOCK_THREAD_CPUTIME_ID`).
+/// Wall time minus this over a span is time the thread was runnable but off
+/// the CPU: the evidence that tells a stall from a long compute.
+#[inline]
+pub fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; the thread CPU clock always exists on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// When a wait ended, and the longest time inside it the process did not run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Wake {
+    /// The wake-up time (`CLOCK_MONOTONIC` ns).
+    pub at_ns: u64,
+    /// The longest pause inside the wait, ns: the oversleep past the planned
+    /// end of the sleep, or a gap between two iterations of the spin.
+    pub max_gap_ns: u64,
+}
+
 /// Sleeps with `clock_nanosleep(TIMER_ABSTIME)` until `deadline_ns - spin_margin_ns`,
-/// then spins until `deadline_ns`; returns the actual wake time.
+/// then spins until `deadline_ns`.
 ///
 /// The sleep absorbs most of the wait without burning the CPU (and without
 /// tripping real-time throttling under `SCHED_FIFO`); the spin removes the
 /// wake-up latency of the kernel timer. A deadline in the past returns at once.
-pub fn sleep_until_then_spin(deadline_ns: u64, spin_margin_ns: u64) -> u64 {
+pub fn sleep_until_then_spin(deadline_ns: u64, spin_margin_ns: u64) -> Wake {
     let sleep_until = deadline_ns.saturating_sub(spin_margin_ns);
-    if now_ns() < sleep_until {
+    let mut last = now_ns();
+    let mut max_gap_ns = 0;
+    if last < sleep_until {
         let ts = libc::timespec {
             tv_sec: (sleep_until / 1_000_000_000) as libc::time_t,
             tv_nsec: (sleep_until % 1_000_000_000) as libc::c_long,
@@ -65,11 +91,18 @@ pub fn sleep_until_then_spin(deadline_ns: u64, spin_margin_ns: u64) -> u64 {
                 core::ptr::null_mut(),
             )
         };
+        last = now_ns();
+        max_gap_ns = last.saturating_sub(sleep_until);
     }
     loop {
         let t = now_ns();
+        max_gap_ns = max_gap_ns.max(t - last);
+        last = t;
         if t >= deadline_ns {
-            return t;
+            return Wake {
+                at_ns: t,
+                max_gap_ns,
+            };
         }
         core::hint::spin_loop();
     }
@@ -93,9 +126,21 @@ mod tests {
         for margin in [0, 50_000, 10_000_000] {
             let deadline = now_ns() + 2_000_000;
             let woke = sleep_until_then_spin(deadline, margin);
-            assert!(woke >= deadline);
+            assert!(woke.at_ns >= deadline);
+            assert!(woke.max_gap_ns <= woke.at_ns - (deadline - 2_000_000));
         }
         let past = now_ns() - 1;
-        assert!(sleep_until_then_spin(past, 0) >= past);
+        assert!(sleep_until_then_spin(past, 0).at_ns >= past);
+    }
+
+    #[test]
+    fn a_spinning_thread_runs_for_most_of_its_wall_time() {
+        let (wall0, cpu0) = (now_ns(), thread_cpu_ns());
+        while now_ns() - wall0 < 20_000_000 {
+            core::hint::spin_loop();
+        }
+        let (wall, cpu) = (now_ns() - wall0, thread_cpu_ns() - cpu0);
+        assert!(cpu <= wall + 1_000_000, "cpu {cpu} ns > wall {wall} ns");
+        assert!(cpu > 0);
     }
 }

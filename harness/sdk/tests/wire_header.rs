@@ -10,7 +10,8 @@ use std::process::Command;
 use iceoryx2::prelude::ZeroCopySend;
 use mannhil_sdk::transport::wire::{
     CLOCK_LOCKSTEP, CLOCK_REALTIME, ControlMsg, FLAG_END, Hello, HelloAck, ICEORYX2_VERSION,
-    MAX_INPUT, MAX_STATE, PROTOCOL_VERSION, StateMsg, StepHeader,
+    MAX_INPUT, MAX_STATE, PREV_MISSED, PREV_NONE, PREV_ON_TIME, PROTOCOL_VERSION, StateMsg,
+    StepHeader,
 };
 
 /// One line per fact, `key value`, from both languages.
@@ -72,7 +73,7 @@ layouts! {
     }
     StateMsg => "mannhil_state_t" {
         t, s, n, m, x, f, wake_ns, prev_control_receive_ns, max_gap_ns, misses,
-        late_discarded, prev_status, _pad,
+        late_discarded, prev_status, wake_gap_us,
     }
     ControlMsg => "mannhil_control_t" {
         state_seq, state_publish_ns, state_receive_ns, control_publish_ns,
@@ -98,6 +99,9 @@ printf("PROTOCOL_VERSION %u\n", MANNHIL_PROTOCOL_VERSION);
 printf("FLAG_END %u\n", MANNHIL_FLAG_END);
 printf("CLOCK_LOCKSTEP %u\n", MANNHIL_CLOCK_LOCKSTEP);
 printf("CLOCK_REALTIME %u\n", MANNHIL_CLOCK_REALTIME);
+printf("PREV_NONE %u\n", MANNHIL_PREV_NONE);
+printf("PREV_ON_TIME %u\n", MANNHIL_PREV_ON_TIME);
+printf("PREV_MISSED %u\n", MANNHIL_PREV_MISSED);
 printf("ICEORYX2_VERSION %s\n", MANNHIL_ICEORYX2_VERSION);
 printf("service.state ");
 printf(MANNHIL_SERVICE_NAME_FORMAT, 0xabULL, "state");
@@ -126,6 +130,9 @@ fn rust_constants() -> Facts {
         ("FLAG_END", FLAG_END.to_string()),
         ("CLOCK_LOCKSTEP", CLOCK_LOCKSTEP.to_string()),
         ("CLOCK_REALTIME", CLOCK_REALTIME.to_string()),
+        ("PREV_NONE", PREV_NONE.to_string()),
+        ("PREV_ON_TIME", PREV_ON_TIME.to_string()),
+        ("PREV_MISSED", PREV_MISSED.to_string()),
         ("ICEORYX2_VERSION", ICEORYX2_VERSION.to_string()),
         (
             "service.state",

@@ -12,17 +12,16 @@ use serde::{Deserialize, Serialize};
 
 use super::floor_rows::{FloorPair, measure_floor};
 use super::matrix::{BenchScenario, kind_name, wait_name};
-use crate::check::latency;
 use crate::config::{ConfigError, ScenarioConfig};
 use crate::floor::FloorError;
-use crate::run::{LatencySummary, RunReport};
+use crate::run::{LatencySummary, PerCause, Row, RunReport};
 use crate::run::{PlantChoice, RunRequest, run_in_dir};
 
 /// A floor older than this is measured again before the next run, s.
 pub const FLOOR_MAX_AGE_S: f64 = 120.0;
 
 /// The MANN parts whose medians the table shows.
-pub const PARTS: [&str; 4] = ["mem_read", "forward", "mem_write", "nn_grad"];
+pub const PARTS: [Row; 4] = [Row::MemRead, Row::Forward, Row::MemWrite, Row::NnGrad];
 
 /// Why a sweep stopped.
 #[derive(Debug, thiserror::Error)]
@@ -122,7 +121,7 @@ pub struct SweepRow {
     /// Deadline misses in all.
     pub misses: u64,
     /// Misses by cause.
-    pub by_cause: BTreeMap<String, u64>,
+    pub by_cause: PerCause<u64>,
     /// Misses a host stall explains.
     pub host_stall: u64,
     /// Misses nothing explains.
@@ -145,8 +144,9 @@ impl SweepRow {
         floor_age_s: f64,
     ) -> SweepRow {
         let s = planned.scenario;
-        let round_trip = latency(report, "round_trip");
-        let compute = latency(report, "compute");
+        // A run that left no controller result has no rows: it shows as empty.
+        let row = |r: Row| report.latency_ns.map_or(LatencySummary::EMPTY, |l| l[r]);
+        let (round_trip, compute) = (row(Row::RoundTrip), row(Row::Compute));
         let f = &floor.paced.round_trip;
         let ratio = |rt: u64, fl: u64, c: u64| rt as f64 / (fl + c).max(1) as f64;
         let d = report.deadline.as_ref();
@@ -163,10 +163,10 @@ impl SweepRow {
             steps_per_s: report.steps_per_s,
             parts_p50: PARTS
                 .iter()
-                .map(|p| (p.to_string(), latency(report, p).p50))
+                .map(|&p| (p.name().to_string(), row(p).p50))
                 .collect(),
             misses: d.map_or(0, |d| d.misses),
-            by_cause: d.map(|d| d.by_cause.clone()).unwrap_or_default(),
+            by_cause: d.map(|d| d.by_cause).unwrap_or_default(),
             host_stall: d.map_or(0, |d| d.explained_by_host_stall),
             unexplained: d.map_or(0, |d| d.unexplained),
             floor_age_s,

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use super::floor_rows::FloorRow;
 use super::sweep::{FloorGroup, PARTS, SweepRow};
-use crate::run::MissCause;
+use crate::run::{MissCause, Row};
 
 /// The CSV header: one line per table row, floors included (`kind` tells them apart).
 const CSV_HEADER: [&str; 24] = [
@@ -68,8 +68,8 @@ fn floor_line(s: &mut String, f: &FloorRow) {
 }
 
 fn run_line(s: &mut String, r: &SweepRow) {
-    let cause = |c: MissCause| r.by_cause.get(c.name()).copied().unwrap_or(0);
-    let part = |p: &str| r.parts_p50.get(p).copied().unwrap_or(0);
+    let cause = |c: MissCause| r.by_cause[c];
+    let part = |p: Row| r.parts_p50.get(p.name()).copied().unwrap_or(0);
     let _ = writeln!(
         s,
         "{:<36} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8.0} | {:>6.2} {:>6.2}{}",
@@ -184,7 +184,7 @@ fn run_record(r: &SweepRow) -> Vec<String> {
     for q in [&r.round_trip, &r.compute] {
         v.extend([q.p50, q.p99, q.p999, q.max].map(|x| x.to_string()));
     }
-    v.extend(PARTS.map(|p| r.parts_p50.get(p).copied().unwrap_or(0).to_string()));
+    v.extend(PARTS.map(|p| r.parts_p50.get(p.name()).copied().unwrap_or(0).to_string()));
     v.extend([r.misses, r.unexplained, r.host_stall].map(|x| x.to_string()));
     v.extend([r.steps_per_s, r.overhead_p50, r.overhead_p99].map(|x| x.to_string()));
     v

@@ -1,7 +1,7 @@
 //! The `[budget]` gates of a scenario evaluated against its `report.json`.
 
-use crate::config::BudgetSection;
-use crate::run::{DeadlineSummary, LatencySummary, RunReport};
+use crate::config::{BudgetSection, cause_key, latency_key};
+use crate::run::{DeadlineSummary, LatencySummary, MissCause, Row, RunReport};
 
 /// How a gate's value reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -18,7 +18,7 @@ pub enum Unit {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Gate {
     /// The `[budget]` key, e.g. `unexplained_misses`.
-    pub key: &'static str,
+    pub key: String,
     /// The run's value.
     pub actual: f64,
     /// The budget, when the config gates this metric.
@@ -102,42 +102,24 @@ fn latency_why(name: &str, q: &str, value: u64, s: &LatencySummary, d: &Deadline
     )
 }
 
-/// The docs/files.md summary of `row` in `report` (all zeros when the row is absent).
-pub fn latency(report: &RunReport, row: &str) -> LatencySummary {
-    report
-        .latency_ns
-        .get(row)
-        .and_then(|v| serde_json::from_value(v.clone()).ok())
-        .unwrap_or(LatencySummary {
-            count: 0,
-            mean: 0.0,
-            p50: 0,
-            p90: 0,
-            p99: 0,
-            p999: 0,
-            p9999: 0,
-            max: 0,
-        })
-}
-
 /// Every metric the budget knows, gated where `budget` sets a limit; none
-/// when the report has no deadline section (the controller left no result).
+/// when the report has no deadline section or no latency rows (the
+/// controller left no result: the run failed, and says why elsewhere).
 pub fn evaluate(budget: &BudgetSection, report: &RunReport) -> Vec<Gate> {
-    let Some(d) = report.deadline.as_ref() else {
+    let (Some(d), Some(latency)) = (report.deadline.as_ref(), report.latency_ns.as_ref()) else {
         return Vec::new();
     };
     let ticks = report.steps.max(1) as f64;
     let why = miss_why(d);
-    let cause = |name: &str| d.by_cause.get(name).copied().unwrap_or(0) as f64;
-    let count = |key, actual: f64, limit: Option<u64>| Gate {
-        key,
-        actual,
+    let count = |key: &str, actual: u64, limit: Option<u64>| Gate {
+        key: key.to_string(),
+        actual: actual as f64,
         limit: limit.map(|l| l as f64),
         unit: Unit::Count,
         why: why.clone(),
     };
-    let rate = |key, actual: f64, limit: Option<f64>| Gate {
-        key,
+    let rate = |key: &str, actual: f64, limit: Option<f64>| Gate {
+        key: key.to_string(),
         actual,
         limit,
         unit: Unit::Rate,
@@ -145,51 +127,31 @@ pub fn evaluate(budget: &BudgetSection, report: &RunReport) -> Vec<Gate> {
     };
     let b = budget;
     let mut gates = vec![
-        count("misses", d.misses as f64, b.misses),
-        count(
-            "unexplained_misses",
-            d.unexplained as f64,
-            b.unexplained_misses,
-        ),
+        count("misses", d.misses, b.misses),
+        count("unexplained_misses", d.unexplained, b.unexplained_misses),
         count(
             "host_stall_misses",
-            d.explained_by_host_stall as f64,
+            d.explained_by_host_stall,
             b.host_stall_misses,
         ),
-        count(
-            "plant_woke_late_misses",
-            cause("plant_woke_late"),
-            b.plant_woke_late_misses,
-        ),
-        count(
-            "state_late_misses",
-            cause("state_late"),
-            b.state_late_misses,
-        ),
-        count(
-            "compute_overrun_misses",
-            cause("compute_overrun"),
-            b.compute_overrun_misses,
-        ),
-        count(
-            "control_late_misses",
-            cause("control_late"),
-            b.control_late_misses,
-        ),
-        count(
-            "no_control_misses",
-            cause("no_control"),
-            b.no_control_misses,
-        ),
+    ];
+    for &cause in MissCause::ALL {
+        gates.push(count(
+            &cause_key(cause),
+            d.by_cause[cause],
+            b.by_cause[cause],
+        ));
+    }
+    gates.extend([
         rate("max_miss_rate", d.misses as f64 / ticks, b.max_miss_rate),
         rate(
             "max_unexplained_rate",
             d.unexplained as f64 / ticks,
             b.max_unexplained_rate,
         ),
-        count("max_streak", d.max_streak as f64, b.max_streak),
-    ];
-    let step_total = latency(report, "step_total");
+        count("max_streak", d.max_streak, b.max_streak),
+    ]);
+    let step_total = &latency[Row::StepTotal];
     gates.push(Gate {
         why: format!(
             "step_total p99.9 {} ns, max {} ns against run.budget_periods of the {:.0} ns period",
@@ -197,39 +159,22 @@ pub fn evaluate(budget: &BudgetSection, report: &RunReport) -> Vec<Gate> {
             step_total.max,
             1e9 / report.rate_hz
         ),
-        ..count("overruns", d.overruns as f64, b.overruns)
+        ..count("overruns", d.overruns, b.overruns)
     });
-    for (key, row, q, limit) in [
-        ("compute_p99_ns", "compute", "p99", b.compute_p99_ns),
-        ("compute_p999_ns", "compute", "p99.9", b.compute_p999_ns),
-        (
-            "step_total_p999_ns",
-            "step_total",
-            "p99.9",
-            b.step_total_p999_ns,
-        ),
-        (
-            "round_trip_p99_ns",
-            "round_trip",
-            "p99",
-            b.round_trip_p99_ns,
-        ),
-        (
-            "round_trip_p999_ns",
-            "round_trip",
-            "p99.9",
-            b.round_trip_p999_ns,
-        ),
-    ] {
-        let s = latency(report, row);
-        let value = if q == "p99" { s.p99 } else { s.p999 };
-        gates.push(Gate {
-            key,
-            actual: value as f64,
-            limit: limit.map(|l| l as f64),
-            unit: Unit::Ns,
-            why: latency_why(row, q, value, &s, d),
-        });
+    for (row, s) in latency {
+        let limits = b.latency[row];
+        for (q, shown, value, limit) in [
+            ("p99", "p99", s.p99, limits.p99),
+            ("p999", "p99.9", s.p999, limits.p999),
+        ] {
+            gates.push(Gate {
+                key: latency_key(row, q),
+                actual: value as f64,
+                limit: limit.map(|l| l as f64),
+                unit: Unit::Ns,
+                why: latency_why(row.name(), shown, value, s, d),
+            });
+        }
     }
     gates
 }

@@ -13,11 +13,11 @@ mod markdown;
 use std::path::PathBuf;
 use std::time::Duration;
 
-pub use budget::{Gate, Unit, evaluate, latency};
+pub use budget::{Gate, Unit, evaluate};
 pub use junit::{JunitError, junit_report, write_junit};
 pub use markdown::markdown_summary;
 
-use crate::run::RunReport;
+use crate::run::{RunReport, Verdict as RunVerdict};
 
 /// How one scenario of a check ended.
 #[derive(Debug, Clone)]
@@ -60,27 +60,28 @@ impl ScenarioOutcome {
         report: RunReport,
         gates: Vec<Gate>,
     ) -> ScenarioOutcome {
-        let ended_early = ended_early(&report);
-        let verdict = if let Some(ending) = ended_early {
-            Verdict::OverBudget(vec![format!(
-                "the run ended early: the loop {ending} ({})",
+        let verdict = match report.verdict() {
+            RunVerdict::RunFailed => Verdict::OverBudget(vec![format!(
+                "the run failed ({}): {}",
+                ending_text(&report),
                 report.errors.join("; ")
-            )])
-        } else if !report.complete {
-            Verdict::HarnessFailed(format!(
-                "the run is incomplete: {}",
+            )]),
+            RunVerdict::HarnessFailed => Verdict::HarnessFailed(format!(
+                "the run is incomplete ({}): {}",
+                ending_text(&report),
                 report.errors.join("; ")
-            ))
-        } else {
-            let exceeded: Vec<String> = gates
-                .iter()
-                .filter(|g| g.exceeded())
-                .map(Gate::describe)
-                .collect();
-            if exceeded.is_empty() {
-                Verdict::Passed
-            } else {
-                Verdict::OverBudget(exceeded)
+            )),
+            RunVerdict::Success => {
+                let exceeded: Vec<String> = gates
+                    .iter()
+                    .filter(|g| g.exceeded())
+                    .map(Gate::describe)
+                    .collect();
+                if exceeded.is_empty() {
+                    Verdict::Passed
+                } else {
+                    Verdict::OverBudget(exceeded)
+                }
             }
         };
         ScenarioOutcome {
@@ -129,13 +130,14 @@ impl ScenarioOutcome {
     }
 }
 
-/// `Some("diverged")` or `Some("aborted")` when either process ended the loop early.
-fn ended_early(report: &RunReport) -> Option<&'static str> {
-    ["plant", "controller"].iter().find_map(|side| {
-        match report.ending.get(side).and_then(|v| v.as_str()) {
-            Some("diverged") => Some("diverged"),
-            Some("aborted") => Some("aborted after run.abort_after_misses consecutive misses"),
-            _ => None,
-        }
-    })
+/// How each side ended, e.g. `plant complete, controller diverged`.
+fn ending_text(report: &RunReport) -> String {
+    use crate::run::PlantEnding;
+    let plant = match report.ending.plant {
+        Some(PlantEnding::External) => "external",
+        Some(PlantEnding::Ended(e)) => e.name(),
+        None => "no result",
+    };
+    let controller = report.ending.controller.map_or("no result", |e| e.name());
+    format!("plant {plant}, controller {controller}")
 }

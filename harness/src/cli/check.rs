@@ -180,7 +180,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
         planned.len()
     );
     if stop.load(Ordering::Relaxed) {
-        Err(CliError::harness(anyhow::anyhow!("interrupted by Ctrl-C")))
+        Err(CliError::failed(anyhow::anyhow!("interrupted by a signal")))
     } else if harness > 0 {
         Err(CliError::harness(anyhow::anyhow!(
             "{harness} scenario(s) could not be run to the end"

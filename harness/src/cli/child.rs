@@ -45,7 +45,7 @@ fn prepare(args: &ChildArgs) -> Result<(ScenarioConfig, Arc<AtomicBool>), CliErr
 /// `mannhil plant`: the built-in plant process.
 pub fn plant(args: ChildArgs) -> Result<ExitCode, CliError> {
     let (config, stop) = prepare(&args)?;
-    let result = run_plant(&config, args.run_id, &stop).map_err(CliError::failed)?;
+    let result = run_plant(&config, args.run_id, &stop);
     write_json(&args.out.join("plant.json"), &result).map_err(CliError::harness)?;
     Ok(exit_for(result.ending))
 }
@@ -53,15 +53,13 @@ pub fn plant(args: ChildArgs) -> Result<ExitCode, CliError> {
 /// `mannhil controller`: the controller process.
 pub fn controller(args: ChildArgs) -> Result<ExitCode, CliError> {
     let (config, stop) = prepare(&args)?;
-    let result = run_controller(&config, args.run_id, &args.out, &stop, args.progress)
-        .map_err(CliError::failed)?;
+    let result = run_controller(&config, args.run_id, &args.out, &stop, args.progress);
     write_json(&args.out.join("controller.json"), &result).map_err(CliError::harness)?;
     Ok(exit_for(result.ending))
 }
 
+/// A child's exit code says how its part of the run ended (the same table
+/// as `mannhil run`); the parent reads the result file, not the code.
 fn exit_for(ending: Ending) -> ExitCode {
-    match ending {
-        Ending::Complete => ExitCode::SUCCESS,
-        _ => ExitCode::from(1),
-    }
+    ExitCode::from(ending.verdict().code())
 }

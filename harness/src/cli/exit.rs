@@ -34,6 +34,14 @@ impl CliError {
         }
     }
 
+    /// An error with the exit code of a run's verdict (1 or 3).
+    pub fn with_code(code: u8, error: impl Into<anyhow::Error>) -> CliError {
+        CliError {
+            code,
+            error: error.into(),
+        }
+    }
+
     /// Prints the error chain to stderr and returns the exit code.
     pub fn report(&self) -> ExitCode {
         eprintln!("error: {:#}", self.error);

@@ -10,7 +10,7 @@ use clap::{Args, ValueEnum};
 use super::CliError;
 use crate::config::{PlantModel, ScenarioConfig};
 use crate::output::{self, describe_scenario};
-use crate::run::{PlantChoice, RunRequest, run_in_dir};
+use crate::run::{PlantChoice, RunRequest, RunTiming, Verdict, run_in_dir};
 use crate::scenario::Scenario;
 
 /// `--plant`: which plant closes the loop.
@@ -42,6 +42,7 @@ pub struct RunArgs {
 pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
     let config = ScenarioConfig::load(&args.config, &args.overrides).map_err(CliError::input)?;
     Scenario::build(&config).map_err(CliError::input)?;
+    RunTiming::resolve(&config.run).map_err(CliError::input)?;
     let plant = match (args.plant, config.plant.model) {
         (Some(PlantArg::External), _) | (None, PlantModel::External) => PlantChoice::External,
         _ => PlantChoice::Builtin,
@@ -73,12 +74,11 @@ pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
         "  wrote {}/{{report.json,trajectory.csv,metrics.json,latency.hlog,config.toml}}",
         out.display()
     );
-    if report.complete {
-        Ok(ExitCode::SUCCESS)
-    } else {
-        Err(CliError::failed(anyhow::anyhow!(
-            "the run is incomplete: {}",
-            report.errors.join("; ")
-        )))
+    match report.verdict() {
+        Verdict::Success => Ok(ExitCode::SUCCESS),
+        verdict => Err(CliError::with_code(
+            verdict.code(),
+            anyhow::anyhow!("the run is incomplete: {}", report.errors.join("; ")),
+        )),
     }
 }

@@ -5,16 +5,18 @@
 //! (unknown keys and wrong types rejected, with the key's dotted path) →
 //! range checks ([`ScenarioConfig::validate`]).
 
+mod budget;
 mod overrides;
 mod sections;
 mod validate;
 
 use std::path::{Path, PathBuf};
 
+pub use budget::{BudgetSection, LatencyLimits, cause_key, latency_key};
 pub use overrides::apply_override;
 pub use sections::{
-    BudgetSection, ClockMode, CommandKind, CommandSection, ControllerSection, PlantModel,
-    PlantSection, RunSection, StallPolicy, WaitMode,
+    ClockMode, CommandKind, CommandSection, ControllerSection, PlantModel, PlantSection,
+    RunSection, StallPolicy, WaitMode,
 };
 
 /// Why a configuration was rejected. Every variant names the key or file.

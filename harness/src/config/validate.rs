@@ -207,15 +207,12 @@ impl ScenarioConfig {
                 return Err(range(key, "must be in [0, 1]", v));
             }
         }
-        for (key, value) in [
-            ("budget.compute_p99_ns", b.compute_p99_ns),
-            ("budget.compute_p999_ns", b.compute_p999_ns),
-            ("budget.step_total_p999_ns", b.step_total_p999_ns),
-            ("budget.round_trip_p99_ns", b.round_trip_p99_ns),
-            ("budget.round_trip_p999_ns", b.round_trip_p999_ns),
-        ] {
-            if value == Some(0) {
-                return Err(range(key, "must be >= 1", 0));
+        for (row, limits) in &b.latency {
+            for (q, value) in [("p99", limits.p99), ("p999", limits.p999)] {
+                if value == Some(0) {
+                    let key = format!("budget.{}", super::latency_key(row, q));
+                    return Err(range(&key, "must be >= 1", 0));
+                }
             }
         }
         Ok(())

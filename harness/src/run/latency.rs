@@ -12,8 +12,26 @@ use serde::{Deserialize, Serialize};
 /// The highest latency a histogram holds, ns (larger values are clamped to it).
 pub const HIGHEST_NS: u64 = 60_000_000_000;
 
-/// Each docs/timing.md row, in report order.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Each docs/timing.md row, in report order. Adding a row is adding a
+/// variant here: histograms, summaries, `report.json`, the budget and the
+/// terminal table all iterate over [`Row::ALL`].
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Hash,
+    Serialize,
+    Deserialize,
+    enum_map::Enum,
+    strum::VariantArray,
+    strum::IntoStaticStr,
+)]
+#[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum Row {
     /// Scheduled tick time → the plant's actual wake-up.
     WakeJitter,
@@ -37,33 +55,17 @@ pub enum Row {
 
 impl Row {
     /// Every row, in report order.
-    pub const ALL: [Row; 9] = [
-        Row::WakeJitter,
-        Row::StateOneWay,
-        Row::Compute,
-        Row::MemRead,
-        Row::Forward,
-        Row::MemWrite,
-        Row::NnGrad,
-        Row::StepTotal,
-        Row::RoundTrip,
-    ];
+    pub const ALL: &'static [Row] = <Row as strum::VariantArray>::VARIANTS;
 
-    /// The snake_case name of docs/files.md.
+    /// The snake_case name of docs/files.md (the same as its serde name).
     pub fn name(self) -> &'static str {
-        match self {
-            Row::WakeJitter => "wake_jitter",
-            Row::StateOneWay => "state_one_way",
-            Row::Compute => "compute",
-            Row::MemRead => "mem_read",
-            Row::Forward => "forward",
-            Row::MemWrite => "mem_write",
-            Row::NnGrad => "nn_grad",
-            Row::StepTotal => "step_total",
-            Row::RoundTrip => "round_trip",
-        }
+        self.into()
     }
 }
+
+/// One value per latency row, serialised as a map keyed by row name; reading
+/// one back requires every row (a missing row is an error, never zeros).
+pub type PerRow<T> = enum_map::EnumMap<Row, T>;
 
 /// The docs/files.md summary of one histogram.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -87,6 +89,18 @@ pub struct LatencySummary {
 }
 
 impl LatencySummary {
+    /// The summary of a row with no samples.
+    pub const EMPTY: LatencySummary = LatencySummary {
+        count: 0,
+        mean: 0.0,
+        p50: 0,
+        p90: 0,
+        p99: 0,
+        p999: 0,
+        p9999: 0,
+        max: 0,
+    };
+
     /// Summarises `h`.
     pub fn of(h: &Histogram<u64>) -> LatencySummary {
         LatencySummary {
@@ -105,7 +119,7 @@ impl LatencySummary {
 /// One histogram per docs/timing.md row; recording never allocates.
 #[derive(Debug, Clone)]
 pub struct LatencySet {
-    histograms: Vec<Histogram<u64>>,
+    histograms: PerRow<Histogram<u64>>,
 }
 
 impl Default for LatencySet {
@@ -117,36 +131,27 @@ impl Default for LatencySet {
 impl LatencySet {
     /// Empty histograms, 1 ns to [`HIGHEST_NS`], 3 significant digits.
     pub fn new() -> LatencySet {
-        let histograms = Row::ALL
-            .iter()
-            .map(|_| Histogram::new_with_bounds(1, HIGHEST_NS, 3).expect("static bounds"))
-            .collect();
-        LatencySet { histograms }
+        LatencySet {
+            histograms: PerRow::from_fn(|_| {
+                Histogram::new_with_bounds(1, HIGHEST_NS, 3).expect("static bounds")
+            }),
+        }
     }
 
     /// Records `ns` into `row` (clamped into the histogram's range).
     #[inline]
     pub fn record(&mut self, row: Row, ns: u64) {
-        self.histograms[row as usize].saturating_record(ns.max(1));
+        self.histograms[row].saturating_record(ns.max(1));
     }
 
     /// The histogram of `row`.
     pub fn get(&self, row: Row) -> &Histogram<u64> {
-        &self.histograms[row as usize]
+        &self.histograms[row]
     }
 
-    /// The summaries of every row, keyed by docs/files.md name.
-    pub fn summaries(&self) -> serde_json::Map<String, serde_json::Value> {
-        Row::ALL
-            .iter()
-            .map(|&row| {
-                let summary = LatencySummary::of(self.get(row));
-                (
-                    row.name().to_string(),
-                    serde_json::to_value(summary).expect("plain struct"),
-                )
-            })
-            .collect()
+    /// The summary of every row.
+    pub fn summaries(&self) -> PerRow<LatencySummary> {
+        PerRow::from_fn(|row| LatencySummary::of(self.get(row)))
     }
 
     /// Writes every non-empty histogram to `out` as one tagged interval of an
@@ -159,7 +164,7 @@ impl LatencySet {
             )
             .with_max_value_divisor(1.0)
             .begin_log_with(out, &mut serializer)?;
-        for &row in &Row::ALL {
+        for &row in Row::ALL {
             let h = self.get(row);
             if h.is_empty() {
                 continue;

@@ -9,24 +9,32 @@
 //! their results into the run directory, which the parent merges into
 //! `report.json` ([`RunReport`]).
 
+mod accounting;
 mod controller_loop;
 mod directory;
+mod error;
 mod latency;
 mod monitor;
 mod orchestrator;
 mod plant_loop;
+mod receiver;
+mod recorder;
 mod report;
 mod results;
 mod setup;
+mod stepper;
+mod timing;
 mod trajectory_buffer;
 
 pub use controller_loop::run_controller;
 pub use directory::run_in_dir;
-pub use latency::{LatencySet, LatencySummary, Row};
-pub use monitor::{DeadlineMonitor, DeadlineSummary, MissCause, MissEvent, TickTimes};
+pub use error::{LoopError, Peer};
+pub use latency::{LatencySet, LatencySummary, PerRow, Row};
+pub use monitor::{DeadlineMonitor, DeadlineSummary, MissCause, MissEvent, PerCause, TickTimes};
 pub use orchestrator::{PlantChoice, RunRequest, orchestrate};
-pub use plant_loop::{PREV_MISSED, PREV_NONE, PREV_ON_TIME, run_plant};
-pub use report::RunReport;
-pub use results::{ControllerResult, Ending, PlantResult, ProcessInfo};
-pub use setup::check_hello;
+pub use plant_loop::run_plant;
+pub use report::{Endings, PlantEnding, RunReport};
+pub use results::{ControllerResult, Ending, PlantResult, ProcessInfo, Verdict};
+pub use setup::{HelloMismatch, check_hello};
+pub use timing::{Nanos, RunTiming, TimingError};
 pub use trajectory_buffer::TrajectoryBuffer;

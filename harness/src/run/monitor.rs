@@ -5,15 +5,34 @@
 //! state `published` → controller `received` → control `published` → plant
 //! received it (or the deadline passed). A miss is attributed to the segment
 //! that overshot its share the most; it also counts as *explained by a host
-//! stall* when either process observed a scheduling gap of at least the stall
-//! threshold during the tick, or the guilty segment itself lasted that long
-//! (on dedicated, busy-polling cores only descheduling takes that long).
+//! stall* only when a process observed time in which it did not run, of at
+//! least the stall threshold, during the tick: a gap between two iterations of
+//! a busy-poll loop, an oversleep, or wall time of its compute that its thread
+//! was not on the CPU for. A long segment on its own is never a stall: time a
+//! process spent computing is the harness's or the controller's own.
 
 use serde::{Deserialize, Serialize};
 
-/// Why a control missed its deadline.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// Why a control missed its deadline. Adding a cause is adding a variant
+/// here: counts, the report, the summary line and the budget iterate over
+/// [`MissCause::ALL`].
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Hash,
+    Serialize,
+    Deserialize,
+    enum_map::Enum,
+    strum::VariantArray,
+    strum::IntoStaticStr,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum MissCause {
     /// The plant woke up late for the tick (or skipped it after a stall).
     PlantWokeLate,
@@ -29,25 +48,17 @@ pub enum MissCause {
 
 impl MissCause {
     /// Every cause, in report order.
-    pub const ALL: [MissCause; 5] = [
-        MissCause::PlantWokeLate,
-        MissCause::StateLate,
-        MissCause::ComputeOverrun,
-        MissCause::ControlLate,
-        MissCause::NoControl,
-    ];
+    pub const ALL: &'static [MissCause] = <MissCause as strum::VariantArray>::VARIANTS;
 
-    /// The snake_case name used in reports.
+    /// The snake_case name used in reports (the same as its serde name).
     pub fn name(self) -> &'static str {
-        match self {
-            MissCause::PlantWokeLate => "plant_woke_late",
-            MissCause::StateLate => "state_late",
-            MissCause::ComputeOverrun => "compute_overrun",
-            MissCause::ControlLate => "control_late",
-            MissCause::NoControl => "no_control",
-        }
+        self.into()
     }
 }
+
+/// One count per miss cause, serialised as a map keyed by cause name; reading
+/// one back requires every cause.
+pub type PerCause<T> = enum_map::EnumMap<MissCause, T>;
 
 /// The timestamps of one tick the controller handled.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -64,7 +75,8 @@ pub struct TickTimes {
     pub state_received_ns: u64,
     /// The controller published the control.
     pub control_published_ns: u64,
-    /// The largest scheduling gap either process saw during the tick.
+    /// The longest time either process did not run during the tick, ns:
+    /// busy-poll gaps, oversleeps, compute wall time off the CPU.
     pub max_gap_ns: u64,
 }
 
@@ -107,14 +119,14 @@ pub struct DeadlineSummary {
     pub overruns: u64,
     /// Late controls the plant discarded.
     pub late_discarded: u64,
-    /// Misses by cause (snake_case names).
-    pub by_cause: std::collections::BTreeMap<String, u64>,
+    /// Misses by cause.
+    pub by_cause: PerCause<u64>,
     /// Misses a host stall explains.
     pub explained_by_host_stall: u64,
     /// Misses no host stall explains: the harness's own.
     pub unexplained: u64,
     /// The unexplained misses by cause.
-    pub unexplained_by_cause: std::collections::BTreeMap<String, u64>,
+    pub unexplained_by_cause: PerCause<u64>,
     /// The worst misses, latest-first by lateness.
     pub worst: Vec<MissEvent>,
 }
@@ -126,7 +138,7 @@ impl DeadlineSummary {
             .by_cause
             .iter()
             .filter(|(_, n)| **n > 0)
-            .map(|(c, n)| format!("{c} {n}"))
+            .map(|(c, n)| format!("{} {n}", c.name()))
             .collect();
         if causes.is_empty() {
             "none".to_string()
@@ -145,8 +157,8 @@ pub struct DeadlineMonitor {
     misses: u64,
     streak: u64,
     max_streak: u64,
-    by_cause: [u64; 5],
-    unexplained_by_cause: [u64; 5],
+    by_cause: PerCause<u64>,
+    unexplained_by_cause: PerCause<u64>,
     host_stall: u64,
     worst: [Option<MissEvent>; WORST_KEPT],
 }
@@ -162,8 +174,8 @@ impl DeadlineMonitor {
             misses: 0,
             streak: 0,
             max_streak: 0,
-            by_cause: [0; 5],
-            unexplained_by_cause: [0; 5],
+            by_cause: PerCause::default(),
+            unexplained_by_cause: PerCause::default(),
             host_stall: 0,
             worst: [None; WORST_KEPT],
         }
@@ -182,12 +194,10 @@ impl DeadlineMonitor {
         let wake_late = t.wake_ns.saturating_sub(t.tick_ns);
         let state = t.state_received_ns.saturating_sub(t.state_published_ns);
         let compute = t.control_published_ns.saturating_sub(t.state_received_ns);
-        let (cause, guilty) = if t.control_published_ns == 0 {
-            (MissCause::NoControl, 0)
+        let cause = if t.control_published_ns == 0 {
+            MissCause::NoControl
         } else if t.control_published_ns <= deadline {
-            let delivery =
-                control_received_ns.map_or(0, |r| r.saturating_sub(t.control_published_ns));
-            (MissCause::ControlLate, delivery)
+            MissCause::ControlLate
         } else {
             [
                 (MissCause::PlantWokeLate, wake_late),
@@ -197,6 +207,7 @@ impl DeadlineMonitor {
             .into_iter()
             .max_by_key(|&(_, ns)| ns)
             .expect("three candidates")
+            .0
         };
         let late_ns = match control_received_ns {
             Some(r) => r.saturating_sub(deadline),
@@ -206,7 +217,7 @@ impl DeadlineMonitor {
         let event = MissEvent {
             tick: t.tick,
             cause,
-            host_stall: t.max_gap_ns >= self.stall_ns || guilty >= self.stall_ns,
+            host_stall: t.max_gap_ns >= self.stall_ns,
             late_ns,
             wake_late_ns: wake_late,
             state_ns: state,
@@ -237,11 +248,11 @@ impl DeadlineMonitor {
         self.misses += 1;
         self.streak += 1;
         self.max_streak = self.max_streak.max(self.streak);
-        self.by_cause[event.cause as usize] += 1;
+        self.by_cause[event.cause] += 1;
         if event.host_stall {
             self.host_stall += 1;
         } else {
-            self.unexplained_by_cause[event.cause as usize] += 1;
+            self.unexplained_by_cause[event.cause] += 1;
         }
         let slot = self.worst.iter().position(Option::is_none).or_else(|| {
             let (i, least) = self
@@ -282,16 +293,10 @@ impl DeadlineMonitor {
             max_streak: self.max_streak,
             overruns,
             late_discarded,
-            by_cause: MissCause::ALL
-                .iter()
-                .map(|c| (c.name().to_string(), self.by_cause[*c as usize]))
-                .collect(),
+            by_cause: self.by_cause,
             explained_by_host_stall: self.host_stall,
             unexplained: self.misses - self.host_stall,
-            unexplained_by_cause: MissCause::ALL
-                .iter()
-                .map(|c| (c.name().to_string(), self.unexplained_by_cause[*c as usize]))
-                .collect(),
+            unexplained_by_cause: self.unexplained_by_cause,
             worst,
         }
     }
@@ -332,26 +337,38 @@ mod tests {
         let s = m.summary(0, 1);
         assert_eq!(s.misses, 2);
         assert_eq!(s.max_streak, 2);
-        assert_eq!(s.by_cause["compute_overrun"], 1);
-        assert_eq!(s.by_cause["plant_woke_late"], 1);
+        assert_eq!(s.by_cause[MissCause::ComputeOverrun], 1);
+        assert_eq!(s.by_cause[MissCause::PlantWokeLate], 1);
         assert_eq!(
-            s.explained_by_host_stall, 2,
-            "both segments exceed the stall threshold"
+            s.explained_by_host_stall, 1,
+            "only the late wake-up comes with time the plant did not run"
         );
-        assert_eq!(s.unexplained, 0);
+        assert_eq!(
+            s.unexplained_by_cause[MissCause::ComputeOverrun],
+            1,
+            "a 3 ms compute is the controller's own, however long"
+        );
         assert_eq!(s.worst[0].tick, 0, "the 2 ms late control is the worst");
     }
 
     #[test]
     fn a_control_published_in_time_but_received_late_is_control_late() {
         let mut m = DeadlineMonitor::new(5_000, 50_000);
-        let t = tick(3);
+        let mut t = tick(3);
         m.missed(&t, Some(t.tick_ns + 10_000));
         m.missed(&t, Some(t.tick_ns + 200_000));
+        t.max_gap_ns = 190_000;
+        m.missed(&t, Some(t.tick_ns + 200_000));
         let s = m.summary(0, 0);
-        assert_eq!(s.by_cause["control_late"], 2);
-        assert_eq!(s.unexplained, 1, "a 6 µs delivery is no host stall");
-        assert_eq!(s.explained_by_host_stall, 1, "a 196 µs delivery is");
+        assert_eq!(s.by_cause[MissCause::ControlLate], 3);
+        assert_eq!(
+            s.unexplained, 2,
+            "a late delivery alone, short or long, is no host stall"
+        );
+        assert_eq!(
+            s.explained_by_host_stall, 1,
+            "the plant saw a 190 µs pause in its wait"
+        );
         assert_eq!(s.worst[0].late_ns, 195_000);
     }
 
@@ -374,6 +391,6 @@ mod tests {
         assert_eq!(s.worst.len(), WORST_KEPT);
         assert_eq!(s.worst[0].tick, 29);
         assert!(s.worst.windows(2).all(|w| w[0].late_ns >= w[1].late_ns));
-        assert_eq!(s.by_cause["no_control"], 3);
+        assert_eq!(s.by_cause[MissCause::NoControl], 3);
     }
 }

@@ -17,9 +17,6 @@ use super::results::{ControllerResult, PlantResult};
 use crate::config::{ClockMode, CommandKind, ScenarioConfig, WaitMode};
 use crate::transport::{RunId, ServiceNames};
 
-/// How much of each child's stderr is kept for the report.
-const STDERR_TAIL: usize = 4096;
-
 /// Which plant closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PlantChoice {
@@ -48,7 +45,7 @@ pub struct RunRequest<'a> {
 struct Supervised {
     name: &'static str,
     child: Child,
-    stderr: Option<JoinHandle<String>>,
+    stderr: Option<JoinHandle<()>>,
     status: Option<ExitStatus>,
 }
 
@@ -78,21 +75,17 @@ impl Supervised {
             .stderr(Stdio::piped())
             .spawn()
             .with_context(|| format!("starting the {name} process"))?;
+        // The child's stderr goes to ours line for line (its progress line,
+        // its warnings); its account of the run is its result file.
         let stderr = child.stderr.take().map(|mut pipe| {
             std::thread::spawn(move || {
-                let mut tail: Vec<u8> = Vec::new();
                 let mut buf = [0u8; 1024];
                 while let Ok(k) = pipe.read(&mut buf) {
                     if k == 0 {
                         break;
                     }
                     let _ = std::io::stderr().write_all(&buf[..k]);
-                    tail.extend_from_slice(&buf[..k]);
-                    if tail.len() > 2 * STDERR_TAIL {
-                        tail.drain(..tail.len() - STDERR_TAIL);
-                    }
                 }
-                String::from_utf8_lossy(&tail).into_owned()
             })
         });
         Ok(Supervised {
@@ -123,28 +116,13 @@ impl Supervised {
                 self.child.wait().expect("wait after kill")
             }
         };
-        let tail = self
-            .stderr
-            .take()
-            .and_then(|h| h.join().ok())
-            .unwrap_or_default();
-        if !status.success() {
-            let last = tail
-                .lines()
-                .rev()
-                .find(|l| l.starts_with("error:"))
-                .unwrap_or("")
-                .trim()
-                .to_string();
-            errors.push(format!(
-                "{} process exited with {status}{}",
-                self.name,
-                if last.is_empty() {
-                    String::new()
-                } else {
-                    format!(": {last}")
-                }
-            ));
+        if let Some(h) = self.stderr.take() {
+            let _ = h.join();
+        }
+        // The child's own account is its result file; a status that is not
+        // an exit code (a signal) is worth a line of its own.
+        if status.code().is_none() {
+            errors.push(format!("{} process ended by {status}", self.name));
         }
     }
 }

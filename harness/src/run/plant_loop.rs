@@ -6,29 +6,28 @@
 //! one period. It never stalls for the controller in realtime mode.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
 
-use anyhow::{Context, bail};
 use plant::Command;
 
+use super::error::{LoopError, Peer};
 use super::results::{Ending, PlantResult, ProcessInfo};
-use super::setup::{ProcessSetup, hello_for, period_ns};
+use super::setup::{ProcessSetup, hello_for};
+use super::timing::{Nanos, RunTiming};
 use crate::clock::{now_ns, sleep_until_then_spin};
-use crate::config::{ClockMode, ScenarioConfig, StallPolicy};
+use crate::config::{ScenarioConfig, StallPolicy};
 use crate::scenario::Scenario;
-use crate::transport::wire::{FLAG_END, MAX_INPUT, MAX_STATE};
-use crate::transport::{PlantEndpoint, RunId, SeqTracker, StepHeader};
-
-/// The outcome of the previous tick, as the next state message reports it.
-pub const PREV_NONE: u32 = 0;
-/// The previous tick's control arrived in time.
-pub const PREV_ON_TIME: u32 = 1;
-/// The previous tick missed its deadline (the control was held).
-pub const PREV_MISSED: u32 = 2;
+use crate::transport::wire::{
+    FLAG_END, MAX_INPUT, MAX_STATE, PREV_MISSED, PREV_NONE, PREV_ON_TIME,
+};
+use crate::transport::{PlantEndpoint, RunId, SeqTracker, StepHeader, WaitMode};
 
 /// Polls between two peer-liveness checks while waiting in lockstep.
 const POLLS_PER_PEER_CHECK: u32 = 4096;
+/// The first tick is scheduled this many periods (at least 1 ms each) after
+/// the loop starts, so that both sides are spinning when it comes.
+const START_PERIODS: u64 = 2;
 
+#[derive(Default)]
 struct Counters {
     misses: u64,
     late_discarded: u64,
@@ -38,46 +37,69 @@ struct Counters {
     prev_status: u32,
     prev_receive_ns: u64,
     tick_gap_ns: u64,
+    wake_gap_ns: u64,
 }
 
-/// Runs the plant side of run `run_id` until the last tick, Ctrl-C (`stop`),
-/// an abort, or the controller's end; returns what `plant.json` holds.
-pub fn run_plant(
+/// Runs the plant side of run `run_id` until the last tick, a signal
+/// (`stop`), an abort, or the controller's end. Always returns what
+/// `plant.json` holds; a failure is its `ending` and `error`.
+pub fn run_plant(config: &ScenarioConfig, run_id: RunId, stop: &AtomicBool) -> PlantResult {
+    let core = config.run.plant_core;
+    let mut process = ProcessInfo::current(core, &Default::default());
+    let mut result = match start(config, run_id, &mut process) {
+        Ok(plant_loop) => plant_loop.run(stop),
+        Err(e) => PlantResult::failed(e),
+    };
+    process.cpu_at_end = crate::realtime::current_cpu();
+    result.process = process;
+    result
+}
+
+/// Pins, opens the services and completes the handshake.
+fn start(
     config: &ScenarioConfig,
     run_id: RunId,
-    stop: &AtomicBool,
-) -> anyhow::Result<PlantResult> {
-    let setup = ProcessSetup::enter(config.run.plant_core, config)?;
-    let scenario = Scenario::build(config)?;
+    process: &mut ProcessInfo,
+) -> Result<PlantLoop, LoopError> {
+    let timing = RunTiming::resolve(&config.run).map_err(LoopError::setup)?;
+    let setup = ProcessSetup::enter(config.run.plant_core, config).map_err(LoopError::Setup)?;
+    *process = ProcessInfo::current(config.run.plant_core, &setup.granted);
+    let scenario = Scenario::build(config).map_err(LoopError::setup)?;
     let endpoint = PlantEndpoint::builder(run_id)
         .wait(setup.wait_mode)
         .open_or_create()
-        .context("opening the plant's iceoryx2 services")?;
+        .map_err(|e| {
+            LoopError::setup(anyhow::anyhow!(
+                "opening the plant's iceoryx2 services: {e}"
+            ))
+        })?;
     let model = scenario.plant.model();
     endpoint.send_hello(&hello_for(
-        config,
+        &timing,
         run_id,
         model.n() as u32,
         model.m() as u32,
     ))?;
-    let timeout = Duration::from_secs_f64(config.run.startup_timeout_s);
-    let ack = endpoint.wait_hello_ack(timeout)?.with_context(|| {
-        format!("no controller answered within {timeout:?} (run.startup_timeout_s)")
-    })?;
+    let ack = endpoint
+        .wait_hello_ack(timing.startup_timeout.duration())?
+        .ok_or_else(|| {
+            LoopError::setup(anyhow::anyhow!(
+                "no controller answered within {} ms (run.startup_timeout_s)",
+                timing.startup_timeout.ms()
+            ))
+        })?;
     if ack.accepted == 0 {
-        bail!("the controller refused the run: {}", ack.reason_str());
+        return Err(LoopError::Protocol {
+            peer: Peer::Controller,
+            field: "hello_ack",
+            detail: format!("the controller refused the run: {}", ack.reason_str()),
+        });
     }
-    let mut process = ProcessInfo::current(config.run.plant_core, &setup.granted);
-    let mut result = PlantLoop::new(config, scenario, endpoint).run(stop);
-    process.cpu_at_end = crate::realtime::current_cpu();
-    if let Ok(r) = &mut result {
-        r.process = process;
-    }
-    result
+    Ok(PlantLoop::new(timing, scenario, endpoint))
 }
 
-struct PlantLoop<'a> {
-    config: &'a ScenarioConfig,
+struct PlantLoop {
+    timing: RunTiming,
     plant: plant::Plant,
     command: Command,
     endpoint: PlantEndpoint,
@@ -86,92 +108,67 @@ struct PlantLoop<'a> {
     c: Counters,
 }
 
-impl<'a> PlantLoop<'a> {
-    fn new(
-        config: &'a ScenarioConfig,
-        scenario: Scenario,
-        endpoint: PlantEndpoint,
-    ) -> PlantLoop<'a> {
+/// One tick's schedule: when it was due, when the plant woke, and until when
+/// it waits for the control and still counts it as on time.
+#[derive(Clone, Copy)]
+struct TickPlan {
+    tick: u64,
+    tick_ns: u64,
+    wake_ns: u64,
+    wait_until: u64,
+    deadline: u64,
+}
+
+impl PlantLoop {
+    fn new(timing: RunTiming, scenario: Scenario, endpoint: PlantEndpoint) -> PlantLoop {
         PlantLoop {
-            config,
+            timing,
             plant: scenario.plant,
             command: scenario.command,
             endpoint,
             seq: SeqTracker::new(),
             held_u: [0.0; MAX_INPUT],
             c: Counters {
-                misses: 0,
-                late_discarded: 0,
-                skipped: 0,
-                streak: 0,
-                max_gap_ns: 0,
                 prev_status: PREV_NONE,
-                prev_receive_ns: 0,
-                tick_gap_ns: 0,
+                ..Counters::default()
             },
         }
     }
 
-    fn run(mut self, stop: &AtomicBool) -> anyhow::Result<PlantResult> {
-        let run = &self.config.run;
-        let realtime = run.clock == ClockMode::Realtime;
-        let period = period_ns(self.config);
-        let deadline_ns = (run.deadline_periods * period as f64) as u64;
-        let spin_ns = self.config.spin_ns();
-        let steps = self.config.steps();
-        let start_ns = now_ns() + 2 * period.max(1_000_000);
-        let mut ending = Ending::Complete;
-        let mut error = None;
+    fn run(mut self, stop: &AtomicBool) -> PlantResult {
+        let t = self.timing;
+        let start_ns = now_ns() + START_PERIODS * t.period.0.max(1_000_000);
+        let (mut ending, mut error) = (Ending::Complete, None);
         let mut tick = 0;
-        while tick < steps {
+        while tick < t.steps {
             if stop.load(Ordering::Relaxed) {
                 ending = Ending::Interrupted;
                 break;
             }
-            let tick_ns = if realtime {
-                start_ns + tick * period
-            } else {
-                0
-            };
-            let wake_ns = if realtime {
-                sleep_until_then_spin(tick_ns, spin_ns)
-            } else {
-                now_ns()
-            };
-            let tick_ns = if realtime { tick_ns } else { wake_ns };
-            let passed = realtime && wake_ns >= tick_ns + deadline_ns;
-            if passed && run.on_stall == StallPolicy::Skip {
+            let plan = self.wake(tick, Nanos(start_ns));
+            if plan.wake_ns >= plan.tick_ns + t.deadline.0
+                && t.realtime()
+                && t.on_stall == StallPolicy::Skip
+            {
                 self.c.skipped += 1;
                 self.miss();
-                self.advance();
-                tick += 1;
-                continue;
-            }
-            let wait_until = match (realtime, passed) {
-                (false, _) => u64::MAX,
-                (true, false) => tick_ns + deadline_ns,
-                (true, true) => wake_ns + deadline_ns,
-            };
-            let deadline = if realtime {
-                tick_ns + deadline_ns
             } else {
-                u64::MAX
-            };
-            match self.exchange(tick, tick_ns, wake_ns, wait_until, deadline) {
-                Ok(Exchange::Continue) => {}
-                Ok(Exchange::ControllerEnded) => {
-                    ending = Ending::Diverged;
-                    break;
-                }
-                Err(e) => {
-                    ending = Ending::PeerLost;
-                    error = Some(format!("{e:#}"));
-                    break;
+                match self.exchange(plan) {
+                    Ok(Exchange::Continue) => {}
+                    Ok(Exchange::ControllerEnded) => {
+                        ending = Ending::Diverged;
+                        break;
+                    }
+                    Err(e) => {
+                        ending = e.ending();
+                        error = Some(e.to_string());
+                        break;
+                    }
                 }
             }
             self.advance();
             tick += 1;
-            if run.abort_after_misses > 0 && self.c.streak >= run.abort_after_misses {
+            if t.abort_after_misses > 0 && self.c.streak >= t.abort_after_misses {
                 ending = Ending::Aborted;
                 error = Some(format!(
                     "aborted after {} consecutive misses (run.abort_after_misses)",
@@ -180,11 +177,13 @@ impl<'a> PlantLoop<'a> {
                 break;
             }
         }
-        if ending != Ending::PeerLost {
-            self.publish(tick, now_ns(), now_ns(), FLAG_END)?;
+        if !matches!(ending, Ending::PeerLost | Ending::TransportFailed)
+            && let Err(e) = self.publish(tick, now_ns(), now_ns(), FLAG_END)
+        {
+            error.get_or_insert_with(|| format!("sending the final END failed: {e}"));
         }
-        Ok(PlantResult {
-            process: ProcessInfo::current(self.config.run.plant_core, &Default::default()),
+        PlantResult {
+            process: ProcessInfo::current(0, &Default::default()),
             ending,
             ticks: tick,
             misses: self.c.misses,
@@ -193,7 +192,36 @@ impl<'a> PlantLoop<'a> {
             max_gap_ns: self.c.max_gap_ns,
             control_seq: self.seq.counts(),
             error,
-        })
+        }
+    }
+
+    /// Waits for `tick` (realtime: its absolute time, sleeping then spinning;
+    /// lockstep: not at all) and plans its exchange.
+    fn wake(&mut self, tick: u64, start: Nanos) -> TickPlan {
+        let t = self.timing;
+        if !t.realtime() {
+            let now = now_ns();
+            self.c.wake_gap_ns = 0;
+            return TickPlan {
+                tick,
+                tick_ns: now,
+                wake_ns: now,
+                wait_until: u64::MAX,
+                deadline: u64::MAX,
+            };
+        }
+        let tick_ns = t.tick_time(start, tick).0;
+        let wake = sleep_until_then_spin(tick_ns, t.spin.0);
+        self.c.wake_gap_ns = wake.max_gap_ns;
+        self.c.max_gap_ns = self.c.max_gap_ns.max(wake.max_gap_ns);
+        let passed = wake.at_ns >= tick_ns + t.deadline.0;
+        TickPlan {
+            tick,
+            tick_ns,
+            wake_ns: wake.at_ns,
+            wait_until: if passed { wake.at_ns } else { tick_ns } + t.deadline.0,
+            deadline: tick_ns + t.deadline.0,
+        }
     }
 
     fn miss(&mut self) {
@@ -217,11 +245,12 @@ impl<'a> PlantLoop<'a> {
         tick_ns: u64,
         wake_ns: u64,
         flags: u32,
-    ) -> anyhow::Result<u64> {
+    ) -> Result<u64, LoopError> {
         let t = self.plant.time();
         let s = self.command.value(t);
         let f = self.plant.uncertainty_now();
         let (n, m) = (self.plant.model().n(), self.plant.model().m());
+        debug_assert!(n <= MAX_STATE);
         let x = self.plant.state();
         let c = &self.c;
         let published = self.endpoint.publish_state(|hdr: &mut StepHeader, msg| {
@@ -240,33 +269,26 @@ impl<'a> PlantLoop<'a> {
             msg.max_gap_ns = c.tick_gap_ns;
             msg.misses = c.misses;
             msg.late_discarded = c.late_discarded;
+            msg.wake_gap_us = u32::try_from(c.wake_gap_ns / 1_000).unwrap_or(u32::MAX);
         })?;
-        debug_assert!(n <= MAX_STATE);
         Ok(published.seq)
     }
 
-    /// Publishes the state of `tick` and waits for its control until
-    /// `wait_until`; it counts as on time if it came by `deadline`.
-    fn exchange(
-        &mut self,
-        tick: u64,
-        tick_ns: u64,
-        wake_ns: u64,
-        wait_until: u64,
-        deadline: u64,
-    ) -> anyhow::Result<Exchange> {
-        let seq = self.publish(tick, tick_ns, wake_ns, 0)?;
+    /// Publishes the state of the planned tick and waits for its control
+    /// until `wait_until`; it counts as on time if it came by `deadline`.
+    fn exchange(&mut self, plan: TickPlan) -> Result<Exchange, LoopError> {
+        let seq = self.publish(plan.tick, plan.tick_ns, plan.wake_ns, 0)?;
         self.c.tick_gap_ns = 0;
-        let peer_timeout = (self.config.run.peer_timeout_ms * 1e6) as u64;
+        let peer_timeout = self.timing.peer_timeout.0;
         let mut last = now_ns();
         let mut silent_since = last;
         let mut polls = 0u32;
         loop {
             let received = match self.endpoint.wait_mode() {
-                crate::transport::WaitMode::Poll => self.endpoint.try_receive_control()?,
-                crate::transport::WaitMode::Event => self
+                WaitMode::Poll => self.endpoint.try_receive_control()?,
+                WaitMode::Event => self
                     .endpoint
-                    .wait_control(wait_until.min(last + peer_timeout))?,
+                    .wait_control(plan.wait_until.min(last + peer_timeout))?,
             };
             let now = now_ns();
             let gap = now - last;
@@ -278,35 +300,43 @@ impl<'a> PlantLoop<'a> {
                 if hdr.is_end() {
                     return Ok(Exchange::ControllerEnded);
                 }
-                if control.state_seq == seq {
-                    let m = self.plant.model().m();
-                    self.held_u[..m].copy_from_slice(&control.u[..m]);
-                    if now <= deadline {
-                        self.c.streak = 0;
-                        self.c.prev_status = PREV_ON_TIME;
-                        self.c.prev_receive_ns = now;
-                    } else {
-                        self.miss();
-                    }
-                    return Ok(Exchange::Continue);
-                }
                 if control.state_seq < seq {
                     self.c.late_discarded += 1;
                     continue;
                 }
-                bail!(
-                    "protocol violation: control answers state seq {} but the last state sent was {seq}",
-                    control.state_seq
-                );
+                if control.state_seq > seq {
+                    return Err(LoopError::Protocol {
+                        peer: Peer::Controller,
+                        field: "control.state_seq",
+                        detail: format!(
+                            "answers state seq {} but the last state sent was {seq}",
+                            control.state_seq
+                        ),
+                    });
+                }
+                let m = self.plant.model().m();
+                self.held_u[..m].copy_from_slice(&control.u[..m]);
+                if now <= plan.deadline {
+                    self.c.streak = 0;
+                    self.c.prev_status = PREV_ON_TIME;
+                    self.c.prev_receive_ns = now;
+                } else {
+                    self.miss();
+                }
+                return Ok(Exchange::Continue);
             }
-            if now >= wait_until {
+            if now >= plan.wait_until {
                 self.miss();
                 return Ok(Exchange::Continue);
             }
             polls = polls.wrapping_add(1);
             if now - silent_since >= peer_timeout || polls.is_multiple_of(POLLS_PER_PEER_CHECK) {
                 if !self.endpoint.peer_alive() {
-                    bail!("the controller process is gone (no control for tick {tick})");
+                    return Err(LoopError::PeerGone {
+                        peer: Peer::Controller,
+                        tick: plan.tick,
+                        silent_ms: (now - silent_since) as f64 / 1e6,
+                    });
                 }
                 if now - silent_since >= peer_timeout {
                     silent_since = now;

@@ -5,9 +5,9 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use super::latency::Row;
+use super::latency::{LatencySummary, PerRow};
 use super::monitor::DeadlineSummary;
-use super::results::{ControllerResult, Ending, PlantResult, ProcessInfo};
+use super::results::{ControllerResult, Ending, PlantResult, ProcessInfo, Verdict};
 use crate::host::HostFingerprint;
 use crate::transport::SeqCounts;
 
@@ -32,13 +32,50 @@ pub struct TransportCounts {
     pub control_seq: Option<SeqCounts>,
 }
 
+/// How the plant's part of the run ended, as `report.json` says it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantEnding {
+    /// An external plant, which reports through the wire only (`"external"`).
+    External,
+    /// The built-in plant's own ending (`"complete"`, `"peer_lost"`, …).
+    #[serde(untagged)]
+    Ended(Ending),
+}
+
+/// How each process's part of the run ended.
+#[derive(Debug, Clone, Serialize)]
+pub struct Endings {
+    /// The plant; absent when the built-in plant left no result.
+    pub plant: Option<PlantEnding>,
+    /// The controller; absent when it left no result.
+    pub controller: Option<Ending>,
+}
+
+impl Endings {
+    /// The worse of the two sides' verdicts; a side that should have left a
+    /// result and did not died during the run (the run failed).
+    pub fn verdict(&self) -> Verdict {
+        let plant = match self.plant {
+            Some(PlantEnding::Ended(e)) => e.verdict(),
+            Some(PlantEnding::External) => Verdict::Success,
+            None => Verdict::RunFailed,
+        };
+        let controller = self.controller.map_or(Verdict::RunFailed, Ending::verdict);
+        [plant, controller]
+            .into_iter()
+            .max_by_key(|v| v.code())
+            .expect("two sides")
+    }
+}
+
 /// The whole `report.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunReport {
     /// Both processes ran every tick and ended cleanly.
     pub complete: bool,
     /// How each side ended.
-    pub ending: serde_json::Value,
+    pub ending: Endings,
     /// Errors the processes reported.
     pub errors: Vec<String>,
     /// The run id (hex) its iceoryx2 services live under.
@@ -59,8 +96,9 @@ pub struct RunReport {
     pub steps_per_s: f64,
     /// Deadline misses, overruns, late discards, attribution.
     pub deadline: Option<DeadlineSummary>,
-    /// docs/timing.md rows: count, mean, p50, p90, p99, p999, p9999, max (ns).
-    pub latency_ns: serde_json::Map<String, serde_json::Value>,
+    /// docs/timing.md rows: count, mean, p50, p90, p99, p999, p9999, max (ns);
+    /// absent when the controller left no result.
+    pub latency_ns: Option<PerRow<LatencySummary>>,
     /// pid, core and grants of each process.
     pub processes: Processes,
     /// Kernel, PREEMPT_RT, CPU model, cores, clock source, schedulers granted.
@@ -102,6 +140,15 @@ fn loop_time_s(controller: &Option<ControllerResult>) -> f64 {
 }
 
 impl RunReport {
+    /// The run's verdict, the one `run` and `check` exit with: an incomplete
+    /// run failed at least.
+    pub fn verdict(&self) -> Verdict {
+        match self.ending.verdict() {
+            Verdict::Success if !self.complete => Verdict::RunFailed,
+            v => v,
+        }
+    }
+
     /// Merges what was collected.
     pub fn merge(c: Collected) -> RunReport {
         let host = HostFingerprint::read();
@@ -135,10 +182,14 @@ impl RunReport {
         let steps = c.controller.as_ref().map_or(0, |r| r.steps);
         RunReport {
             complete: plant_ok && controller_ok && errors.is_empty(),
-            ending: serde_json::json!({
-                "plant": if c.external_plant { Some("external".to_string()) } else { c.plant.as_ref().map(|p| format!("{:?}", p.ending).to_lowercase()) },
-                "controller": c.controller.as_ref().map(|p| format!("{:?}", p.ending).to_lowercase()),
-            }),
+            ending: Endings {
+                plant: if c.external_plant {
+                    Some(PlantEnding::External)
+                } else {
+                    c.plant.as_ref().map(|p| PlantEnding::Ended(p.ending))
+                },
+                controller: c.controller.as_ref().map(|p| p.ending),
+            },
             errors,
             run_id: c.run_id,
             clock: c.clock,
@@ -149,11 +200,7 @@ impl RunReport {
             loop_time_s: loop_time_s(&c.controller),
             steps_per_s: steps as f64 / loop_time_s(&c.controller).max(1e-9),
             deadline: c.controller.as_ref().map(|r| r.deadline.clone()),
-            latency_ns: c
-                .controller
-                .as_ref()
-                .map(|r| r.latency_ns.clone())
-                .unwrap_or_default(),
+            latency_ns: c.controller.as_ref().map(|r| r.latency_ns),
             processes: Processes {
                 plant: c.plant.as_ref().map(|p| p.process.clone()),
                 controller: c.controller.as_ref().map(|p| p.process.clone()),
@@ -194,23 +241,20 @@ impl RunReport {
             "  {:<14} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10}",
             "ns", "count", "p50", "p99", "p99.9", "max", "mean"
         );
-        for row in Row::ALL {
-            let Some(v) = self.latency_ns.get(row.name()) else {
-                continue;
-            };
-            if v["count"].as_u64() == Some(0) {
+        for (row, v) in self.latency_ns.iter().flatten() {
+            if v.count == 0 {
                 continue;
             }
             let _ = writeln!(
                 s,
                 "  {:<14} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10.1}",
                 row.name(),
-                v["count"],
-                v["p50"],
-                v["p99"],
-                v["p999"],
-                v["max"],
-                v["mean"].as_f64().unwrap_or(f64::NAN)
+                v.count,
+                v.p50,
+                v.p99,
+                v.p999,
+                v.max,
+                v.mean
             );
         }
         if let Some(d) = &self.deadline {

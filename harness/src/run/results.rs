@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::DeadlineSummary;
+use super::latency::{LatencySummary, PerRow};
 use crate::realtime::Granted;
 use crate::transport::SeqCounts;
 
@@ -38,20 +39,80 @@ impl ProcessInfo {
     }
 }
 
-/// How a process's part of the run ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// How a process's part of the run ended; the one serde name of each
+/// ending is used in `plant.json`, `controller.json` and `report.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, strum::IntoStaticStr)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum Ending {
     /// Every tick ran.
     Complete,
-    /// Ctrl-C (SIGINT/SIGTERM) stopped it.
+    /// A signal (SIGINT, SIGTERM, SIGHUP) stopped it.
     Interrupted,
     /// `run.abort_after_misses` consecutive misses.
     Aborted,
     /// The closed loop diverged (docs/model.md §3) and the controller ended the run.
     Diverged,
+    /// The plant sent a non-finite value.
+    NonFinite,
     /// The other process vanished.
     PeerLost,
+    /// The other process lives but stopped answering.
+    PeerHung,
+    /// The other side broke the wire protocol (docs/protocol.md).
+    ProtocolViolation,
+    /// An iceoryx2 send or receive failed.
+    TransportFailed,
+    /// The process could not set itself up (pinning, services, handshake).
+    SetupFailed,
+}
+
+/// What the exit code of a run says, the same for `run`, `check` and the
+/// child processes (README, "Exit codes").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// 0: the run completed.
+    Success,
+    /// 1: the run ran but failed: it diverged, aborted, was interrupted, or a
+    /// process of the loop died, hung or broke the protocol.
+    RunFailed,
+    /// 3: the harness could not do its job: the transport or a process's
+    /// setup (pinning, services, handshake time-out) failed.
+    HarnessFailed,
+}
+
+impl Verdict {
+    /// The process exit code.
+    pub fn code(self) -> u8 {
+        match self {
+            Verdict::Success => 0,
+            Verdict::RunFailed => 1,
+            Verdict::HarnessFailed => 3,
+        }
+    }
+}
+
+impl Ending {
+    /// The snake_case name (the serde name).
+    pub fn name(self) -> &'static str {
+        self.into()
+    }
+
+    /// The verdict this ending gives a run: the one place endings map to
+    /// exit codes.
+    pub fn verdict(self) -> Verdict {
+        match self {
+            Ending::Complete => Verdict::Success,
+            Ending::Interrupted
+            | Ending::Aborted
+            | Ending::Diverged
+            | Ending::NonFinite
+            | Ending::PeerLost
+            | Ending::PeerHung
+            | Ending::ProtocolViolation => Verdict::RunFailed,
+            Ending::TransportFailed | Ending::SetupFailed => Verdict::HarnessFailed,
+        }
+    }
 }
 
 /// `plant.json`: the plant's own view of the run.
@@ -77,6 +138,23 @@ pub struct PlantResult {
     pub error: Option<String>,
 }
 
+impl PlantResult {
+    /// The result of a plant that could not start its loop.
+    pub fn failed(error: super::error::LoopError) -> PlantResult {
+        PlantResult {
+            process: ProcessInfo::current(0, &Default::default()),
+            ending: error.ending(),
+            ticks: 0,
+            misses: 0,
+            late_discarded: 0,
+            skipped: 0,
+            max_gap_ns: 0,
+            control_seq: SeqCounts::default(),
+            error: Some(error.to_string()),
+        }
+    }
+}
+
 /// `controller.json`: the controller's view, which holds every docs/timing.md row.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControllerResult {
@@ -90,8 +168,8 @@ pub struct ControllerResult {
     pub loop_ns: u64,
     /// Deadline misses, attributed.
     pub deadline: DeadlineSummary,
-    /// The docs/files.md latency summaries, by row name.
-    pub latency_ns: serde_json::Map<String, serde_json::Value>,
+    /// The docs/files.md latency summaries, one per row.
+    pub latency_ns: PerRow<LatencySummary>,
     /// State sequence numbers as received.
     pub state_seq: SeqCounts,
     /// The longest scheduling gap the controller saw while waiting, ns.
@@ -102,4 +180,23 @@ pub struct ControllerResult {
     pub clock_read_ns: (u64, u64),
     /// What went wrong, when the ending is not `complete`.
     pub error: Option<String>,
+}
+
+impl ControllerResult {
+    /// The result of a controller that could not start its loop.
+    pub fn failed(error: super::error::LoopError) -> ControllerResult {
+        ControllerResult {
+            process: ProcessInfo::current(0, &Default::default()),
+            ending: error.ending(),
+            steps: 0,
+            loop_ns: 0,
+            deadline: super::DeadlineMonitor::new(0, 0).summary(0, 0),
+            latency_ns: super::LatencySet::new().summaries(),
+            state_seq: SeqCounts::default(),
+            max_gap_ns: 0,
+            stalls: 0,
+            clock_read_ns: (0, 0),
+            error: Some(error.to_string()),
+        }
+    }
 }

@@ -3,6 +3,7 @@
 
 use anyhow::Context;
 
+use super::timing::RunTiming;
 use crate::config::{ClockMode, ScenarioConfig, WaitMode as ConfigWait};
 use crate::realtime::{Granted, pin_to_core, request_realtime};
 use crate::transport::wire::{CLOCK_LOCKSTEP, CLOCK_REALTIME, Hello, PROTOCOL_VERSION};
@@ -40,11 +41,6 @@ impl ProcessSetup {
     }
 }
 
-/// The period in whole nanoseconds.
-pub fn period_ns(config: &ScenarioConfig) -> u64 {
-    (1.0e9 / config.run.rate_hz).round() as u64
-}
-
 /// The wire code of the config's clock mode.
 pub fn clock_code(mode: ClockMode) -> u32 {
     match mode {
@@ -54,13 +50,13 @@ pub fn clock_code(mode: ClockMode) -> u32 {
 }
 
 /// The handshake offer a plant with `n` states and `m` inputs makes for this run.
-pub fn hello_for(config: &ScenarioConfig, run_id: RunId, n: u32, m: u32) -> Hello {
+pub fn hello_for(timing: &RunTiming, run_id: RunId, n: u32, m: u32) -> Hello {
     let mut hello = Hello {
         protocol_version: PROTOCOL_VERSION,
         n,
         m,
-        clock_mode: clock_code(config.run.clock),
-        rate_hz: config.run.rate_hz,
+        clock_mode: clock_code(timing.clock),
+        rate_hz: timing.rate_hz,
         run_id: run_id.0,
         ..Hello::default()
     };
@@ -68,17 +64,27 @@ pub fn hello_for(config: &ScenarioConfig, run_id: RunId, n: u32, m: u32) -> Hell
     hello
 }
 
-/// Checks a plant's offer against the controller's config; the error names
-/// the field and both values.
-pub fn check_hello(hello: &Hello, expected: &Hello) -> Result<(), String> {
-    if hello.iceoryx2_version_str() != expected.iceoryx2_version_str() {
-        return Err(format!(
-            "iceoryx2 version mismatch: plant uses {:?}, controller uses {:?}",
-            hello.iceoryx2_version_str(),
-            expected.iceoryx2_version_str()
-        ));
-    }
-    let fields: [(&str, String, String); 6] = [
+/// A plant's offer that does not match the controller's run.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{field} mismatch: plant says {plant}, controller expects {controller}")]
+pub struct HelloMismatch {
+    /// The `Hello` field.
+    pub field: &'static str,
+    /// The plant's value.
+    pub plant: String,
+    /// The controller's value.
+    pub controller: String,
+}
+
+/// Checks a plant's offer against the controller's; the error names the
+/// field and both values.
+pub fn check_hello(hello: &Hello, expected: &Hello) -> Result<(), HelloMismatch> {
+    let fields: [(&'static str, String, String); 7] = [
+        (
+            "iceoryx2_version",
+            format!("{:?}", hello.iceoryx2_version_str()),
+            format!("{:?}", expected.iceoryx2_version_str()),
+        ),
         (
             "protocol_version",
             hello.protocol_version.to_string(),
@@ -89,16 +95,8 @@ pub fn check_hello(hello: &Hello, expected: &Hello) -> Result<(), String> {
             format!("{:x}", hello.run_id),
             format!("{:x}", expected.run_id),
         ),
-        (
-            "n (state dimension)",
-            hello.n.to_string(),
-            expected.n.to_string(),
-        ),
-        (
-            "m (input dimension)",
-            hello.m.to_string(),
-            expected.m.to_string(),
-        ),
+        ("n", hello.n.to_string(), expected.n.to_string()),
+        ("m", hello.m.to_string(), expected.m.to_string()),
         (
             "clock_mode",
             hello.clock_mode.to_string(),
@@ -110,12 +108,15 @@ pub fn check_hello(hello: &Hello, expected: &Hello) -> Result<(), String> {
             expected.rate_hz.to_string(),
         ),
     ];
-    for (field, plant, controller) in fields {
-        if plant != controller {
-            return Err(format!(
-                "{field} mismatch: plant says {plant}, controller expects {controller}"
-            ));
-        }
+    match fields
+        .into_iter()
+        .find(|(_, plant, controller)| plant != controller)
+    {
+        None => Ok(()),
+        Some((field, plant, controller)) => Err(HelloMismatch {
+            field,
+            plant,
+            controller,
+        }),
     }
-    Ok(())
 }

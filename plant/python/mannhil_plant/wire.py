@@ -70,7 +70,7 @@ class StateMsg(ctypes.Structure):
         ("misses", ctypes.c_uint64),
         ("late_discarded", ctypes.c_uint64),
         ("prev_status", ctypes.c_uint32),
-        ("_pad", ctypes.c_uint32),
+        ("wake_gap_us", ctypes.c_uint32),
     ]
 
     @staticmethod

@@ -28,6 +28,12 @@ pub const FLAG_END: u32 = 1;
 pub const CLOCK_LOCKSTEP: u32 = 0;
 /// [`Hello::clock_mode`] value of a real-time run.
 pub const CLOCK_REALTIME: u32 = 1;
+/// `StateMsg::prev_status`: no previous tick (the first state).
+pub const PREV_NONE: u32 = 0;
+/// `StateMsg::prev_status`: the previous tick's control arrived in time.
+pub const PREV_ON_TIME: u32 = 1;
+/// `StateMsg::prev_status`: the previous tick missed its deadline (the control was held).
+pub const PREV_MISSED: u32 = 2;
 
 /// User header of every `state` and `control` sample (48 bytes).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
@@ -89,8 +95,10 @@ pub struct StateMsg {
     pub late_discarded: u64,
     /// The previous tick's outcome: 0 none (first tick), 1 on time, 2 missed.
     pub prev_status: u32,
-    /// Explicit padding, always 0.
-    pub _pad: u32,
+    /// The longest time the plant did not run while waking for this tick
+    /// (an oversleep or a pause in its spin), µs, saturating; 0 when it does
+    /// not measure it.
+    pub wake_gap_us: u32,
 }
 
 /// The controller's answer to one [`StateMsg`] (272 bytes).
@@ -257,7 +265,7 @@ mod tests {
         assert_eq!(offset_of!(StateMsg, misses), 208);
         assert_eq!(offset_of!(StateMsg, late_discarded), 216);
         assert_eq!(offset_of!(StateMsg, prev_status), 224);
-        assert_eq!(offset_of!(StateMsg, _pad), 228);
+        assert_eq!(offset_of!(StateMsg, wake_gap_us), 228);
     }
 
     #[test]

@@ -1,0 +1,198 @@
+//! Tick accounting on the controller's side: every tick ends met or missed,
+//! including those the controller never saw, from what each state message
+//! reports about the previous tick.
+
+use super::monitor::{DeadlineMonitor, DeadlineSummary, MissCause, TickTimes};
+use super::receiver::Received;
+use crate::transport::SeqClass;
+use crate::transport::wire::PREV_MISSED;
+
+/// The deadline accounting of one run.
+pub struct TickAccounts {
+    monitor: DeadlineMonitor,
+    pending: Option<TickTimes>,
+    plant_misses: u64,
+    late_discarded: u64,
+}
+
+impl TickAccounts {
+    /// Accounts against `monitor`'s deadline.
+    pub fn new(monitor: DeadlineMonitor) -> TickAccounts {
+        TickAccounts {
+            monitor,
+            pending: None,
+            plant_misses: 0,
+            late_discarded: 0,
+        }
+    }
+
+    /// Misses so far.
+    pub fn misses(&self) -> u64 {
+        self.monitor.misses()
+    }
+
+    /// The tick handled last, waiting for the plant's verdict.
+    pub fn hold(&mut self, tick: TickTimes) {
+        self.pending = Some(tick);
+    }
+
+    /// The report section.
+    pub fn summary(&self, overruns: u64) -> DeadlineSummary {
+        self.monitor.summary(overruns, self.late_discarded)
+    }
+
+    /// Settles the previous tick with what the plant reports in `r` (its
+    /// cumulative miss count and the outcome of tick `r.hdr.tick − 1`), and
+    /// counts the misses of ticks the controller never saw. `own_gap` is the
+    /// longest time the controller itself did not run since: its wait's pause
+    /// or its previous step's wall time off the CPU. Returns the previous
+    /// tick's round trip when it is known.
+    pub fn settle(&mut self, r: &Received, own_gap: u64) -> Option<u64> {
+        let msg = &r.msg;
+        self.late_discarded = msg.late_discarded;
+        let mut delta = msg.misses.saturating_sub(self.plant_misses);
+        self.plant_misses = msg.misses;
+        let mut first_unseen = 0;
+        let mut round_trip = None;
+        if let Some(mut prev) = self.pending.take() {
+            prev.max_gap_ns = prev.max_gap_ns.max(msg.max_gap_ns);
+            let between = r.hdr.tick.saturating_sub(prev.tick + 1);
+            let prev_missed = if between == 0 {
+                msg.prev_status == PREV_MISSED
+            } else {
+                delta > between
+            };
+            if prev_missed {
+                self.monitor.missed(&prev, None);
+                delta -= 1;
+            } else {
+                self.monitor.on_time();
+                if between == 0 {
+                    round_trip = Some(
+                        msg.prev_control_receive_ns
+                            .saturating_sub(prev.state_published_ns),
+                    );
+                }
+            }
+            first_unseen = prev.tick + 1;
+        }
+        self.unseen(r, delta, first_unseen, own_gap);
+        round_trip
+    }
+
+    /// The unseen ticks are states lost in the ring (the seq jumped) and
+    /// ticks the plant skipped (the tick jumped further). Lost states: the
+    /// controller or the plant was away, their pauses tell. Skipped ticks:
+    /// the plant woke at least a deadline late; its own pauses tell whether
+    /// it was kept from its CPU or busy with its own work.
+    fn unseen(&mut self, r: &Received, delta: u64, first_unseen: u64, own_gap: u64) {
+        let lost = match r.class {
+            SeqClass::Lost(k) => k.min(delta),
+            _ => 0,
+        };
+        let skipped = delta - lost;
+        let plant_gap = r.msg.max_gap_ns.max(u64::from(r.msg.wake_gap_us) * 1_000);
+        if lost > 0 {
+            let evidence = plant_gap.max(own_gap);
+            self.monitor
+                .unseen(first_unseen, lost, MissCause::NoControl, evidence);
+        }
+        if skipped > 0 {
+            self.monitor.unseen(
+                first_unseen + lost,
+                skipped,
+                MissCause::PlantWokeLate,
+                plant_gap,
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::transport::wire::{PREV_ON_TIME, StateMsg};
+    use crate::transport::{SeqTracker, StepHeader};
+
+    const MS: u64 = 1_000_000;
+
+    fn seen(a: &mut TickAccounts, tick: u64, gap: u64) {
+        a.hold(TickTimes {
+            tick,
+            tick_ns: tick * MS,
+            wake_ns: tick * MS + 1_000,
+            state_published_ns: tick * MS + 2_000,
+            state_received_ns: tick * MS + 3_000,
+            control_published_ns: tick * MS + 4_000,
+            max_gap_ns: gap,
+        });
+    }
+
+    /// Feeds the state message of (`tick`, `seq`) as the loop does.
+    fn settle(
+        a: &mut TickAccounts,
+        seq_tracker: &mut SeqTracker,
+        (tick, seq): (u64, u64),
+        (misses, prev_status, plant_gap): (u64, u32, u64),
+        own_gap: u64,
+    ) -> Option<u64> {
+        let r = Received {
+            hdr: StepHeader {
+                tick,
+                seq,
+                tick_time_ns: tick * MS,
+                ..StepHeader::default()
+            },
+            msg: StateMsg {
+                misses,
+                prev_status,
+                prev_control_receive_ns: (tick - 1) * MS + 5_000,
+                max_gap_ns: plant_gap,
+                ..StateMsg::default()
+            },
+            received_ns: tick * MS + 3_000,
+            wait_gap_ns: 0,
+            class: seq_tracker.observe(seq),
+        };
+        a.settle(&r, own_gap)
+    }
+
+    #[test]
+    fn every_tick_is_met_or_missed_and_unseen_ticks_are_split_by_why() {
+        let mut a = TickAccounts::new(DeadlineMonitor::new(MS, 50_000));
+        let mut seq = SeqTracker::new();
+        seq.observe(0);
+        seen(&mut a, 0, 0);
+        let rt = settle(&mut a, &mut seq, (1, 1), (0, PREV_ON_TIME, 0), 0);
+        assert_eq!(
+            rt,
+            Some(3_000),
+            "tick 0's control arrived 3 µs after its state"
+        );
+        seen(&mut a, 1, 0);
+        // Tick 1 missed; tick 2 next.
+        settle(&mut a, &mut seq, (2, 2), (1, PREV_MISSED, 0), 0);
+        seen(&mut a, 2, 0);
+        // States of ticks 3..=5 lost in the ring while the controller was off its CPU 5 ms.
+        settle(&mut a, &mut seq, (6, 6), (5, PREV_MISSED, 0), 5 * MS);
+        seen(&mut a, 6, 0);
+        // The plant skipped ticks 7 and 8 after a 3 ms pause of its own.
+        settle(&mut a, &mut seq, (9, 7), (7, PREV_MISSED, 3 * MS), 0);
+        seen(&mut a, 9, 0);
+        // The plant skipped tick 10 with no pause: it was busy, not stalled.
+        settle(&mut a, &mut seq, (11, 8), (8, PREV_MISSED, 0), 0);
+        let s = a.summary(0);
+        assert_eq!(s.met, 3, "ticks 0, 6 and 9 met their deadlines: {s:?}");
+        assert_eq!(s.misses, 8, "ticks 1–5, 7, 8 and 10: {s:?}");
+        assert_eq!(s.by_cause[MissCause::NoControl], 3, "the three lost states");
+        assert_eq!(
+            s.by_cause[MissCause::PlantWokeLate],
+            3,
+            "the three skipped ticks"
+        );
+        assert_eq!(
+            s.unexplained, 3,
+            "ticks 1 and 2 missed and tick 10 skipped with no pause in sight: {s:?}"
+        );
+    }
+}

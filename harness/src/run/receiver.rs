@@ -1,0 +1,236 @@
+//! The controller's side of the wait: receiving each state, timing the wait
+//! for pauses in which the process did not run, watching the plant's
+//! liveness, and checking every state against the run.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::error::{LoopError, Peer};
+use super::timing::RunTiming;
+use crate::clock::{now_ns, sleep_until_then_spin};
+use crate::config::{ClockMode, WaitMode as ConfigWait};
+use crate::transport::wire::StateMsg;
+use crate::transport::{ControllerEndpoint, SeqClass, SeqTracker, StepHeader, WaitMode};
+
+/// How long the controller keeps waiting for the plant's final message after a signal.
+const STOP_GRACE_NS: u64 = 500_000_000;
+/// A plant whose process lives but that sends no state for this many peer
+/// time-outs hangs.
+const HANG_PEER_TIMEOUTS: u64 = 10;
+
+/// One state as received, checked against the run.
+#[derive(Debug, Clone, Copy)]
+pub struct Received {
+    /// Its header.
+    pub hdr: StepHeader,
+    /// Its payload.
+    pub msg: StateMsg,
+    /// When the controller had it.
+    pub received_ns: u64,
+    /// The longest pause in the wait after the tick's scheduled time, ns.
+    pub wait_gap_ns: u64,
+    /// How its sequence number continued the previous one.
+    pub class: SeqClass,
+}
+
+/// Receives the states of one run.
+pub struct StateReceiver {
+    timing: RunTiming,
+    seq: SeqTracker,
+    dims: (usize, usize),
+    next_tick_ns: Option<u64>,
+    /// The longest pause seen in any wait, ns.
+    pub max_gap_ns: u64,
+    /// Waits interrupted by a pause of at least the stall threshold.
+    pub stalls: u64,
+}
+
+impl StateReceiver {
+    /// A receiver for states of `n` states and `m` inputs.
+    pub fn new(timing: RunTiming, n: usize, m: usize) -> StateReceiver {
+        StateReceiver {
+            timing,
+            seq: SeqTracker::new(),
+            dims: (n, m),
+            next_tick_ns: None,
+            max_gap_ns: 0,
+            stalls: 0,
+        }
+    }
+
+    /// The sequence counts so far.
+    pub fn seq_counts(&self) -> crate::transport::SeqCounts {
+        self.seq.counts()
+    }
+
+    /// Waits for the next state after a step that ended at `step_end_ns` (0
+    /// before the first); `None` after a signal and its grace period.
+    /// In realtime poll mode it sleeps through most of the period first.
+    pub fn receive(
+        &mut self,
+        endpoint: &mut ControllerEndpoint,
+        step_end_ns: u64,
+        ticks_done: u64,
+        stop: &AtomicBool,
+    ) -> Result<Option<Received>, LoopError> {
+        let peer_timeout = self.timing.peer_timeout.0;
+        let mut last = if step_end_ns == 0 {
+            now_ns()
+        } else {
+            step_end_ns
+        };
+        let mut wait_gap = (0u64, 0u64);
+        if let Some(next_tick) = self.next_tick_ns {
+            let wake = next_tick.saturating_sub(self.timing.spin.0);
+            if now_ns() < wake {
+                let woke = sleep_until_then_spin(wake, 0);
+                wait_gap = (woke.max_gap_ns, woke.at_ns);
+                last = woke.at_ns;
+            }
+        }
+        let started = now_ns();
+        let mut silent_since = started;
+        let mut stop_seen: Option<u64> = None;
+        loop {
+            let received = match endpoint.wait_mode() {
+                WaitMode::Poll => endpoint.try_receive_state()?,
+                WaitMode::Event => endpoint.wait_state(last + peer_timeout.min(STOP_GRACE_NS))?,
+            };
+            let now = now_ns();
+            let gap = now - last;
+            last = now;
+            if endpoint.wait_mode() == WaitMode::Poll {
+                self.max_gap_ns = self.max_gap_ns.max(gap);
+                self.stalls += u64::from(gap >= self.timing.stall.0);
+                if gap > wait_gap.0 {
+                    wait_gap = (gap, now);
+                }
+            }
+            if let Some((hdr, msg)) = received {
+                let gap = if wait_gap.1 >= hdr.tick_time_ns {
+                    wait_gap.0
+                } else {
+                    0
+                };
+                return self
+                    .check(hdr, msg, now, gap, endpoint.run_id().0)
+                    .map(Some);
+            }
+            if now - silent_since >= peer_timeout {
+                let silent_ms = (now - started) as f64 / 1e6;
+                if !endpoint.peer_alive() {
+                    let (peer, tick) = (Peer::Plant, ticks_done);
+                    return Err(LoopError::PeerGone {
+                        peer,
+                        tick,
+                        silent_ms,
+                    });
+                }
+                if now - started >= HANG_PEER_TIMEOUTS * peer_timeout {
+                    let (peer, tick) = (Peer::Plant, ticks_done);
+                    return Err(LoopError::PeerHung {
+                        peer,
+                        tick,
+                        silent_ms,
+                    });
+                }
+                silent_since = now;
+            }
+            if stop.load(Ordering::Relaxed) {
+                let seen = *stop_seen.get_or_insert(now);
+                if now - seen >= STOP_GRACE_NS {
+                    return Ok(None);
+                }
+            }
+            core::hint::spin_loop();
+        }
+    }
+
+    /// Checks a state against the run: its run id; its sequence number, which
+    /// counts up by 1 per state (a duplicate or an older one is a violation;
+    /// a gap is too in lockstep, where nothing can be dropped, while in real
+    /// time the ring may overflow) and never exceeds its tick; its dimensions
+    /// and its values (all finite). END states carry no payload to check.
+    fn check(
+        &mut self,
+        hdr: StepHeader,
+        msg: StateMsg,
+        received_ns: u64,
+        wait_gap_ns: u64,
+        run_id: u64,
+    ) -> Result<Received, LoopError> {
+        let violation = |field, detail: String| LoopError::Protocol {
+            peer: Peer::Plant,
+            field,
+            detail,
+        };
+        if hdr.run_id != run_id {
+            let detail = format!(
+                "run {:016x} on the services of run {run_id:016x}",
+                hdr.run_id
+            );
+            return Err(violation("header.run_id", detail));
+        }
+        let expected = self.seq.expected();
+        let class = self.seq.observe(hdr.seq);
+        let lockstep = self.timing.clock == ClockMode::Lockstep;
+        let broken = match class {
+            SeqClass::InOrder => None,
+            SeqClass::Lost(_) if !lockstep => None,
+            SeqClass::Lost(_) => Some("a jump (lockstep drops nothing)"),
+            SeqClass::Duplicate => Some("a duplicate"),
+            SeqClass::Stale => Some("older than the previous state"),
+        };
+        if let Some(what) = broken {
+            let detail = format!("seq {} where seq {expected} was next: {what}", hdr.seq);
+            return Err(violation("header.seq", detail));
+        }
+        if hdr.seq > hdr.tick {
+            let detail = format!(
+                "seq {} for tick {}: more states than ticks",
+                hdr.seq, hdr.tick
+            );
+            return Err(violation("header.seq", detail));
+        }
+        if !hdr.is_end() {
+            self.check_payload(&hdr, &msg)?;
+        }
+        if self.timing.realtime() && self.timing.wait == ConfigWait::Poll {
+            self.next_tick_ns = Some(hdr.tick_time_ns + self.timing.period.0);
+        }
+        Ok(Received {
+            hdr,
+            msg,
+            received_ns,
+            wait_gap_ns,
+            class,
+        })
+    }
+
+    fn check_payload(&self, hdr: &StepHeader, msg: &StateMsg) -> Result<(), LoopError> {
+        let (n, m) = self.dims;
+        if msg.n as usize != n || msg.m as usize != m {
+            return Err(LoopError::Protocol {
+                peer: Peer::Plant,
+                field: "state.n/state.m",
+                detail: format!(
+                    "n = {}, m = {} but the handshake agreed n = {n}, m = {m}",
+                    msg.n, msg.m
+                ),
+            });
+        }
+        let non_finite = |field: String, value: f64| LoopError::NonFinite {
+            tick: hdr.tick,
+            field,
+            value,
+        };
+        if let Some(i) = msg.x[..n].iter().position(|v| !v.is_finite()) {
+            return Err(non_finite(format!("x[{i}]"), msg.x[i]));
+        }
+        for (name, value) in [("s", msg.s), ("t", msg.t)] {
+            if !value.is_finite() {
+                return Err(non_finite(name.to_string(), value));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,126 @@
+//! What the controller loop keeps of each step: the latency rows, the
+//! trajectory row and the online metrics, behind a small observer trait (in
+//! the spirit of copper-rs's monitors) so that another recorder can watch the
+//! same steps. Nothing here allocates per step.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+
+use super::latency::{LatencySet, Row};
+use super::receiver::Received;
+use super::stepper::StepTimes;
+use super::trajectory_buffer::TrajectoryBuffer;
+use crate::record::{MetricsAccumulator, TickRow};
+use crate::transport::wire::{MAX_INPUT, MAX_STATE};
+
+/// One completed step as the loop saw it.
+pub struct StepRecord<'a> {
+    /// The state it answered.
+    pub received: &'a Received,
+    /// Its timings.
+    pub times: &'a StepTimes,
+    /// The reference state at the start of the tick.
+    pub x_ref: &'a [f64],
+    /// The control sent.
+    pub u: &'a [f64],
+    /// Its adaptive part.
+    pub u_ad: &'a [f64],
+}
+
+/// Watches every step of the controller loop.
+pub trait StepObserver {
+    /// A step was completed and its control published.
+    fn on_step(&mut self, step: &StepRecord<'_>);
+    /// The previous tick's round trip became known.
+    fn on_round_trip(&mut self, ns: u64);
+}
+
+/// The recorder every run has: histograms, trajectory, metrics.
+pub struct Recorder {
+    /// One histogram per docs/timing.md row.
+    pub latency: LatencySet,
+    /// The trajectory, written at the end.
+    pub trajectory: TrajectoryBuffer,
+    /// The docs/model.md §3 metrics.
+    pub metrics: MetricsAccumulator,
+    /// Whether the last step left the metrics' bounds (diverged).
+    pub diverged: bool,
+}
+
+impl StepObserver for Recorder {
+    fn on_step(&mut self, step: &StepRecord<'_>) {
+        let (hdr, msg) = (&step.received.hdr, &step.received.msg);
+        let n = step.x_ref.len();
+        self.latency.record(
+            Row::WakeJitter,
+            msg.wake_ns.saturating_sub(hdr.tick_time_ns),
+        );
+        self.latency.record(
+            Row::StateOneWay,
+            step.received.received_ns.saturating_sub(hdr.publish_ns),
+        );
+        for (row, ns) in step.times.rows() {
+            self.latency.record(row, ns);
+        }
+        let (mut u, mut u_ad) = ([0.0; MAX_INPUT], [0.0; MAX_INPUT]);
+        let m = step.u.len();
+        u[..m].copy_from_slice(step.u);
+        u_ad[..m].copy_from_slice(step.u_ad);
+        let mut x_ref = [0.0; MAX_STATE];
+        x_ref[..n].copy_from_slice(step.x_ref);
+        self.trajectory.push(&TickRow {
+            t: msg.t,
+            x: &msg.x[..n],
+            x_ref: &x_ref[..n],
+            s: msg.s,
+            u: &u[..m],
+            u_ad: &u_ad[..m],
+            f: msg.f[0],
+        });
+        self.diverged = !self.metrics.observe(msg.t, &msg.x[..n], &x_ref[..n], msg.s);
+    }
+
+    fn on_round_trip(&mut self, ns: u64) {
+        self.latency.record(Row::RoundTrip, ns);
+    }
+}
+
+/// A live progress line on stderr, rewritten about once a second of ticks.
+pub struct Progress {
+    line: String,
+    total: u64,
+    every: u64,
+    next: u64,
+}
+
+impl Progress {
+    /// A line for a run of `total` steps, rewritten every `every` steps.
+    pub fn new(total: u64, every: u64) -> Progress {
+        Progress {
+            line: String::with_capacity(256),
+            total,
+            every: every.max(1),
+            next: 0,
+        }
+    }
+
+    /// Rewrites the line when `steps` reached the next mark.
+    pub fn update(&mut self, steps: u64, elapsed_ns: u64, misses: u64, latency: &LatencySet) {
+        if steps < self.next {
+            return;
+        }
+        self.next = steps + self.every;
+        self.line.clear();
+        let _ = write!(
+            self.line,
+            "\r  {steps} / {} steps  {:.0} steps/s  misses {misses}  compute p99 {} ns  round trip p99 {} ns   ",
+            self.total,
+            steps as f64 / (elapsed_ns.max(1) as f64 / 1e9),
+            latency.get(Row::Compute).value_at_quantile(0.99),
+            latency.get(Row::RoundTrip).value_at_quantile(0.99),
+        );
+        let mut err = std::io::stderr().lock();
+        let _ = err.write_all(self.line.as_bytes());
+        let _ = err.flush();
+    }
+}

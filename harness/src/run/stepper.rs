@@ -1,0 +1,106 @@
+//! One controller step, part by part with a clock read between parts: the
+//! control is published before the updates (docs/model.md §2.6), and the
+//! step's wall time is compared with its thread's CPU time, so that time the
+//! process did not run is told apart from time it spent computing.
+
+use controller::{AdaptiveControl, Controller};
+
+use super::error::LoopError;
+use super::latency::Row;
+use super::receiver::Received;
+use crate::clock::{now_ns, thread_cpu_ns};
+use crate::transport::ControllerEndpoint;
+use crate::transport::wire::MAX_STATE;
+
+/// The timings of one step, ns.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StepTimes {
+    /// When `u_k` was published.
+    pub published_ns: u64,
+    /// State received → `u_k` published.
+    pub compute: u64,
+    /// Memory Read (§2.3).
+    pub mem_read: u64,
+    /// §2.1–2.2 and §2.4–2.7.
+    pub forward: u64,
+    /// Memory Write (§2.8).
+    pub mem_write: u64,
+    /// The `Ŵ, V̂` updates and the reference model (§2.8).
+    pub nn_grad: u64,
+    /// State received → all updates done.
+    pub step_total: u64,
+    /// Wall time of the step its thread was not on the CPU.
+    pub off_cpu: u64,
+    /// When the step ended.
+    pub end_ns: u64,
+}
+
+impl StepTimes {
+    /// The latency rows this step times, with their values.
+    pub fn rows(&self) -> [(Row, u64); 6] {
+        [
+            (Row::Compute, self.compute),
+            (Row::MemRead, self.mem_read),
+            (Row::Forward, self.forward),
+            (Row::MemWrite, self.mem_write),
+            (Row::NnGrad, self.nn_grad),
+            (Row::StepTotal, self.step_total),
+        ]
+    }
+}
+
+/// Runs one step for the state in `r` and publishes `u_k` as soon as it is
+/// ready, carrying the previous step's part timings; `x_ref` receives the
+/// reference state at the start of the tick.
+pub fn timed_step(
+    controller: &mut Controller,
+    endpoint: &mut ControllerEndpoint,
+    r: &Received,
+    previous: &StepTimes,
+    x_ref: &mut [f64; MAX_STATE],
+) -> Result<StepTimes, LoopError> {
+    let (n, m) = (controller.n(), controller.m());
+    let cpu0 = thread_cpu_ns();
+    x_ref[..n].copy_from_slice(controller.x_ref());
+    let t0 = now_ns();
+    controller.observe(&r.msg.x[..n], r.msg.s);
+    let t1 = now_ns();
+    controller.memory_read();
+    let t2 = now_ns();
+    controller.control();
+    let t3 = now_ns();
+    let (u, u_ad) = (controller.u(), controller.u_ad());
+    let published = endpoint.publish_control(|_, c| {
+        c.state_seq = r.hdr.seq;
+        c.state_publish_ns = r.hdr.publish_ns;
+        c.state_receive_ns = r.received_ns;
+        c.prev_step_total_ns = previous.step_total;
+        c.prev_mem_read_ns = previous.mem_read;
+        c.prev_forward_ns = previous.forward;
+        c.prev_mem_write_ns = previous.mem_write;
+        c.prev_nn_grad_ns = previous.nn_grad;
+        c.n = n as u32;
+        c.m = m as u32;
+        c.u[..m].copy_from_slice(u);
+        c.u_ad[..m].copy_from_slice(u_ad);
+        c.x_ref[..n].copy_from_slice(&x_ref[..n]);
+    })?;
+    let t4 = now_ns();
+    controller.memory_write();
+    let t5 = now_ns();
+    controller.nn_update();
+    let t6 = now_ns();
+    let cpu = thread_cpu_ns() - cpu0;
+    let step_total = t6 - r.received_ns;
+    Ok(StepTimes {
+        published_ns: published.publish_ns,
+        compute: published.publish_ns.saturating_sub(r.received_ns),
+        mem_read: t2 - t1,
+        forward: (t1 - t0) + (t3 - t2),
+        mem_write: t5 - t4,
+        nn_grad: t6 - t5,
+        step_total,
+        off_cpu: (t6 - t0).saturating_sub(cpu),
+        end_ns: t6,
+    })
+}
