@@ -60,7 +60,9 @@ pub enum LoopError {
         detail: String,
     },
     /// The plant sent a NaN or an infinity.
-    #[error("the plant sent a non-finite {field} ({value}) in the state of tick {tick}")]
+    #[error(
+        "the plant sent a non-finite value ({value}) in the state of tick {tick} (field {field})"
+    )]
     NonFinite {
         /// The tick.
         tick: u64,
@@ -88,6 +90,7 @@ impl LoopError {
             LoopError::PeerHung { .. } => Ending::PeerHung,
             LoopError::Protocol { .. } => Ending::ProtocolViolation,
             LoopError::NonFinite { .. } => Ending::NonFinite,
+            LoopError::Receive(ReceiveError::ProtocolVersion { .. }) => Ending::ProtocolViolation,
             LoopError::Send(_) | LoopError::Receive(_) => Ending::TransportFailed,
             LoopError::Setup(_) => Ending::SetupFailed,
         }

@@ -165,7 +165,7 @@ impl StateReceiver {
         };
         if hdr.run_id != run_id {
             let detail = format!(
-                "run {:016x} on the services of run {run_id:016x}",
+                "a state of run {:016x} (header run_id) on the services of run {run_id:016x}",
                 hdr.run_id
             );
             return Err(violation("header.run_id", detail));
