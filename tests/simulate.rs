@@ -26,8 +26,7 @@ fn example_one_mann_reproduces_the_oracle_fixture_to_1e9() {
     );
     assert!(output.status.success(), "{:?}", text(&output));
     let ours = std::fs::read_to_string(out.path().join("trajectory.csv")).unwrap();
-    let oracle =
-        std::fs::read_to_string(fixture("oracle/ex1_mann_N4_12s.csv")).unwrap();
+    let oracle = std::fs::read_to_string(fixture("oracle/ex1_mann_N4_12s.csv")).unwrap();
     let (worst, at) = compare_trajectories(&ours, &oracle, 1e-9);
     eprintln!("largest difference from the oracle: {worst:e} at {at}");
 }

@@ -17,7 +17,8 @@ pub struct HostFingerprint {
     pub preempt_rt: bool,
     /// The first `model name` of `/proc/cpuinfo`.
     pub cpu_model: String,
-    /// Online CPUs.
+    /// Online CPUs of the machine (not of the calling thread's affinity,
+    /// which a bench that pinned itself would shrink to 1).
     pub cores: usize,
     /// The current clock source, e.g. `tsc` or `kvm-clock`.
     pub clock_source: String,
@@ -36,7 +37,7 @@ impl HostFingerprint {
             arch: uts.machine,
             preempt_rt,
             cpu_model: cpu_model().unwrap_or_else(unknown),
-            cores: std::thread::available_parallelism().map_or(0, usize::from),
+            cores: crate::realtime::online_cores().len(),
             clock_source: read_trimmed(
                 "/sys/devices/system/clocksource/clocksource0/current_clocksource",
             )
@@ -105,5 +106,19 @@ mod tests {
         let json = serde_json::to_value(&host).unwrap();
         assert!(json["preempt_rt"].is_boolean());
         assert!(json["clock_source"].is_string());
+    }
+
+    #[test]
+    fn a_pinned_caller_still_reports_every_core() {
+        let all = crate::realtime::online_cores().len();
+        let pinned = std::thread::spawn(|| {
+            crate::realtime::pin_to_core(0).unwrap();
+            let allowed = std::thread::available_parallelism().map_or(0, usize::from);
+            (allowed, HostFingerprint::read().cores)
+        })
+        .join()
+        .unwrap();
+        assert_eq!(pinned.0, 1, "the thread is pinned to one core");
+        assert_eq!(pinned.1, all, "the fingerprint counts the machine's cores");
     }
 }

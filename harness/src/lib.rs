@@ -15,4 +15,5 @@ pub mod realtime;
 pub mod record;
 pub mod run;
 pub mod scenario;
+pub mod signals;
 pub mod transport;

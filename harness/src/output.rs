@@ -90,3 +90,37 @@ pub fn metrics_summary(metrics: &Metrics) -> String {
     }
     text
 }
+
+/// `wrote DIR/{a,b}` for those of `names` that exist in `out` (a process
+/// that died leaves some unwritten), or `wrote nothing into DIR`.
+pub fn wrote(out: &Path, names: &[&str]) -> String {
+    let present: Vec<&str> = names
+        .iter()
+        .copied()
+        .filter(|n| out.join(n).is_file())
+        .collect();
+    match present.as_slice() {
+        [] => format!("wrote nothing into {}", out.display()),
+        [one] => format!("wrote {}/{one}", out.display()),
+        many => format!("wrote {}/{{{}}}", out.display(), many.join(",")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrote_lists_only_what_exists() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        assert!(wrote(d, &["a.json", "b.csv"]).starts_with("wrote nothing"));
+        std::fs::write(d.join("b.csv"), "x").unwrap();
+        assert_eq!(
+            wrote(d, &["a.json", "b.csv"]),
+            format!("wrote {}/b.csv", d.display())
+        );
+        std::fs::write(d.join("a.json"), "x").unwrap();
+        assert!(wrote(d, &["a.json", "b.csv"]).ends_with("/{a.json,b.csv}"));
+    }
+}

@@ -43,6 +43,33 @@ pub fn pin_to_core(core: usize) -> Result<(), PinError> {
     }
 }
 
+/// The online CPU cores of this machine, from `/sys/devices/system/cpu/online`
+/// (e.g. `0-3,6`); `0..sysconf(_SC_NPROCESSORS_ONLN)` where that is unreadable.
+/// Unlike the calling thread's affinity, this does not shrink when the caller
+/// pins itself.
+pub fn online_cores() -> Vec<usize> {
+    std::fs::read_to_string("/sys/devices/system/cpu/online")
+        .ok()
+        .and_then(|text| parse_cpu_list(text.trim()))
+        .unwrap_or_else(|| {
+            // SAFETY: sysconf only reads a system constant.
+            let n = unsafe { libc::sysconf(libc::_SC_NPROCESSORS_ONLN) };
+            (0..usize::try_from(n).unwrap_or(1).max(1)).collect()
+        })
+}
+
+/// Parses a kernel CPU list such as `0-3,6`.
+fn parse_cpu_list(text: &str) -> Option<Vec<usize>> {
+    let mut cores = Vec::new();
+    for part in text.split(',').filter(|p| !p.is_empty()) {
+        match part.split_once('-') {
+            Some((a, b)) => cores.extend(a.parse::<usize>().ok()?..=b.parse::<usize>().ok()?),
+            None => cores.push(part.parse().ok()?),
+        }
+    }
+    (!cores.is_empty()).then_some(cores)
+}
+
 /// What [`request_realtime`] obtained.
 #[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Granted {
@@ -141,6 +168,14 @@ mod tests {
         })
         .join()
         .unwrap();
+    }
+
+    #[test]
+    fn cpu_lists_parse() {
+        assert_eq!(parse_cpu_list("0-3,6"), Some(vec![0, 1, 2, 3, 6]));
+        assert_eq!(parse_cpu_list("0"), Some(vec![0]));
+        assert_eq!(parse_cpu_list("x"), None);
+        assert!(!online_cores().is_empty());
     }
 
     #[test]

@@ -37,6 +37,29 @@ pub enum ScenarioError {
         /// What is wrong with it.
         message: String,
     },
+    /// A value does not fit the model it is used with.
+    #[error("{key} {requirement}, got {value}")]
+    OutOfRange {
+        /// The dotted key.
+        key: &'static str,
+        /// What it must satisfy.
+        requirement: String,
+        /// The value given.
+        value: String,
+    },
+    /// The LQR design failed for these weights, though it succeeds for
+    /// `K_v = K_r = 1`: the weights, not the plant, are the cause.
+    #[error("controller.K_v = {}, controller.K_r = {}: {source}; with K_v = K_r = 1 the design succeeds, so choose weights whose ratio K_v / K_r = {ratio:e} is less extreme", crate::config::show_f64(*k_v), crate::config::show_f64(*k_r))]
+    Weighting {
+        /// The state weight given.
+        k_v: f64,
+        /// The input weight given.
+        k_r: f64,
+        /// `k_v / k_r`.
+        ratio: f64,
+        /// The design's error.
+        source: controller::DesignError,
+    },
     /// A config vector has the wrong length.
     #[error("{key} must have {expected} entries, got {got}")]
     Length {
@@ -69,14 +92,14 @@ impl Scenario {
             0 => Uncertainty::zero(),
             k => Uncertainty::example(k)?,
         };
-        let design = Design::new(
-            &model.a,
-            &model.b,
-            &DMatrix::from_column_slice(n, 1, model.b_r.as_slice()),
-            config.controller.k_v,
-            config.controller.k_r,
-            h,
-        )?;
+        if config.plant.output_index >= n {
+            return Err(ScenarioError::OutOfRange {
+                key: "plant.output_index",
+                requirement: format!("must be < {n}, the plant's state dimension"),
+                value: config.plant.output_index.to_string(),
+            });
+        }
+        let design = design(config, &model, h)?;
         let x0 = match &config.plant.x0 {
             Some(x0) if x0.len() != n => {
                 return Err(ScenarioError::Length {
@@ -100,6 +123,27 @@ impl Scenario {
             controller,
             command,
         })
+    }
+}
+
+/// The LQR / reference-model design; a failure that only the weights cause
+/// (the design succeeds with `K_v = K_r = 1`) names `controller.K_v` and `controller.K_r`.
+fn design(config: &ScenarioConfig, model: &LinearModel, h: f64) -> Result<Design, ScenarioError> {
+    let b_r = DMatrix::from_column_slice(model.n(), 1, model.b_r.as_slice());
+    let (k_v, k_r) = (config.controller.k_v, config.controller.k_r);
+    match Design::new(&model.a, &model.b, &b_r, k_v, k_r, h) {
+        Ok(design) => Ok(design),
+        Err(source @ controller::DesignError::NotStabilisable)
+            if Design::new(&model.a, &model.b, &b_r, 1.0, 1.0, h).is_ok() =>
+        {
+            Err(ScenarioError::Weighting {
+                k_v,
+                k_r,
+                ratio: k_v / k_r,
+                source,
+            })
+        }
+        Err(e) => Err(e.into()),
     }
 }
 
@@ -211,10 +255,30 @@ fn read_schedule(path: &std::path::Path) -> Result<Vec<(f64, f64)>, ScenarioErro
             headers.iter().collect::<Vec<_>>().join(",")
         )));
     }
-    let mut points = Vec::new();
+    let mut points: Vec<(f64, f64)> = Vec::new();
     for (line, record) in reader.deserialize::<(f64, f64)>().enumerate() {
-        let (t, deg) = record.map_err(|e| fail(format!("row {}: {e}", line + 2)))?;
+        let row = line + 2;
+        let (t, deg) = record.map_err(|e| fail(format!("row {row}: {e}")))?;
+        for (column, value) in [("t_s", t), ("amplitude_deg", deg)] {
+            if !value.is_finite() {
+                return Err(fail(format!(
+                    "row {row}: {column} must be finite, got {value}"
+                )));
+            }
+        }
+        if let Some(&(before, _)) = points.last()
+            && t < before
+        {
+            return Err(fail(format!(
+                "row {row}: t_s must not decrease (rows sorted by time), got {t} after {before}"
+            )));
+        }
         points.push((t, deg.to_radians()));
+    }
+    if points.is_empty() {
+        return Err(fail(
+            "has no rows after the header; give at least one `t_s,amplitude_deg` row".into(),
+        ));
     }
     Ok(points)
 }

@@ -46,8 +46,8 @@ pub enum SweepError {
         /// What failed.
         source: anyhow::Error,
     },
-    /// Ctrl-C.
-    #[error("interrupted by Ctrl-C")]
+    /// A stop signal (SIGINT, SIGTERM or SIGHUP).
+    #[error("{}", crate::signals::interrupted())]
     Interrupted,
 }
 

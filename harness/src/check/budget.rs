@@ -19,7 +19,7 @@ pub enum Unit {
 pub struct Gate {
     /// The `[budget]` key, e.g. `unexplained_misses`.
     pub key: &'static str,
-    /// The run's value.
+    /// The run's value; NaN when the row had no samples (nothing was measured).
     pub actual: f64,
     /// The budget, when the config gates this metric.
     pub limit: Option<f64>,
@@ -30,12 +30,22 @@ pub struct Gate {
 }
 
 impl Gate {
-    /// Whether the value is over its budget.
+    /// Whether the value is over its budget; a gated value that was never
+    /// measured is over it too (nothing measured cannot meet a bound).
     pub fn exceeded(&self) -> bool {
-        self.limit.is_some_and(|limit| self.actual > limit)
+        self.limit
+            .is_some_and(|limit| !self.measured() || self.actual > limit)
+    }
+
+    /// Whether the run measured this value at all.
+    pub fn measured(&self) -> bool {
+        !self.actual.is_nan()
     }
 
     fn show(&self, value: f64) -> String {
+        if value.is_nan() {
+            return "– (no samples)".into();
+        }
         match self.unit {
             Unit::Count => format!("{value:.0}"),
             Unit::Rate => format!("{:.3} %", 100.0 * value),
@@ -51,6 +61,12 @@ impl Gate {
             Some(limit) if self.actual <= limit => {
                 format!("{}: {actual} <= {} ok", self.key, self.show(limit))
             }
+            Some(limit) if !self.measured() => format!(
+                "{}: {actual}, budget {}: nothing was measured, so the budget is not met; {}",
+                self.key,
+                self.show(limit),
+                self.why
+            ),
             Some(limit) => {
                 let by = match self.unit {
                     Unit::Count => format!("over by {:.0}", self.actual - limit),
@@ -225,11 +241,43 @@ pub fn evaluate(budget: &BudgetSection, report: &RunReport) -> Vec<Gate> {
         let value = if q == "p99" { s.p99 } else { s.p999 };
         gates.push(Gate {
             key,
-            actual: value as f64,
+            actual: if s.count == 0 { f64::NAN } else { value as f64 },
             limit: limit.map(|l| l as f64),
             unit: Unit::Ns,
             why: latency_why(row, q, value, &s, d),
         });
     }
     gates
+}
+
+#[cfg(test)]
+mod no_sample_tests {
+    use super::*;
+
+    fn gate(actual: f64, limit: Option<f64>) -> Gate {
+        Gate {
+            key: "round_trip_p99_ns",
+            actual,
+            limit,
+            unit: Unit::Ns,
+            why: "why".into(),
+        }
+    }
+
+    #[test]
+    fn a_row_without_samples_reads_as_none_and_fails_its_gate() {
+        let none = gate(f64::NAN, None);
+        assert!(!none.measured() && !none.exceeded());
+        assert!(
+            none.describe().contains("– (no samples)"),
+            "{}",
+            none.describe()
+        );
+        assert!(!none.describe().contains("0 ns"), "{}", none.describe());
+        let gated = gate(f64::NAN, Some(1000.0));
+        assert!(gated.exceeded());
+        assert!(gated.describe().contains("nothing was measured"));
+        assert!(!gate(500.0, Some(1000.0)).exceeded());
+        assert!(gate(1500.0, Some(1000.0)).exceeded());
+    }
 }

@@ -9,6 +9,7 @@ fn metric(outcome: &ScenarioOutcome, key: &str) -> String {
         .gates
         .iter()
         .find(|g| g.key == key)
+        .filter(|g| g.measured())
         .map_or_else(|| "–".into(), |g| format!("{:.0}", g.actual))
 }
 

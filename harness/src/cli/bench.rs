@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use anyhow::Context;
 use clap::Args;
@@ -13,12 +13,15 @@ use controller::ControllerKind;
 use serde_json::json;
 
 use super::CliError;
+use super::input::{Use, check_scenario, writable_file};
+use super::outdir::OutDir;
 use crate::bench::{
     Baseline, FLOOR_MAX_AGE_S, FloorGroup, ScalingGrid, Size, SweepError, SweepPlan, compare,
     fit_scaling, format_comparison, format_table, matrix, parse_kind, parse_rate, parse_size,
     parse_wait, plan_runs, plot_percentiles, plot_scaling, read_tagged, run_scaling, run_sweep,
     state_payload_bytes, write_csv,
 };
+use crate::config::HostLimits;
 use crate::config::WaitMode;
 use crate::host::HostFingerprint;
 use crate::output::{progress_bar, write_json};
@@ -83,10 +86,8 @@ struct Measured {
     incomplete: Vec<String>,
 }
 
-fn create_out(out: &Path) -> Result<(), CliError> {
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create {}", out.display()))
-        .map_err(CliError::harness)
+fn create_out(out: &Path) -> Result<OutDir, CliError> {
+    OutDir::claim(out)
 }
 
 fn harness(context: &str) -> impl FnOnce(anyhow::Error) -> CliError + '_ {
@@ -120,7 +121,13 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
     let points = matrix(&rates, &sizes, &waits, &kinds);
     let runs =
         plan_runs(&args.config, &args.overrides, &points, duration_s).map_err(CliError::input)?;
-    create_out(&args.out)?;
+    let host = HostLimits::read();
+    for run in &runs {
+        check_scenario(&run.config, Use::Realtime { external: false }, &host)
+            .with_context(|| format!("bench point {}", run.scenario.label()))
+            .map_err(CliError::input)?;
+    }
+    let _claimed = create_out(&args.out)?;
     let plan = SweepPlan {
         base: args.config.clone(),
         runs,
@@ -133,6 +140,8 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
         args.config.display(),
         state_payload_bytes()
     );
+    // Before the floor measurement pins this thread.
+    let host = HostFingerprint::read();
     let bar = progress_bar(plan.runs.len() as u64, "bench");
     let groups = run_sweep(&plan, stop, |what, done| {
         bar.set_position(done as u64);
@@ -147,7 +156,7 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
         "(ns; misses by cause: plant woke late, state late, compute overrun, control late, no control; the ratio is rt / (paced iceoryx2 floor + compute))"
     );
     print!("{}", format_table(&groups));
-    write_sweep(args, &groups, duration_s)?;
+    write_sweep(args, &groups, duration_s, &host)?;
     let incomplete = groups
         .iter()
         .flat_map(|g| &g.rows)
@@ -160,7 +169,12 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
     })
 }
 
-fn write_sweep(args: &BenchArgs, groups: &[FloorGroup], duration_s: f64) -> Result<(), CliError> {
+fn write_sweep(
+    args: &BenchArgs,
+    groups: &[FloorGroup],
+    duration_s: f64,
+    host: &HostFingerprint,
+) -> Result<(), CliError> {
     let out = &args.out;
     write_json(
         &out.join("bench.json"),
@@ -171,7 +185,7 @@ fn write_sweep(args: &BenchArgs, groups: &[FloorGroup], duration_s: f64) -> Resu
             "floor_payload_bytes": state_payload_bytes(),
             "floor_max_age_s": FLOOR_MAX_AGE_S,
             "overhead": "round_trip / (iceoryx2 floor paced at the same rate + compute), at p50 and p99",
-            "host": HostFingerprint::read(),
+            "host": host,
             "groups": groups,
         }),
     )
@@ -209,12 +223,14 @@ fn scaling(args: &BenchArgs) -> Result<Measured, CliError> {
     } else {
         ScalingGrid::full()
     };
-    create_out(&args.out)?;
+    let _claimed = create_out(&args.out)?;
     let total = grid.hidden.len() * (grid.slots.len() + 1);
     println!(
         "mannhil bench --scaling  N ∈ {:?}, n_s ∈ {:?} (and the NN), median of {} repetitions of {} steps, in process",
         grid.hidden, grid.slots, grid.repetitions, grid.batch
     );
+    // Before this thread pins itself.
+    let host = HostFingerprint::read();
     if let Err(e) = crate::realtime::pin_to_core(1) {
         eprintln!("warning: not pinned to core 1 ({e}); the times may be noisier");
     }
@@ -245,7 +261,7 @@ fn scaling(args: &BenchArgs) -> Result<Measured, CliError> {
             "model": "median step ns = slope · N·(n + n_s) + intercept (n_s = 0 for the NN)",
             "repetitions": grid.repetitions,
             "steps_per_repetition": grid.batch,
-            "host": HostFingerprint::read(),
+            "host": host,
             "points": points,
             "fits": fits,
         }),
@@ -288,9 +304,10 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
         .map(Baseline::load)
         .transpose()
         .map_err(CliError::input)?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(CliError::harness)?;
+    if let Some(path) = &args.save_baseline {
+        writable_file("--save-baseline", path)?;
+    }
+    let stop = crate::signals::stop_flag().map_err(CliError::harness)?;
     let measured = if args.scaling {
         scaling(&args)?
     } else {

@@ -4,6 +4,11 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::input::{Use, check_scenario, writable_file};
+use super::outdir::{OutDir, protect_inputs};
+use crate::config::HostLimits;
+use crate::run::OUTPUTS;
 use std::time::Instant;
 
 use anyhow::Context;
@@ -14,7 +19,6 @@ use crate::check::{ScenarioOutcome, Verdict, evaluate, markdown_summary, write_j
 use crate::config::ScenarioConfig;
 use crate::output::describe_scenario;
 use crate::run::{PlantChoice, RunRequest, run_in_dir};
-use crate::scenario::Scenario;
 
 /// The override every checked scenario gets: checks are real-time runs.
 const REALTIME: &str = "run.clock=realtime";
@@ -46,13 +50,17 @@ struct Planned {
     config: ScenarioConfig,
 }
 
-fn plan(args: &CheckArgs, overrides: &[String]) -> Result<Vec<Planned>, CliError> {
+fn plan(
+    args: &CheckArgs,
+    overrides: &[String],
+    host: &HostLimits,
+) -> Result<Vec<Planned>, CliError> {
     let mut planned: Vec<Planned> = Vec::new();
     for path in &args.configs {
         let config = ScenarioConfig::load(path, overrides)
             .with_context(|| format!("in {}", path.display()))
             .map_err(CliError::input)?;
-        Scenario::build(&config)
+        check_scenario(&config, Use::Realtime { external: false }, host)
             .with_context(|| format!("in {}", path.display()))
             .map_err(CliError::input)?;
         let stem = path
@@ -150,10 +158,17 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     let mut overrides = args.overrides.clone();
     overrides.push(REALTIME.into());
-    let planned = plan(&args, &overrides)?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(CliError::harness)?;
+    let planned = plan(&args, &overrides, &HostLimits::read())?;
+    for (flag, path) in [("--junit", &args.junit), ("--markdown", &args.markdown)] {
+        if let Some(path) = path {
+            writable_file(flag, path)?;
+        }
+    }
+    let claimed = OutDir::claim(&args.out)?;
+    for p in &planned {
+        protect_inputs(&claimed.path().join(&p.name), &[&p.path], &OUTPUTS)?;
+    }
+    let stop = crate::signals::stop_flag().map_err(CliError::harness)?;
     let mut outcomes = Vec::new();
     for p in &planned {
         if stop.load(Ordering::Relaxed) {
@@ -180,7 +195,9 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
         planned.len()
     );
     if stop.load(Ordering::Relaxed) {
-        Err(CliError::harness(anyhow::anyhow!("interrupted by Ctrl-C")))
+        Err(CliError::harness(anyhow::anyhow!(
+            crate::signals::interrupted()
+        )))
     } else if harness > 0 {
         Err(CliError::harness(anyhow::anyhow!(
             "{harness} scenario(s) could not be run to the end"

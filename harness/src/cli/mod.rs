@@ -5,6 +5,8 @@ mod bench;
 mod check;
 mod child;
 mod exit;
+mod input;
+mod outdir;
 mod paper;
 mod run;
 mod simulate;

@@ -24,7 +24,7 @@ pub struct PaperArgs {
 
 /// Runs the subcommand.
 pub fn run(args: PaperArgs) -> Result<ExitCode, CliError> {
-    std::fs::create_dir_all(&args.out).map_err(CliError::harness)?;
+    let _claimed = super::outdir::OutDir::claim(&args.out)?;
     let total = SCENARIOS.len() as u64 * args.seeds;
     let bar = progress_bar(total, "paper");
     let started = Instant::now();

@@ -2,16 +2,15 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Args, ValueEnum};
 
 use super::CliError;
-use crate::config::{PlantModel, ScenarioConfig};
+use super::input::{Use, check_scenario};
+use super::outdir::{OutDir, protect_inputs};
+use crate::config::{HostLimits, PlantModel, ScenarioConfig};
 use crate::output::{self, describe_scenario};
-use crate::run::{PlantChoice, RunRequest, run_in_dir};
-use crate::scenario::Scenario;
+use crate::run::{OUTPUTS, PlantChoice, RunRequest, run_in_dir};
 
 /// `--plant`: which plant closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -41,17 +40,19 @@ pub struct RunArgs {
 /// Runs the subcommand.
 pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
     let config = ScenarioConfig::load(&args.config, &args.overrides).map_err(CliError::input)?;
-    Scenario::build(&config).map_err(CliError::input)?;
     let plant = match (args.plant, config.plant.model) {
         (Some(PlantArg::External), _) | (None, PlantModel::External) => PlantChoice::External,
         _ => PlantChoice::Builtin,
     };
+    let external = plant == PlantChoice::External;
+    check_scenario(&config, Use::Realtime { external }, &HostLimits::read())
+        .map_err(CliError::input)?;
     let out = args
         .out
         .unwrap_or_else(|| output::default_dir("run", &args.config));
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(CliError::harness)?;
+    let claimed = OutDir::claim(&out)?;
+    protect_inputs(claimed.path(), &[&args.config], &OUTPUTS)?;
+    let stop = crate::signals::stop_flag().map_err(CliError::harness)?;
     println!("mannhil run  {}", args.config.display());
     println!("{}", describe_scenario(&config));
     let report = run_in_dir(&RunRequest {
@@ -69,10 +70,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
         println!("{}", output::metrics_summary(&metrics));
     }
     print!("{}", report.summary());
-    println!(
-        "  wrote {}/{{report.json,trajectory.csv,metrics.json,latency.hlog,config.toml}}",
-        out.display()
-    );
+    println!("  {}", output::wrote(&out, &OUTPUTS));
     if report.complete {
         Ok(ExitCode::SUCCESS)
     } else {

@@ -3,19 +3,23 @@
 use std::fs::File;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
 
 use super::CliError;
+use super::input::{Use, load_scenario};
+use super::outdir::{OutDir, protect_inputs};
 use crate::closed_loop::run_closed_loop;
 use crate::config::ScenarioConfig;
 use crate::output::{self, describe_scenario, progress_bar};
 use crate::record::TrajectoryWriter;
 use crate::scenario::Scenario;
+
+/// The files `simulate` writes into its `--out`.
+const OUTPUTS: [&str; 3] = ["trajectory.csv", "metrics.json", "config.toml"];
 
 /// Arguments of `mannhil simulate`.
 #[derive(Debug, Args)]
@@ -32,15 +36,16 @@ pub struct SimulateArgs {
 
 /// Runs the subcommand.
 pub fn run(args: SimulateArgs) -> Result<ExitCode, CliError> {
-    let config = ScenarioConfig::load(&args.config, &args.overrides).map_err(CliError::input)?;
+    let config: ScenarioConfig = load_scenario(&args.config, &args.overrides, Use::Offline)?;
     let mut scenario = Scenario::build(&config).map_err(CliError::input)?;
     let out = args
         .out
         .unwrap_or_else(|| output::default_dir("simulate", &args.config));
-    std::fs::create_dir_all(&out)
-        .with_context(|| format!("cannot create {}", out.display()))
+    let claimed = OutDir::claim(&out)?;
+    protect_inputs(claimed.path(), &[&args.config], &OUTPUTS)?;
+    std::fs::write(out.join("config.toml"), config.resolved().to_toml_string())
+        .with_context(|| format!("cannot write {}", out.join("config.toml").display()))
         .map_err(CliError::harness)?;
-    std::fs::write(out.join("config.toml"), config.to_toml_string()).map_err(CliError::harness)?;
     let trajectory_path = out.join("trajectory.csv");
     let file = File::create(&trajectory_path)
         .with_context(|| format!("cannot create {}", trajectory_path.display()))
@@ -48,9 +53,7 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CliError> {
     let (n, m) = (scenario.plant.model().n(), scenario.plant.model().m());
     let mut writer = TrajectoryWriter::new(file, n, m).map_err(CliError::harness)?;
 
-    let interrupted = Arc::new(AtomicBool::new(false));
-    let flag = interrupted.clone();
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(CliError::harness)?;
+    let interrupted = crate::signals::stop_flag().map_err(CliError::harness)?;
 
     let steps = config.steps();
     let bar = progress_bar(steps, "simulating");
@@ -65,7 +68,7 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CliError> {
             if tick.is_multiple_of(1000) {
                 bar.set_position(tick);
                 if interrupted.load(Ordering::Relaxed) {
-                    anyhow::bail!("interrupted by Ctrl-C");
+                    anyhow::bail!(crate::signals::interrupted());
                 }
             }
             Ok(())
@@ -80,11 +83,11 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CliError> {
     println!("{}", describe_scenario(&config));
     println!("{}", output::metrics_summary(&metrics));
     println!(
-        "  {} steps in {:.2} s ({:.0} steps/s); wrote {}/{{trajectory.csv,metrics.json,config.toml}}",
+        "  {} steps in {:.2} s ({:.0} steps/s); {}",
         metrics.steps,
         elapsed.as_secs_f64(),
         metrics.steps as f64 / elapsed.as_secs_f64(),
-        out.display()
+        output::wrote(&out, &OUTPUTS)
     );
     outcome.map_err(CliError::failed)?;
     if metrics.diverged {

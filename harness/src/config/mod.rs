@@ -5,17 +5,23 @@
 //! (unknown keys and wrong types rejected, with the key's dotted path) →
 //! range checks ([`ScenarioConfig::validate`]).
 
+mod limits;
 mod overrides;
 mod sections;
 mod validate;
 
 use std::path::{Path, PathBuf};
 
+pub use limits::{HostLimits, MAX_TIME_S, human_bytes, show_f64};
 pub use overrides::apply_override;
 pub use sections::{
     BudgetSection, ClockMode, CommandKind, CommandSection, ControllerSection, PlantModel,
     PlantSection, RunSection, StallPolicy, WaitMode,
 };
+
+/// The first line of every `config.toml` mannhil writes into an output
+/// directory; a `config.toml` without it is not overwritten.
+pub const WRITTEN_MARKER: &str = "# mannhil: the resolved config as run";
 
 /// Why a configuration was rejected. Every variant names the key or file.
 #[derive(Debug, thiserror::Error)]
@@ -56,6 +62,18 @@ pub enum ConfigError {
         requirement: String,
         /// The value given.
         value: String,
+    },
+    /// A value needs more than the machine or the harness's clocks can hold.
+    #[error("{key} = {value} needs {need}, more than {limit}")]
+    Limit {
+        /// The dotted path of the key.
+        key: String,
+        /// The value given.
+        value: String,
+        /// What the value needs.
+        need: String,
+        /// What is there.
+        limit: String,
     },
 }
 
@@ -171,8 +189,69 @@ impl ScenarioConfig {
         }
     }
 
-    /// The config as TOML text, for the run directory (what was actually run).
+    /// The config as TOML text, for the run directory (what was actually
+    /// run), headed by [`WRITTEN_MARKER`].
     pub fn to_toml_string(&self) -> String {
-        toml::to_string_pretty(self).expect("a validated config serialises")
+        format!(
+            "{WRITTEN_MARKER} (--set applied, paths absolute; mannhil overwrites this file)\n{}",
+            toml::to_string_pretty(self).expect("a validated config serialises")
+        )
+    }
+
+    /// The config with every path key made absolute, so it means the same
+    /// wherever it is read from: what the parent hands its children and
+    /// records as `config.toml`.
+    pub fn resolved(&self) -> ScenarioConfig {
+        let mut config = self.clone();
+        config.controller.init_weights = self
+            .controller
+            .init_weights
+            .as_deref()
+            .map(|p| self.absolute(p));
+        config.command.file = self.command.file.as_deref().map(|p| self.absolute(p));
+        config
+    }
+
+    fn absolute(&self, path: &Path) -> PathBuf {
+        let joined = self.resolve(path);
+        std::path::absolute(&joined).unwrap_or(joined)
+    }
+
+    /// Parses the text of [`ScenarioConfig::to_toml_string`] of a
+    /// [`ScenarioConfig::resolved`] config, as a child process receives it.
+    pub fn from_resolved_toml(text: &str, origin: &Path) -> Result<ScenarioConfig, ConfigError> {
+        Self::from_toml_str(text, &[], origin, PathBuf::from("/"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_shipped_config_round_trips_through_its_resolved_text() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs");
+        let mut seen = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_none_or(|e| e != "toml") {
+                continue;
+            }
+            let config =
+                ScenarioConfig::load(&path, &["controller.init_weights=w.json".into()]).unwrap();
+            let resolved = config.resolved();
+            let text = resolved.to_toml_string();
+            assert!(text.starts_with(WRITTEN_MARKER));
+            let back = ScenarioConfig::from_resolved_toml(&text, Path::new("stdin")).unwrap();
+            assert_eq!(back.plant, resolved.plant, "{}", path.display());
+            assert_eq!(back.controller, resolved.controller, "{}", path.display());
+            assert_eq!(back.run, resolved.run, "{}", path.display());
+            assert_eq!(back.command, resolved.command, "{}", path.display());
+            assert_eq!(back.budget, resolved.budget, "{}", path.display());
+            let weights = back.controller.init_weights.unwrap();
+            assert!(weights.is_absolute(), "{}", weights.display());
+            seen += 1;
+        }
+        assert!(seen > 0);
     }
 }

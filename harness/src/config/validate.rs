@@ -1,5 +1,6 @@
 //! Range checks of a parsed config; every error names the key and the value.
 
+use super::limits::{show_f64, within_time_range};
 use super::{CommandKind, ConfigError, PlantModel, ScenarioConfig};
 
 fn range(key: &str, requirement: &str, value: impl ToString) -> ConfigError {
@@ -14,7 +15,7 @@ fn finite(key: &str, value: f64) -> Result<(), ConfigError> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(range(key, "must be finite", value))
+        Err(range(key, "must be finite", show_f64(value)))
     }
 }
 
@@ -22,7 +23,7 @@ fn non_negative(key: &str, value: f64) -> Result<(), ConfigError> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(range(key, "must be finite and >= 0", value))
+        Err(range(key, "must be finite and >= 0", show_f64(value)))
     }
 }
 
@@ -30,7 +31,7 @@ fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(range(key, "must be finite and > 0", value))
+        Err(range(key, "must be finite and > 0", show_f64(value)))
     }
 }
 
@@ -192,6 +193,51 @@ impl ScenarioConfig {
         positive("run.stall_us", r.stall_us)?;
         positive("run.startup_timeout_s", r.startup_timeout_s)?;
         positive("run.peer_timeout_ms", r.peer_timeout_ms)?;
+        self.validate_run_times()
+    }
+
+    /// Every time key within [`super::MAX_TIME_S`] (after the range checks).
+    fn validate_run_times(&self) -> Result<(), ConfigError> {
+        let r = &self.run;
+        let h = self.period();
+        let mut times = vec![
+            ("run.duration_s", r.duration_s, r.duration_s, 1.0, "s"),
+            (
+                "run.startup_timeout_s",
+                r.startup_timeout_s,
+                r.startup_timeout_s,
+                1.0,
+                "s",
+            ),
+            (
+                "run.deadline_periods",
+                r.deadline_periods,
+                r.deadline_periods * h,
+                r.rate_hz,
+                "periods",
+            ),
+            (
+                "run.budget_periods",
+                r.budget_periods,
+                r.budget_periods * h,
+                r.rate_hz,
+                "periods",
+            ),
+            ("run.stall_us", r.stall_us, r.stall_us * 1e-6, 1e6, "µs"),
+            (
+                "run.peer_timeout_ms",
+                r.peer_timeout_ms,
+                r.peer_timeout_ms * 1e-3,
+                1e3,
+                "ms",
+            ),
+        ];
+        if let Some(spin) = r.spin_us {
+            times.push(("run.spin_us", spin, spin * 1e-6, 1e6, "µs"));
+        }
+        for (key, value, seconds, per_second, unit) in times {
+            within_time_range(key, value, seconds, per_second, unit)?;
+        }
         Ok(())
     }
 

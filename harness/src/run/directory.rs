@@ -15,6 +15,18 @@ const STALE: [&str; 6] = [
     "latency.hlog",
 ];
 
+/// Every file a run leaves in its directory, for the summary and for
+/// `--out` protection.
+pub const OUTPUTS: [&str; 7] = [
+    "report.json",
+    "trajectory.csv",
+    "metrics.json",
+    "latency.hlog",
+    "config.toml",
+    "plant.json",
+    "controller.json",
+];
+
 /// Runs `request` into `request.out`, writing `config.toml` (the config as
 /// run) and `report.json` beside the children's files.
 pub fn run_in_dir(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
@@ -24,7 +36,9 @@ pub fn run_in_dir(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
     for stale in STALE {
         let _ = std::fs::remove_file(out.join(stale));
     }
-    std::fs::write(out.join("config.toml"), request.config.to_toml_string())?;
+    let config = out.join("config.toml");
+    std::fs::write(&config, request.config.resolved().to_toml_string())
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", config.display()))?;
     let report = orchestrate(request)?;
     write_json(&out.join("report.json"), &report)?;
     Ok(report)

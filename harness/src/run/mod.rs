@@ -21,7 +21,7 @@ mod setup;
 mod trajectory_buffer;
 
 pub use controller_loop::run_controller;
-pub use directory::run_in_dir;
+pub use directory::{OUTPUTS, run_in_dir};
 pub use latency::{LatencySet, LatencySummary, Row};
 pub use monitor::{DeadlineMonitor, DeadlineSummary, MissCause, MissEvent, TickTimes};
 pub use orchestrator::{PlantChoice, RunRequest, orchestrate};

@@ -33,7 +33,7 @@ pub enum PlantChoice {
 pub struct RunRequest<'a> {
     /// The config file.
     pub config_path: &'a Path,
-    /// The `--set` overrides, passed on to the children.
+    /// The `--set` overrides (already in `config`; the children get `config`).
     pub overrides: &'a [String],
     /// The validated config.
     pub config: &'a ScenarioConfig,
@@ -41,7 +41,7 @@ pub struct RunRequest<'a> {
     pub out: &'a Path,
     /// Built-in or external plant.
     pub plant: PlantChoice,
-    /// Set by Ctrl-C.
+    /// Set by a stop signal (SIGINT, SIGTERM, SIGHUP).
     pub stop: Arc<AtomicBool>,
 }
 
@@ -61,11 +61,10 @@ impl Supervised {
     ) -> anyhow::Result<Supervised> {
         let exe = std::env::current_exe().context("locating the mannhil binary")?;
         let mut cmd = Command::new(exe);
-        cmd.arg(name).arg(request.config_path);
-        for o in request.overrides {
-            cmd.arg("--set").arg(o);
-        }
-        cmd.arg("--run-id")
+        cmd.arg(name)
+            .arg("--parent-pid")
+            .arg(std::process::id().to_string())
+            .arg("--run-id")
             .arg(run_id.to_string())
             .arg("--out")
             .arg(request.out);
@@ -73,11 +72,18 @@ impl Supervised {
             cmd.arg("--progress");
         }
         let mut child = cmd
-            .stdin(Stdio::null())
+            .stdin(Stdio::piped())
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
             .with_context(|| format!("starting the {name} process"))?;
+        // The child reads its config only from here (docs/files.md).
+        if let Some(mut stdin) = child.stdin.take() {
+            let text = request.config.resolved().to_toml_string();
+            stdin
+                .write_all(text.as_bytes())
+                .with_context(|| format!("handing the config to the {name} process"))?;
+        }
         let stderr = child.stderr.take().map(|mut pipe| {
             std::thread::spawn(move || {
                 let mut tail: Vec<u8> = Vec::new();
@@ -212,7 +218,7 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
     let controller: Option<ControllerResult> =
         read_result(&request.out.join("controller.json"), &mut errors, true);
     if request.stop.load(Ordering::Relaxed) {
-        errors.push("interrupted by Ctrl-C".into());
+        errors.push(crate::signals::interrupted());
     }
     Ok(RunReport::merge(Collected {
         run_id: run_id.to_string(),
