@@ -68,8 +68,8 @@ pub fn hello_for(config: &ScenarioConfig, run_id: RunId, n: u32, m: u32) -> Hell
     hello
 }
 
-/// Checks a plant's offer against the controller's config; the error names
-/// the field and both values.
+/// Checks a plant's offer on its own ([`Hello::check`]) and against the
+/// controller's config; the error names the field and both values.
 pub fn check_hello(hello: &Hello, expected: &Hello) -> Result<(), String> {
     if hello.iceoryx2_version_str() != expected.iceoryx2_version_str() {
         return Err(format!(
@@ -78,6 +78,7 @@ pub fn check_hello(hello: &Hello, expected: &Hello) -> Result<(), String> {
             expected.iceoryx2_version_str()
         ));
     }
+    hello.check().map_err(|e| e.to_string())?;
     let fields: [(&str, String, String); 6] = [
         (
             "protocol_version",

@@ -14,6 +14,7 @@
 //! struct out. Nothing allocates per step.
 
 mod controller;
+pub mod decode;
 mod endpoint;
 mod error;
 mod handshake;
@@ -26,6 +27,7 @@ pub mod services;
 pub mod wire;
 
 pub use controller::{ControllerEndpoint, ControllerEndpointBuilder};
+pub use decode::{WireError, from_bytes};
 pub use error::{CleanupError, OpenError, ReceiveError, SendError};
 pub use link::{Published, WaitMode};
 pub use peer::{CleanupReport, PeerStatus, cleanup_dead_nodes};
