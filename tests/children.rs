@@ -1,0 +1,82 @@
+//! The children of `mannhil run` belong to their parent: they run the config
+//! the parent resolved (never re-reading the user's file) and die with it.
+//! Real pinned processes: serialised across test binaries (`file_serial(rt)`)
+//! and bounded in time.
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use mannhil_e2e::{config, mannhil, read_json, repo, spawn, text, wait_bounded, wait_for_child};
+use serial_test::file_serial;
+
+/// Whether `pid` has ended (gone, or a zombie nobody reaped yet).
+fn ended(pid: u32) -> bool {
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        Err(_) => true,
+        Ok(stat) => stat
+            .rsplit_once(')')
+            .and_then(|(_, rest)| rest.split_whitespace().next())
+            .is_some_and(|state| state == "Z" || state == "X"),
+    }
+}
+
+#[test]
+#[file_serial(rt)]
+fn the_children_die_with_a_killed_parent() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = config("ex1_mann_n4.toml");
+    let mut parent = spawn(&[
+        "run",
+        cfg.to_str().unwrap(),
+        "--set",
+        "run.duration_s=60",
+        "--set",
+        "run.spin_us=100",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    let limit = Duration::from_secs(20);
+    let controller = wait_for_child(parent.id(), " controller ", limit);
+    let plant = wait_for_child(parent.id(), " plant ", limit);
+    parent.kill().unwrap();
+    parent.wait().unwrap();
+    let killed = Instant::now();
+    while !(ended(controller) && ended(plant)) {
+        assert!(
+            killed.elapsed() < Duration::from_secs(5),
+            "children {controller} and {plant} outlived their SIGKILLed parent"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+#[file_serial(rt)]
+fn the_children_run_the_config_the_parent_read_from_a_pipe() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let cfg = config("ex1_mann_n4.toml");
+    // `<(…)` is a pipe: once the parent has read it, it is empty.
+    let script = format!(
+        "exec {} run <(sed 's/^duration_s = .*/duration_s = 0.3/' {}) --set run.rate_hz=500 --set run.clock=lockstep --out {}",
+        mannhil().display(),
+        cfg.display(),
+        out.display()
+    );
+    let child = Command::new("bash")
+        .arg("-c")
+        .arg(&script)
+        .current_dir(repo())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let output = wait_bounded(child, Duration::from_secs(60));
+    let (stdout, stderr) = text(&output);
+    assert_eq!(output.status.code(), Some(0), "{stdout}\n{stderr}");
+    let report = read_json(&out.join("report.json"));
+    assert_eq!(report["plant"]["ticks"], 150, "0.3 s at 500 Hz: {report}");
+    let recorded = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    assert!(recorded.contains("duration_s = 0.3"), "{recorded}");
+}
