@@ -223,7 +223,9 @@ fn a_missing_file_says_its_cause_once() {
     );
     let stderr = text(&output).1;
     assert_eq!(output.status.code(), Some(2));
-    let cause = std::fs::read("/nonexistent/mannhil").unwrap_err().to_string();
+    let cause = std::fs::read("/nonexistent/mannhil")
+        .unwrap_err()
+        .to_string();
     assert_eq!(stderr.matches(&cause).count(), 1, "{stderr}");
 }
 

@@ -39,6 +39,12 @@ pub fn run_in_dir(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
     let config = out.join("config.toml");
     std::fs::write(&config, request.config.resolved().to_toml_string())
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", config.display()))?;
+    // A quarter of the startup timeout: iceoryx2 must be usable well within it.
+    let bound = std::time::Duration::from_secs_f64(request.config.run.startup_timeout_s / 4.0);
+    crate::transport::stale::check_stale(
+        std::path::Path::new(crate::transport::stale::SHM_DIR),
+        bound,
+    )?;
     let report = orchestrate(request)?;
     write_json(&out.join("report.json"), &report)?;
     Ok(report)

@@ -24,6 +24,7 @@ mod peer;
 mod plant;
 mod seq;
 pub mod services;
+pub mod stale;
 pub mod wire;
 
 pub use controller::{ControllerEndpoint, ControllerEndpointBuilder};
