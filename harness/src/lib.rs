@@ -13,5 +13,6 @@ pub mod paper;
 pub mod record;
 pub mod run;
 pub mod scenario;
+pub mod signals;
 
 pub use mannhil_sdk::{clock, realtime, transport};

@@ -22,12 +22,13 @@ mod recorder;
 mod report;
 mod results;
 mod setup;
+mod stale;
 mod stepper;
 mod timing;
 mod trajectory_buffer;
 
 pub use controller_loop::run_controller;
-pub use directory::run_in_dir;
+pub use directory::{OUTPUTS, run_in_dir};
 pub use error::{LoopError, Peer};
 pub use latency::{LatencySet, LatencySummary, PerRow, Row};
 pub use monitor::{DeadlineMonitor, DeadlineSummary, MissCause, MissEvent, PerCause, TickTimes};

@@ -79,6 +79,13 @@ pub struct HelloMismatch {
 /// Checks a plant's offer against the controller's; the error names the
 /// field and both values.
 pub fn check_hello(hello: &Hello, expected: &Hello) -> Result<(), HelloMismatch> {
+    if let Err(e) = hello.check() {
+        return Err(HelloMismatch {
+            field: e.field,
+            plant: e.to_string(),
+            controller: "a valid offer".to_string(),
+        });
+    }
     let fields: [(&'static str, String, String); 7] = [
         (
             "iceoryx2_version",
