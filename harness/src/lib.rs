@@ -4,7 +4,6 @@
 pub mod bench;
 pub mod check;
 pub mod cli;
-pub mod clock;
 pub mod closed_loop;
 pub mod config;
 pub mod floor;
@@ -13,8 +12,9 @@ pub mod host;
 pub mod output;
 pub mod paper;
 pub mod plant_sim;
-pub mod realtime;
 pub mod record;
 pub mod run;
 pub mod scenario;
-pub mod transport;
+pub mod signals;
+
+pub use mannhil_sdk::{clock, realtime, transport};

@@ -6,6 +6,8 @@ mod check;
 mod child;
 mod exit;
 mod fmu;
+mod input;
+mod outdir;
 mod paper;
 mod run;
 mod simulate;
