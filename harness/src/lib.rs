@@ -4,16 +4,18 @@
 pub mod bench;
 pub mod check;
 pub mod cli;
-pub mod clock;
 pub mod closed_loop;
 pub mod config;
 pub mod floor;
+pub mod fmu;
 pub mod host;
 pub mod html;
 pub mod output;
 pub mod paper;
-pub mod realtime;
+pub mod plant_sim;
 pub mod record;
 pub mod run;
 pub mod scenario;
-pub mod transport;
+pub mod signals;
+
+pub use mannhil_sdk::{clock, realtime, transport};

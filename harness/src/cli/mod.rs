@@ -5,6 +5,9 @@ mod bench;
 mod check;
 mod child;
 mod exit;
+mod fmu;
+mod input;
+mod outdir;
 mod paper;
 mod report;
 mod run;
@@ -94,6 +97,11 @@ pub enum Command {
         after_help = "Examples:\n  mannhil report runs/run-ex1_mann_n4\n  mannhil report runs/bench\n  # MANN against NN, side by side\n  mannhil report runs/run-ex1_mann_n4 runs/run-ex1_nn_n5 --out mann-vs-nn.html"
     )]
     Report(report::ReportArgs),
+    /// Inspect an FMU, or linearize it for the nominal model of `plant.model = "fmu"`.
+    #[command(
+        after_help = "Examples:\n  mannhil fmu inspect model.fmu\n  mannhil fmu linearize model.fmu --config configs/fmu_b747_mann.toml"
+    )]
+    Fmu(fmu::FmuArgs),
     /// The plant process of a run (started by `mannhil run`).
     #[command(hide = true)]
     Plant(child::ChildArgs),
@@ -112,6 +120,7 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::run(args),
         Command::Check(args) => check::run(args),
         Command::Report(args) => report::run(args),
+        Command::Fmu(args) => fmu::run(args),
         Command::Plant(args) => child::plant(args),
         Command::Controller(args) => child::controller(args),
     };

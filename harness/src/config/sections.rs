@@ -16,13 +16,15 @@ pub enum PlantModel {
     Linear,
     /// An external simulator speaking the wire protocol (`docs/protocol.md`).
     External,
+    /// An FMI 2.0 / 3.0 Co-Simulation FMU, `plant.fmu`, mapped by `[plant.mapping]`.
+    Fmu,
 }
 
 /// `[plant]`: the model, its uncertainty and the integrator.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlantSection {
-    /// `"b747"`, `"linear"` or `"external"`.
+    /// `"b747"`, `"linear"`, `"external"` or `"fmu"`.
     pub model: PlantModel,
     /// The paper's uncertainty example 1–4, or 0 for none.
     pub example: u32,
@@ -38,6 +40,10 @@ pub struct PlantSection {
     pub x0: Option<Vec<f64>>,
     /// Index of the state that tracks the command (α for the B747), for the metrics.
     pub output_index: usize,
+    /// The FMU file, only with `model = "fmu"`.
+    pub fmu: Option<PathBuf>,
+    /// Which FMU variables are `x`, `u`, `s`, `f`, only with `model = "fmu"`.
+    pub mapping: Option<crate::fmu::FmuMapping>,
 }
 
 impl Default for PlantSection {
@@ -51,6 +57,8 @@ impl Default for PlantSection {
             b_r: None,
             x0: None,
             output_index: 1,
+            fmu: None,
+            mapping: None,
         }
     }
 }
@@ -263,74 +271,6 @@ impl Default for RunSection {
             startup_timeout_s: 10.0,
             peer_timeout_ms: 200.0,
             record_signals: true,
-        }
-    }
-}
-
-/// `[budget]`: what `mannhil check` holds a real-time run to (ignored by
-/// `run` and `simulate`). A count or latency key that is absent is reported
-/// but not gated; `configs/README.md` documents every key.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct BudgetSection {
-    /// Allowed deadline misses of any cause.
-    pub misses: Option<u64>,
-    /// Allowed misses no host stall explains (the harness's own).
-    pub unexplained_misses: Option<u64>,
-    /// Allowed misses a host stall explains.
-    pub host_stall_misses: Option<u64>,
-    /// Allowed misses attributed to the plant waking late.
-    pub plant_woke_late_misses: Option<u64>,
-    /// Allowed misses attributed to the state arriving late.
-    pub state_late_misses: Option<u64>,
-    /// Allowed misses attributed to the controller's compute overrunning.
-    pub compute_overrun_misses: Option<u64>,
-    /// Allowed misses attributed to the control arriving late.
-    pub control_late_misses: Option<u64>,
-    /// Allowed misses for which no control came.
-    pub no_control_misses: Option<u64>,
-    /// Allowed fraction of ticks missed, any cause (0–1).
-    pub max_miss_rate: Option<f64>,
-    /// Allowed fraction of ticks missed without a host stall to explain it (0–1).
-    pub max_unexplained_rate: Option<f64>,
-    /// Allowed longest run of consecutive misses.
-    pub max_streak: Option<u64>,
-    /// Allowed steps whose step total exceeded `run.budget_periods`.
-    pub overruns: Option<u64>,
-    /// Bound on the compute p99, ns.
-    pub compute_p99_ns: Option<u64>,
-    /// Bound on the compute p99.9, ns.
-    pub compute_p999_ns: Option<u64>,
-    /// Bound on the step-total p99.9, ns.
-    pub step_total_p999_ns: Option<u64>,
-    /// Bound on the round-trip p99, ns.
-    pub round_trip_p99_ns: Option<u64>,
-    /// Bound on the round-trip p99.9, ns.
-    pub round_trip_p999_ns: Option<u64>,
-}
-
-impl Default for BudgetSection {
-    /// Gates only the harness's own misses, at 0.1 % of the ticks; everything
-    /// else is reported.
-    fn default() -> BudgetSection {
-        BudgetSection {
-            misses: None,
-            unexplained_misses: None,
-            host_stall_misses: None,
-            plant_woke_late_misses: None,
-            state_late_misses: None,
-            compute_overrun_misses: None,
-            control_late_misses: None,
-            no_control_misses: None,
-            max_miss_rate: None,
-            max_unexplained_rate: Some(0.001),
-            max_streak: None,
-            overruns: None,
-            compute_p99_ns: None,
-            compute_p999_ns: None,
-            step_total_p999_ns: None,
-            round_trip_p99_ns: None,
-            round_trip_p999_ns: None,
         }
     }
 }

@@ -218,7 +218,7 @@ impl RunDir {
         let change_times = config
             .as_ref()
             .and_then(|c| Scenario::build(c).ok())
-            .map(|s| s.plant.uncertainty().change_times().to_vec())
+            .map(|s| s.plant.change_times().to_vec())
             .unwrap_or_default();
         let mut hists = Vec::new();
         let hlog = dir.join("latency.hlog");

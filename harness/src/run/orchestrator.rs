@@ -17,9 +17,6 @@ use super::results::{ControllerResult, PlantResult};
 use crate::config::{ClockMode, CommandKind, ScenarioConfig, WaitMode};
 use crate::transport::{RunId, ServiceNames};
 
-/// How much of each child's stderr is kept for the report.
-const STDERR_TAIL: usize = 4096;
-
 /// Which plant closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PlantChoice {
@@ -33,7 +30,7 @@ pub enum PlantChoice {
 pub struct RunRequest<'a> {
     /// The config file.
     pub config_path: &'a Path,
-    /// The `--set` overrides, passed on to the children.
+    /// The `--set` overrides (already in `config`; the children get `config`).
     pub overrides: &'a [String],
     /// The validated config.
     pub config: &'a ScenarioConfig,
@@ -41,14 +38,14 @@ pub struct RunRequest<'a> {
     pub out: &'a Path,
     /// Built-in or external plant.
     pub plant: PlantChoice,
-    /// Set by Ctrl-C.
+    /// Set by a stop signal (SIGINT, SIGTERM, SIGHUP).
     pub stop: Arc<AtomicBool>,
 }
 
 struct Supervised {
     name: &'static str,
     child: Child,
-    stderr: Option<JoinHandle<String>>,
+    stderr: Option<JoinHandle<()>>,
     status: Option<ExitStatus>,
 }
 
@@ -61,11 +58,10 @@ impl Supervised {
     ) -> anyhow::Result<Supervised> {
         let exe = std::env::current_exe().context("locating the mannhil binary")?;
         let mut cmd = Command::new(exe);
-        cmd.arg(name).arg(request.config_path);
-        for o in request.overrides {
-            cmd.arg("--set").arg(o);
-        }
-        cmd.arg("--run-id")
+        cmd.arg(name)
+            .arg("--parent-pid")
+            .arg(std::process::id().to_string())
+            .arg("--run-id")
             .arg(run_id.to_string())
             .arg("--out")
             .arg(request.out);
@@ -73,26 +69,29 @@ impl Supervised {
             cmd.arg("--progress");
         }
         let mut child = cmd
-            .stdin(Stdio::null())
+            .stdin(Stdio::piped())
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
             .with_context(|| format!("starting the {name} process"))?;
+        // The child reads its config only from here (docs/files.md).
+        if let Some(mut stdin) = child.stdin.take() {
+            let text = request.config.resolved().to_toml_string();
+            stdin
+                .write_all(text.as_bytes())
+                .with_context(|| format!("handing the config to the {name} process"))?;
+        }
+        // The child's stderr goes to ours line for line (its progress line,
+        // its warnings); its account of the run is its result file.
         let stderr = child.stderr.take().map(|mut pipe| {
             std::thread::spawn(move || {
-                let mut tail: Vec<u8> = Vec::new();
                 let mut buf = [0u8; 1024];
                 while let Ok(k) = pipe.read(&mut buf) {
                     if k == 0 {
                         break;
                     }
                     let _ = std::io::stderr().write_all(&buf[..k]);
-                    tail.extend_from_slice(&buf[..k]);
-                    if tail.len() > 2 * STDERR_TAIL {
-                        tail.drain(..tail.len() - STDERR_TAIL);
-                    }
                 }
-                String::from_utf8_lossy(&tail).into_owned()
             })
         });
         Ok(Supervised {
@@ -123,28 +122,13 @@ impl Supervised {
                 self.child.wait().expect("wait after kill")
             }
         };
-        let tail = self
-            .stderr
-            .take()
-            .and_then(|h| h.join().ok())
-            .unwrap_or_default();
-        if !status.success() {
-            let last = tail
-                .lines()
-                .rev()
-                .find(|l| l.starts_with("error:"))
-                .unwrap_or("")
-                .trim()
-                .to_string();
-            errors.push(format!(
-                "{} process exited with {status}{}",
-                self.name,
-                if last.is_empty() {
-                    String::new()
-                } else {
-                    format!(": {last}")
-                }
-            ));
+        if let Some(h) = self.stderr.take() {
+            let _ = h.join();
+        }
+        // The child's own account is its result file; a status that is not
+        // an exit code (a signal) is worth a line of its own.
+        if status.code().is_none() {
+            errors.push(format!("{} process ended by {status}", self.name));
         }
     }
 }
@@ -212,7 +196,7 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
     let controller: Option<ControllerResult> =
         read_result(&request.out.join("controller.json"), &mut errors, true);
     if request.stop.load(Ordering::Relaxed) {
-        errors.push("interrupted by Ctrl-C".into());
+        errors.push(crate::signals::interrupted());
     }
     Ok(RunReport::merge(Collected {
         run_id: run_id.to_string(),
