@@ -28,7 +28,7 @@ fn the_readme_opens_with_the_main_job_and_the_test_command() {
     let commands = readme_commands();
     assert_eq!(commands.len(), 2, "README's first block: {commands:?}");
     assert!(
-        commands[0].starts_with("cargo run --release"),
+        commands[0].starts_with("scripts/install-deps.sh && cargo run --release"),
         "{}",
         commands[0]
     );
