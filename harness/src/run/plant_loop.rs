@@ -14,7 +14,7 @@ use super::latency::{LatencySet, LatencySummary, Row};
 use super::results::{Ending, PlantResult, ProcessInfo};
 use super::setup::{ProcessSetup, hello_for};
 use super::timing::{Nanos, RunTiming};
-use crate::clock::{now_ns, sleep_until_then_spin};
+use crate::clock::{now_ns, sleep_until_then_spin, thread_cpu_ns};
 use crate::config::{ScenarioConfig, StallPolicy};
 use crate::fmu::StepFailure;
 use crate::plant_sim::PlantSim;
@@ -41,6 +41,7 @@ struct Counters {
     prev_receive_ns: u64,
     tick_gap_ns: u64,
     wake_gap_ns: u64,
+    busy_off_cpu_ns: u64,
 }
 
 /// Runs the plant side of run `run_id` until the last tick, a signal
@@ -222,7 +223,7 @@ impl PlantLoop {
         }
         let tick_ns = t.tick_time(start, tick).0;
         let wake = sleep_until_then_spin(tick_ns, t.spin.0);
-        self.c.wake_gap_ns = wake.max_gap_ns;
+        self.c.wake_gap_ns = wake.max_gap_ns.max(self.c.busy_off_cpu_ns);
         self.c.max_gap_ns = self.c.max_gap_ns.max(wake.max_gap_ns);
         let passed = wake.at_ns >= tick_ns + t.deadline.0;
         TickPlan {
@@ -241,15 +242,19 @@ impl PlantLoop {
         self.c.prev_receive_ns = 0;
     }
 
-    /// Integrates one period with the held control, timed as `plant_step`.
+    /// Integrates one period with the held control, timed as `plant_step`;
+    /// the step's wall time off the CPU is kept as evidence for a late wake-up
+    /// (a plant busy with its own step is not stalled, one kept from its CPU is).
     fn advance(&mut self) -> Result<(), StepFailure> {
         let t = self.plant.time();
         let s = self.command.value(t);
         let m = self.plant.model().m();
         let u = self.held_u;
-        let start = now_ns();
+        let (start, cpu0) = (now_ns(), thread_cpu_ns());
         let result = self.plant.advance(&u[..m], s);
-        self.latency.record(Row::PlantStep, now_ns() - start);
+        let (wall, cpu) = (now_ns() - start, thread_cpu_ns() - cpu0);
+        self.c.busy_off_cpu_ns = wall.saturating_sub(cpu);
+        self.latency.record(Row::PlantStep, wall);
         result
     }
 
