@@ -19,7 +19,7 @@ use super::monitor::{DeadlineMonitor, TickTimes};
 use super::receiver::{Received, StateReceiver};
 use super::recorder::{Progress, Recorder, StepObserver, StepRecord};
 use super::results::{ControllerResult, Ending, ProcessInfo};
-use super::setup::{ProcessSetup, check_hello, hello_for};
+use super::setup::{check_hello, enter_child, hello_for};
 use super::signals::SignalRecorder;
 use super::stepper::{StepTimes, timed_step};
 use super::tick_log::{TickLog, TickTiming, sat32, write_misses_csv};
@@ -70,10 +70,7 @@ fn start(
     run_id: RunId,
     process: &mut ProcessInfo,
 ) -> Result<(ControllerEndpoint, ControllerLoop), LoopError> {
-    let timing = RunTiming::resolve(&config.run).map_err(LoopError::setup)?;
-    let setup =
-        ProcessSetup::enter(config.run.controller_core, config).map_err(LoopError::Setup)?;
-    *process = ProcessInfo::current(config.run.controller_core, &setup.granted);
+    let (timing, setup) = enter_child(config, config.run.controller_core, process)?;
     let scenario = Scenario::build_for_controller(config).map_err(LoopError::setup)?;
     let (n, m) = (scenario.plant.model().n(), scenario.plant.model().m());
     let endpoint = ControllerEndpoint::builder(run_id)

@@ -12,7 +12,7 @@ use plant::Command;
 use super::error::{LoopError, Peer};
 use super::latency::{LatencySet, LatencySummary, Row};
 use super::results::{Ending, PlantResult, ProcessInfo};
-use super::setup::{ProcessSetup, hello_for};
+use super::setup::{enter_child, hello_for};
 use super::timing::{Nanos, RunTiming};
 use crate::clock::{now_ns, sleep_until_then_spin, thread_cpu_ns};
 use crate::config::{ScenarioConfig, StallPolicy};
@@ -65,9 +65,7 @@ fn start(
     run_id: RunId,
     process: &mut ProcessInfo,
 ) -> Result<PlantLoop, LoopError> {
-    let timing = RunTiming::resolve(&config.run).map_err(LoopError::setup)?;
-    let setup = ProcessSetup::enter(config.run.plant_core, config).map_err(LoopError::Setup)?;
-    *process = ProcessInfo::current(config.run.plant_core, &setup.granted);
+    let (timing, setup) = enter_child(config, config.run.plant_core, process)?;
     let scenario = Scenario::build(config).map_err(LoopError::setup)?;
     let endpoint = PlantEndpoint::builder(run_id)
         .wait(setup.wait_mode)

@@ -41,6 +41,21 @@ impl ProcessSetup {
     }
 }
 
+/// What both child processes do first: resolve the run's timing, pin to
+/// `core` and ask for real-time scheduling; `process` then records what the
+/// OS granted.
+pub fn enter_child(
+    config: &ScenarioConfig,
+    core: usize,
+    process: &mut super::results::ProcessInfo,
+) -> Result<(RunTiming, ProcessSetup), super::error::LoopError> {
+    use super::error::LoopError;
+    let timing = RunTiming::resolve(&config.run).map_err(LoopError::setup)?;
+    let setup = ProcessSetup::enter(core, config).map_err(LoopError::Setup)?;
+    *process = super::results::ProcessInfo::current(core, &setup.granted);
+    Ok((timing, setup))
+}
+
 /// The wire code of the config's clock mode.
 pub fn clock_code(mode: ClockMode) -> u32 {
     match mode {
