@@ -26,8 +26,8 @@ pub fn markdown_summary(outcomes: &[ScenarioOutcome]) -> String {
         "{passed} of {} scenarios within budget.\n",
         outcomes.len()
     );
-    s.push_str("| scenario | result | steps | misses | unexplained | host stall | compute p99.9 (ns) | round trip p99 (ns) | run dir |\n");
-    s.push_str("|---|---|---:|---:|---:|---:|---:|---:|---|\n");
+    s.push_str("| scenario | result | steps | misses | unexplained | host stall | compute on CPU p99.9 (ns) | compute p99.9 (ns) | round trip p99 (ns) | run dir |\n");
+    s.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n");
     for o in outcomes {
         let steps = o
             .report
@@ -35,12 +35,13 @@ pub fn markdown_summary(outcomes: &[ScenarioOutcome]) -> String {
             .map_or_else(|| "–".into(), |r| r.steps.to_string());
         let _ = writeln!(
             s,
-            "| {} | {} | {steps} | {} | {} | {} | {} | {} | `{}` |",
+            "| {} | {} | {steps} | {} | {} | {} | {} | {} | {} | `{}` |",
             o.name,
             o.word(),
             metric(o, "misses"),
             metric(o, "unexplained_misses"),
             metric(o, "host_stall_misses"),
+            metric(o, "compute_cpu_p999_ns"),
             metric(o, "compute_p999_ns"),
             metric(o, "round_trip_p99_ns"),
             o.out.display()
@@ -54,6 +55,6 @@ pub fn markdown_summary(outcomes: &[ScenarioOutcome]) -> String {
         };
         let _ = writeln!(s, "\n### {} ({})\n\n{}", o.name, o.word(), lines.join("\n"));
     }
-    s.push_str("\nHost-stall misses are counted when a process saw the host take its core away; they are gated only where a scenario's `[budget]` says so.\n");
+    s.push_str("\nHost-stall misses are counted when a process saw the host take its core away for at least as long as the control was late; they are gated only where a scenario's `[budget]` says so.\n");
     s
 }

@@ -12,9 +12,10 @@ use crate::config::ScenarioConfig;
 use crate::scenario::Scenario;
 
 /// The latency rows of docs/timing.md, in report order.
-pub const ROWS: [&str; 9] = [
+pub const ROWS: [&str; 10] = [
     "round_trip",
     "compute",
+    "compute_cpu",
     "step_total",
     "mem_read",
     "forward",

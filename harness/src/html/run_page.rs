@@ -200,7 +200,7 @@ fn latency_html(run: &RunDir) -> String {
         ("round trip", &["round_trip"], true),
         (
             "controller compute and step",
-            &["compute", "step_total"],
+            &["compute", "compute_cpu", "step_total"],
             false,
         ),
         (

@@ -156,6 +156,7 @@ mod tests {
                 ..StateMsg::default()
             },
             received_ns: tick * MS + 3_000,
+            received_cpu_ns: 0,
             wait_gap_ns: 0,
             class: seq_tracker.observe(seq),
         };

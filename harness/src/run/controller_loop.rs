@@ -168,8 +168,8 @@ impl ControllerLoop {
             if self.first_ns == 0 {
                 self.first_ns = r.received_ns;
             }
+            let own_gap = (self.receiver.pauses).longest_within(self.last_ns, r.received_ns);
             self.last_ns = r.received_ns;
-            let own_gap = r.wait_gap_ns.max(self.previous.off_cpu);
             if let Some(ns) = self.accounts.settle(&r, own_gap) {
                 self.recorder.on_round_trip(ns);
                 self.ticks.set_round_trip(r.hdr.tick.saturating_sub(1), ns);
@@ -189,6 +189,7 @@ impl ControllerLoop {
                 &self.previous,
                 &mut x_ref,
             )?;
+            self.receiver.pauses.note(times.end_ns, times.off_cpu);
             self.account_step(&r, &times);
             let n = self.controller.n();
             self.recorder.on_step(&StepRecord {

@@ -39,6 +39,10 @@ pub enum Row {
     StateOneWay,
     /// Controller received `x_k` → `u_k` published.
     Compute,
+    /// The same span counting only the time the controller's thread was on
+    /// the CPU (`CLOCK_THREAD_CPUTIME_ID`): what the controller's code cost,
+    /// without the time the host or the kernel took the core away.
+    ComputeCpu,
     /// The Memory Read part of the step.
     MemRead,
     /// The forward pass and control law.

@@ -16,6 +16,7 @@ mod error;
 mod latency;
 mod monitor;
 mod orchestrator;
+mod pauses;
 mod plant_loop;
 mod receiver;
 mod recorder;

@@ -6,10 +6,13 @@
 //! received it (or the deadline passed). A miss is attributed to the segment
 //! that overshot its share the most; it also counts as *explained by a host
 //! stall* only when a process observed time in which it did not run, of at
-//! least the stall threshold, during the tick: a gap between two iterations of
-//! a busy-poll loop, an oversleep, or wall time of its compute that its thread
-//! was not on the CPU for. A long segment on its own is never a stall: time a
-//! process spent computing is the harness's or the controller's own.
+//! least the stall threshold and at least as long as the control was late,
+//! during the tick (for the controller: while the state waited for it, which
+//! after a stall includes the states queued behind it): a gap between two
+//! iterations of a busy-poll loop, an oversleep, or wall time of its compute
+//! that its thread was not on the CPU for. A long segment on its own is never
+//! a stall: time a process spent computing is the harness's or the
+//! controller's own.
 
 use serde::{Deserialize, Serialize};
 
@@ -230,7 +233,7 @@ impl DeadlineMonitor {
         let event = MissEvent {
             tick: t.tick,
             cause,
-            host_stall: t.max_gap_ns >= self.stall_ns,
+            host_stall: self.stall_explains(t.max_gap_ns, late_ns),
             late_ns,
             wake_late_ns: wake_late,
             state_ns: state,
@@ -247,7 +250,7 @@ impl DeadlineMonitor {
             self.record(MissEvent {
                 tick: first_tick + i,
                 cause,
-                host_stall: gap_ns >= self.stall_ns,
+                host_stall: self.stall_explains(gap_ns, self.deadline_ns),
                 late_ns: self.deadline_ns,
                 wake_late_ns: 0,
                 state_ns: 0,
@@ -255,6 +258,14 @@ impl DeadlineMonitor {
                 max_gap_ns: gap_ns,
             });
         }
+    }
+
+    /// A pause explains a miss when it is a stall (at least the threshold)
+    /// and at least as long as the control was late: without it, the control
+    /// would have been in time. A 60 µs pause inside a 3 ms compute does not
+    /// excuse the other 2.9 ms.
+    fn stall_explains(&self, pause_ns: u64, late_ns: u64) -> bool {
+        pause_ns >= self.stall_ns && pause_ns >= late_ns
     }
 
     fn record(&mut self, event: MissEvent) {
@@ -375,15 +386,18 @@ mod tests {
         m.missed(&t, Some(t.tick_ns + 200_000));
         t.max_gap_ns = 190_000;
         m.missed(&t, Some(t.tick_ns + 200_000));
+        t.max_gap_ns = 200_000;
+        m.missed(&t, Some(t.tick_ns + 200_000));
         let s = m.summary(0, 0);
-        assert_eq!(s.by_cause[MissCause::ControlLate], 3);
+        assert_eq!(s.by_cause[MissCause::ControlLate], 4);
         assert_eq!(
-            s.unexplained, 2,
-            "a late delivery alone, short or long, is no host stall"
+            s.unexplained, 3,
+            "a late delivery alone, short or long, is no host stall, nor is a \
+             190 µs pause when the control came 195 µs late"
         );
         assert_eq!(
             s.explained_by_host_stall, 1,
-            "the plant saw a 190 µs pause in its wait"
+            "the plant saw a 200 µs pause in its wait, more than the 195 µs it was late"
         );
         assert_eq!(s.worst[0].late_ns, 195_000);
     }

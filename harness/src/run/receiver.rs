@@ -5,8 +5,9 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::error::{LoopError, Peer};
+use super::pauses::Pauses;
 use super::timing::RunTiming;
-use crate::clock::{now_ns, sleep_until_then_spin};
+use crate::clock::{now_ns, sleep_until_then_spin, thread_cpu_ns};
 use crate::config::{ClockMode, WaitMode as ConfigWait};
 use crate::transport::wire::StateMsg;
 use crate::transport::{ControllerEndpoint, SeqClass, SeqTracker, StepHeader, WaitMode};
@@ -26,7 +27,10 @@ pub struct Received {
     pub msg: StateMsg,
     /// When the controller had it.
     pub received_ns: u64,
-    /// The longest pause in the wait after the tick's scheduled time, ns.
+    /// The controller thread's CPU time then (`CLOCK_THREAD_CPUTIME_ID`).
+    pub received_cpu_ns: u64,
+    /// The longest pause of the controller while the state waited for it
+    /// (from its publication to its receipt), in this wait or an earlier one, ns.
     pub wait_gap_ns: u64,
     /// How its sequence number continued the previous one.
     pub class: SeqClass,
@@ -42,6 +46,9 @@ pub struct StateReceiver {
     pub max_gap_ns: u64,
     /// Waits interrupted by a pause of at least the stall threshold.
     pub stalls: u64,
+    /// The controller's recent pauses of at least the stall threshold: its
+    /// waits' and (noted by the loop) its steps' time off the CPU.
+    pub pauses: Pauses,
 }
 
 impl StateReceiver {
@@ -54,6 +61,7 @@ impl StateReceiver {
             next_tick_ns: None,
             max_gap_ns: 0,
             stalls: 0,
+            pauses: Pauses::new(timing.stall.0),
         }
     }
 
@@ -78,16 +86,15 @@ impl StateReceiver {
         } else {
             step_end_ns
         };
-        let mut wait_gap = (0u64, 0u64);
         if let Some(next_tick) = self.next_tick_ns {
             let wake = next_tick.saturating_sub(self.timing.spin.0);
             if now_ns() < wake {
                 let woke = sleep_until_then_spin(wake, 0);
-                wait_gap = (woke.max_gap_ns, woke.at_ns);
+                self.pauses.note(woke.at_ns, woke.max_gap_ns);
                 last = woke.at_ns;
             }
         }
-        let started = now_ns();
+        let mut started = now_ns();
         let mut silent_since = started;
         let mut stop_seen: Option<u64> = None;
         loop {
@@ -100,19 +107,20 @@ impl StateReceiver {
             last = now;
             if endpoint.wait_mode() == WaitMode::Poll {
                 self.max_gap_ns = self.max_gap_ns.max(gap);
-                self.stalls += u64::from(gap >= self.timing.stall.0);
-                if gap > wait_gap.0 {
-                    wait_gap = (gap, now);
+                if gap >= self.timing.stall.0 {
+                    // Time this process did not run is not the plant's silence
+                    // (a SIGSTOP or a host stall of the controller itself).
+                    self.stalls += 1;
+                    self.pauses.note(now, gap);
+                    started = (started + gap).min(now);
+                    silent_since = (silent_since + gap).min(now);
                 }
             }
             if let Some((hdr, msg)) = received {
-                let gap = if wait_gap.1 >= hdr.tick_time_ns {
-                    wait_gap.0
-                } else {
-                    0
-                };
+                let cpu = thread_cpu_ns();
+                let gap = self.pauses.longest_within(hdr.publish_ns, now);
                 return self
-                    .check(hdr, msg, now, gap, endpoint.run_id().0)
+                    .check(hdr, msg, (now, cpu), gap, endpoint.run_id().0)
                     .map(Some);
             }
             if now - silent_since >= peer_timeout {
@@ -154,7 +162,7 @@ impl StateReceiver {
         &mut self,
         hdr: StepHeader,
         msg: StateMsg,
-        received_ns: u64,
+        (received_ns, received_cpu_ns): (u64, u64),
         wait_gap_ns: u64,
         run_id: u64,
     ) -> Result<Received, LoopError> {
@@ -203,6 +211,7 @@ impl StateReceiver {
             hdr,
             msg,
             received_ns,
+            received_cpu_ns,
             wait_gap_ns,
             class,
         })

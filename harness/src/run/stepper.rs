@@ -19,6 +19,8 @@ pub struct StepTimes {
     pub published_ns: u64,
     /// State received → `u_k` published.
     pub compute: u64,
+    /// The CPU time of its thread in that span.
+    pub compute_cpu: u64,
     /// Memory Read (§2.3).
     pub mem_read: u64,
     /// §2.1–2.2 and §2.4–2.7.
@@ -29,7 +31,8 @@ pub struct StepTimes {
     pub nn_grad: u64,
     /// State received → all updates done.
     pub step_total: u64,
-    /// Wall time of the step its thread was not on the CPU.
+    /// Wall time from the state's receipt to the step's end that its thread
+    /// was not on the CPU.
     pub off_cpu: u64,
     /// When the step ended.
     pub end_ns: u64,
@@ -37,9 +40,10 @@ pub struct StepTimes {
 
 impl StepTimes {
     /// The latency rows this step times, with their values.
-    pub fn rows(&self) -> [(Row, u64); 6] {
+    pub fn rows(&self) -> [(Row, u64); 7] {
         [
             (Row::Compute, self.compute),
+            (Row::ComputeCpu, self.compute_cpu),
             (Row::MemRead, self.mem_read),
             (Row::Forward, self.forward),
             (Row::MemWrite, self.mem_write),
@@ -60,7 +64,6 @@ pub fn timed_step(
     x_ref: &mut [f64; MAX_STATE],
 ) -> Result<StepTimes, LoopError> {
     let (n, m) = (controller.n(), controller.m());
-    let cpu0 = thread_cpu_ns();
     x_ref[..n].copy_from_slice(controller.x_ref());
     let t0 = now_ns();
     controller.observe(&r.msg.x[..n], r.msg.s);
@@ -85,22 +88,24 @@ pub fn timed_step(
         c.u_ad[..m].copy_from_slice(u_ad);
         c.x_ref[..n].copy_from_slice(&x_ref[..n]);
     })?;
+    let cpu4 = thread_cpu_ns();
     let t4 = now_ns();
     controller.memory_write();
     let t5 = now_ns();
     controller.nn_update();
     let t6 = now_ns();
-    let cpu = thread_cpu_ns() - cpu0;
+    let cpu = thread_cpu_ns().saturating_sub(r.received_cpu_ns);
     let step_total = t6 - r.received_ns;
     Ok(StepTimes {
         published_ns: published.publish_ns,
         compute: published.publish_ns.saturating_sub(r.received_ns),
+        compute_cpu: cpu4.saturating_sub(r.received_cpu_ns),
         mem_read: t2 - t1,
         forward: (t1 - t0) + (t3 - t2),
         mem_write: t5 - t4,
         nn_grad: t6 - t5,
         step_total,
-        off_cpu: (t6 - t0).saturating_sub(cpu),
+        off_cpu: step_total.saturating_sub(cpu),
         end_ns: t6,
     })
 }
