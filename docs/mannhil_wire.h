@@ -68,7 +68,7 @@ typedef struct mannhil_state {
     double f[MANNHIL_MAX_INPUT];        /* true matched uncertainty (logging only) */
     uint64_t wake_ns;                   /* when the plant woke for this tick */
     uint64_t prev_control_receive_ns;   /* when the previous control arrived, 0 if missed */
-    uint64_t max_gap_ns;                /* longest pause in the previous tick's wait loop */
+    uint64_t max_gap_ns;                /* longest pause in the waits since the last control */
     uint64_t misses;                    /* deadline misses so far (cumulative) */
     uint64_t late_discarded;            /* late controls discarded so far (cumulative) */
     uint32_t prev_status;               /* MANNHIL_PREV_* of the previous tick */

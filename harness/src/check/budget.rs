@@ -125,7 +125,8 @@ pub fn evaluate(budget: &BudgetSection, report: &RunReport) -> Vec<Gate> {
     let (Some(d), Some(latency)) = (report.deadline.as_ref(), report.latency_ns.as_ref()) else {
         return Vec::new();
     };
-    let ticks = report.steps.max(1) as f64;
+    // Every tick ends met or missed, the ticks the controller never saw included.
+    let ticks = (d.met + d.misses).max(1) as f64;
     let why = miss_why(d);
     let count = |key: &str, actual: u64, limit: Option<u64>| Gate {
         key: key.to_string(),

@@ -235,19 +235,32 @@ fn latency_html(run: &RunDir) -> String {
     o
 }
 
-/// The in-process step of the same controller size on this machine, ns (median).
+/// About how long the in-process measurement of a run page may take, ns.
+const IN_PROCESS_BUDGET_NS: f64 = 1e9;
+
+/// The in-process step of the same controller size on this machine, ns
+/// (median, p10, p90): 201 batches of 32 steps, fewer and smaller for a
+/// controller so slow that those would take more than about a second.
 fn in_process_step_ns(run: &RunDir) -> Option<(f64, f64, f64)> {
     let c = run.config.as_ref()?;
-    let grid = ScalingGrid {
+    let kind = format!("{:?}", c.controller.kind).to_lowercase();
+    let grid = |repetitions, batch| ScalingGrid {
         hidden: vec![c.controller.n_hidden],
         slots: vec![c.controller.n_s.max(1)],
-        repetitions: 201,
-        batch: 32,
+        repetitions,
+        batch,
     };
-    let kind = format!("{:?}", c.controller.kind).to_lowercase();
-    let points = run_scaling(&grid, || ()).ok()?;
-    let p = points.iter().find(|p| p.controller == kind)?;
-    Some((p.median_ns, p.p10_ns, p.p90_ns))
+    let measure = |g: &ScalingGrid| {
+        let points = run_scaling(g, || ()).ok()?;
+        let p = points.iter().find(|p| p.controller == kind)?;
+        Some((p.median_ns, p.p10_ns, p.p90_ns))
+    };
+    let (estimate, _, _) = measure(&grid(1, 1))?;
+    // Warm-up is 10 batches, then `repetitions` batches.
+    let steps = (IN_PROCESS_BUDGET_NS / estimate.max(1.0)) as usize;
+    let batch = (steps / 211).clamp(1, 32);
+    let repetitions = (steps / batch).saturating_sub(10).clamp(3, 201);
+    measure(&grid(repetitions, batch))
 }
 
 fn probe_html(run: &RunDir) -> String {

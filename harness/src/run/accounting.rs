@@ -87,7 +87,7 @@ impl TickAccounts {
 
     /// The unseen ticks are states lost in the ring (the seq jumped) and
     /// ticks the plant skipped (the tick jumped further). Lost states: the
-    /// controller or the plant was away, their pauses tell. Skipped ticks:
+    /// controller was away, its pauses tell. Skipped ticks:
     /// the plant woke at least a deadline late; its own pauses tell whether
     /// it was kept from its CPU or busy with its own work.
     fn unseen(&mut self, r: &Received, delta: u64, first_unseen: u64, own_gap: u64) {
@@ -98,9 +98,10 @@ impl TickAccounts {
         let skipped = delta - lost;
         let plant_gap = r.msg.max_gap_ns.max(u64::from(r.msg.wake_gap_us) * 1_000);
         if lost > 0 {
-            let evidence = plant_gap.max(own_gap);
+            // A state is lost when the controller did not read it in time; a
+            // pause of the plant only ever means fewer states, never lost ones.
             self.monitor
-                .unseen(first_unseen, lost, MissCause::NoControl, evidence);
+                .unseen(first_unseen, lost, MissCause::NoControl, own_gap);
         }
         if skipped > 0 {
             self.monitor.unseen(
@@ -129,6 +130,7 @@ mod tests {
             state_published_ns: tick * MS + 2_000,
             state_received_ns: tick * MS + 3_000,
             control_published_ns: tick * MS + 4_000,
+            compute_cpu_ns: 1_000,
             max_gap_ns: gap,
         });
     }

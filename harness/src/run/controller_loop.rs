@@ -158,7 +158,7 @@ impl ControllerLoop {
     ) -> Result<Ending, LoopError> {
         let mut x_ref = [0.0; MAX_STATE];
         loop {
-            let step_end = self.previous.end_ns;
+            let step_end = (self.previous.end_ns, self.previous.end_cpu_ns);
             let Some(r) = self
                 .receiver
                 .receive(endpoint, step_end, self.steps, stop)?
@@ -168,7 +168,7 @@ impl ControllerLoop {
             if self.first_ns == 0 {
                 self.first_ns = r.received_ns;
             }
-            let own_gap = (self.receiver.pauses).longest_within(self.last_ns, r.received_ns);
+            let own_gap = self.own_pause_since_last(&r);
             self.last_ns = r.received_ns;
             if let Some(ns) = self.accounts.settle(&r, own_gap) {
                 self.recorder.on_round_trip(ns);
@@ -218,6 +218,21 @@ impl ControllerLoop {
         }
     }
 
+    /// How long the controller did not run since it received the previous
+    /// state, as evidence for the states lost in the ring meanwhile: only
+    /// when that pause outlasted the previous step's own CPU time and that
+    /// fit the deadline, since a controller computing for 20 ms loses those
+    /// states however it is scheduled.
+    fn own_pause_since_last(&self, r: &Received) -> u64 {
+        let pause = self.receiver.pauses.within(self.last_ns, r.received_ns);
+        let step_cpu = self
+            .previous
+            .step_total
+            .saturating_sub(self.previous.off_cpu);
+        let fits = step_cpu < self.timing.deadline.0;
+        if fits && pause >= step_cpu { pause } else { 0 }
+    }
+
     /// Holds the tick for the plant's verdict, with every pause of this tick
     /// in which a process did not run as its stall evidence.
     fn account_step(&mut self, r: &Received, times: &StepTimes) {
@@ -232,7 +247,8 @@ impl ControllerLoop {
             state_published_ns: r.hdr.publish_ns,
             state_received_ns: r.received_ns,
             control_published_ns: times.published_ns,
-            max_gap_ns: r.wait_gap_ns.max(times.off_cpu).max(wake_gap),
+            compute_cpu_ns: times.compute_cpu,
+            max_gap_ns: (r.wait_gap_ns + times.compute_off_cpu()).max(wake_gap),
         });
     }
 

@@ -78,8 +78,13 @@ pub struct TickTimes {
     pub state_received_ns: u64,
     /// The controller published the control.
     pub control_published_ns: u64,
-    /// The longest time either process did not run during the tick, ns:
-    /// busy-poll gaps, oversleeps, compute wall time off the CPU.
+    /// The controller's CPU time from the state's receipt to the control's
+    /// publication, ns.
+    pub compute_cpu_ns: u64,
+    /// How long a process did not run during the tick, ns: for the
+    /// controller, its pauses while the state waited for it plus its
+    /// compute's wall time off the CPU; for the plant, its longest pause
+    /// (busy-poll gap, oversleep, step time off the CPU); whichever is longer.
     pub max_gap_ns: u64,
 }
 
@@ -233,7 +238,8 @@ impl DeadlineMonitor {
         let event = MissEvent {
             tick: t.tick,
             cause,
-            host_stall: self.stall_explains(t.max_gap_ns, late_ns),
+            host_stall: self.stall_explains(t.max_gap_ns, late_ns)
+                && t.compute_cpu_ns < self.deadline_ns,
             late_ns,
             wake_late_ns: wake_late,
             state_ns: state,
@@ -263,7 +269,8 @@ impl DeadlineMonitor {
     /// A pause explains a miss when it is a stall (at least the threshold)
     /// and at least as long as the control was late: without it, the control
     /// would have been in time. A 60 µs pause inside a 3 ms compute does not
-    /// excuse the other 2.9 ms.
+    /// excuse the other 2.9 ms; and no pause excuses a compute that needed
+    /// more CPU than the whole deadline.
     fn stall_explains(&self, pause_ns: u64, late_ns: u64) -> bool {
         pause_ns >= self.stall_ns && pause_ns >= late_ns
     }
@@ -344,6 +351,7 @@ mod tests {
             state_published_ns: t0 + 2_500,
             state_received_ns: t0 + 3_500,
             control_published_ns: t0 + 4_000,
+            compute_cpu_ns: 500,
             max_gap_ns: 0,
         }
     }
@@ -376,6 +384,27 @@ mod tests {
             "a 3 ms compute is the controller's own, however long"
         );
         assert_eq!(s.worst[0].tick, 0, "the 2 ms late control is the worst");
+    }
+
+    #[test]
+    fn no_pause_excuses_a_compute_that_needs_more_cpu_than_the_deadline() {
+        let mut m = DeadlineMonitor::new(MS, 50_000);
+        let mut t = tick(0);
+        t.control_published_ns = t.state_received_ns + 30 * MS;
+        t.compute_cpu_ns = 20 * MS;
+        t.max_gap_ns = 40 * MS;
+        m.missed(&t, None);
+        t.compute_cpu_ns = 100_000;
+        m.missed(&t, None);
+        let s = m.summary(0, 0);
+        assert_eq!(
+            s.unexplained, 1,
+            "20 ms of CPU misses a 1 ms deadline on any host"
+        );
+        assert_eq!(
+            s.explained_by_host_stall, 1,
+            "a 40 ms pause around 0.1 ms of CPU"
+        );
     }
 
     #[test]

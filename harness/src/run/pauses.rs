@@ -44,14 +44,18 @@ impl Pauses {
         self.next = (self.next + 1) % PAUSES_KEPT;
     }
 
-    /// The longest kept pause that overlapped `[from_ns, to_ns]`, ns (0: none).
-    pub fn longest_within(&self, from_ns: u64, to_ns: u64) -> u64 {
+    /// How much of `[from_ns, to_ns]` the kept pauses cover, ns (0: none).
+    /// Pauses never overlap each other: each is a stretch between two
+    /// readings of the clock by the one thread.
+    pub fn within(&self, from_ns: u64, to_ns: u64) -> u64 {
         self.ring
             .iter()
-            .filter(|p| p.len_ns > 0 && p.end_ns > from_ns && p.end_ns - p.len_ns < to_ns)
-            .map(|p| p.len_ns)
-            .max()
-            .unwrap_or(0)
+            .filter(|p| p.len_ns > 0)
+            .map(|p| {
+                let start = (p.end_ns - p.len_ns).max(from_ns);
+                p.end_ns.min(to_ns).saturating_sub(start)
+            })
+            .sum()
     }
 }
 
@@ -62,20 +66,20 @@ mod tests {
     const US: u64 = 1_000;
 
     #[test]
-    fn only_pauses_that_overlap_the_window_count() {
+    fn only_the_part_of_a_pause_inside_the_window_counts() {
         let mut p = Pauses::new(50 * US);
         p.note(1_000 * US, 40 * US);
-        assert_eq!(p.longest_within(0, 10_000 * US), 0, "below the threshold");
+        assert_eq!(p.within(0, 10_000 * US), 0, "below the threshold");
         p.note(2_000 * US, 500 * US); // [1500, 2000] µs
         p.note(5_000 * US, 60 * US); // [4940, 5000] µs
-        assert_eq!(p.longest_within(1_900 * US, 3_000 * US), 500 * US);
         assert_eq!(
-            p.longest_within(2_000 * US, 4_900 * US),
-            0,
-            "between the two"
+            p.within(1_900 * US, 3_000 * US),
+            100 * US,
+            "the pause's last 100 µs"
         );
-        assert_eq!(p.longest_within(1_000 * US, 6_000 * US), 500 * US);
-        assert_eq!(p.longest_within(4_990 * US, 6_000 * US), 60 * US);
+        assert_eq!(p.within(2_000 * US, 4_900 * US), 0, "between the two");
+        assert_eq!(p.within(1_000 * US, 6_000 * US), 560 * US, "both, whole");
+        assert_eq!(p.within(4_990 * US, 6_000 * US), 10 * US);
     }
 
     #[test]
@@ -85,8 +89,8 @@ mod tests {
             p.note(k * 1_000, if k == 1 { 900 } else { 10 });
         }
         assert_eq!(
-            p.longest_within(0, u64::MAX),
-            10,
+            p.within(0, u64::MAX),
+            10 * PAUSES_KEPT as u64,
             "the 900 ns pause was overwritten"
         );
     }

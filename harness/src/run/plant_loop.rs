@@ -42,6 +42,10 @@ struct Counters {
     tick_gap_ns: u64,
     wake_gap_ns: u64,
     busy_off_cpu_ns: u64,
+    /// Ticks were skipped since the last state went out.
+    catching_up: bool,
+    /// A control came in the last wait.
+    control_came: bool,
 }
 
 /// Runs the plant side of run `run_id` until the last tick, a signal
@@ -155,6 +159,7 @@ impl PlantLoop {
                 && t.on_stall == StallPolicy::Skip
             {
                 self.c.skipped += 1;
+                self.c.catching_up = true;
                 self.miss();
             } else {
                 match self.exchange(plan) {
@@ -221,7 +226,15 @@ impl PlantLoop {
         }
         let tick_ns = t.tick_time(start, tick).0;
         let wake = sleep_until_then_spin(tick_ns, t.spin.0);
-        self.c.wake_gap_ns = wake.max_gap_ns.max(self.c.busy_off_cpu_ns);
+        let gap = wake.max_gap_ns.max(self.c.busy_off_cpu_ns);
+        // While catching up after skipped ticks, the pause that made the plant
+        // late was seen by an earlier wake-up or step of the catch-up: the
+        // next state carries the longest, not the last.
+        self.c.wake_gap_ns = if self.c.catching_up {
+            self.c.wake_gap_ns.max(gap)
+        } else {
+            gap
+        };
         self.c.max_gap_ns = self.c.max_gap_ns.max(wake.max_gap_ns);
         let passed = wake.at_ns >= tick_ns + t.deadline.0;
         TickPlan {
@@ -295,10 +308,20 @@ impl PlantLoop {
     /// until `wait_until`; it counts as on time if it came by `deadline`.
     fn exchange(&mut self, plan: TickPlan) -> Result<Exchange, LoopError> {
         let seq = self.publish(plan.tick, plan.tick_ns, plan.wake_ns, 0)?;
-        self.c.tick_gap_ns = 0;
+        // The state just sent reported the pauses of the waits since the last
+        // control came: after ticks without one (the controller away, its
+        // states perhaps lost in the ring) those of all of them.
+        if self.c.control_came {
+            self.c.tick_gap_ns = 0;
+        }
+        self.c.control_came = false;
+        self.c.catching_up = false;
         let peer_timeout = self.timing.peer_timeout.0;
-        let mut last = now_ns();
-        let mut silent_since = last;
+        // The wait is timed from the wake-up, so a pause while publishing
+        // counts: the publish is a copy of a few hundred bytes into shared
+        // memory, two orders of magnitude below the stall threshold.
+        let mut last = plan.wake_ns.min(now_ns());
+        let mut silent_since = now_ns();
         let mut polls = 0u32;
         loop {
             let received = match self.endpoint.wait_mode() {
@@ -333,6 +356,7 @@ impl PlantLoop {
                 }
                 let m = self.plant.model().m();
                 self.held_u[..m].copy_from_slice(&control.u[..m]);
+                self.c.control_came = true;
                 if now <= plan.deadline {
                     self.c.streak = 0;
                     self.c.prev_status = PREV_ON_TIME;

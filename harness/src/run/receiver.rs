@@ -29,7 +29,7 @@ pub struct Received {
     pub received_ns: u64,
     /// The controller thread's CPU time then (`CLOCK_THREAD_CPUTIME_ID`).
     pub received_cpu_ns: u64,
-    /// The longest pause of the controller while the state waited for it
+    /// How long the controller did not run while the state waited for it
     /// (from its publication to its receipt), in this wait or an earlier one, ns.
     pub wait_gap_ns: u64,
     /// How its sequence number continued the previous one.
@@ -70,22 +70,25 @@ impl StateReceiver {
         self.seq.counts()
     }
 
-    /// Waits for the next state after a step that ended at `step_end_ns` (0
-    /// before the first); `None` after a signal and its grace period.
-    /// In realtime poll mode it sleeps through most of the period first.
+    /// Waits for the next state after a step that ended at `step_end` (wall
+    /// and thread CPU time, ns; zeros before the first); `None` after a
+    /// signal and its grace period. In realtime poll mode it sleeps through
+    /// most of the period first.
     pub fn receive(
         &mut self,
         endpoint: &mut ControllerEndpoint,
-        step_end_ns: u64,
+        step_end: (u64, u64),
         ticks_done: u64,
         stop: &AtomicBool,
     ) -> Result<Option<Received>, LoopError> {
         let peer_timeout = self.timing.peer_timeout.0;
-        let mut last = if step_end_ns == 0 {
-            now_ns()
-        } else {
-            step_end_ns
-        };
+        let mut last = now_ns();
+        if step_end.0 > 0 {
+            // Recording the step is the loop's own work; the rest of the
+            // time since the step ended it did not run.
+            let off_cpu = (last - step_end.0).saturating_sub(thread_cpu_ns() - step_end.1);
+            self.pauses.note(last, off_cpu);
+        }
         if let Some(next_tick) = self.next_tick_ns {
             let wake = next_tick.saturating_sub(self.timing.spin.0);
             if now_ns() < wake {
@@ -118,7 +121,7 @@ impl StateReceiver {
             }
             if let Some((hdr, msg)) = received {
                 let cpu = thread_cpu_ns();
-                let gap = self.pauses.longest_within(hdr.publish_ns, now);
+                let gap = self.pauses.within(hdr.publish_ns, now);
                 return self
                     .check(hdr, msg, (now, cpu), gap, endpoint.run_id().0)
                     .map(Some);

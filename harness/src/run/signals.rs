@@ -2,7 +2,8 @@
 //! real-time loop (after the control is published and the updates are done)
 //! into a preallocated buffer and written as `signals.csv` at the end:
 //! `‖Ŵ‖_F`, `‖V̂‖_F`, `e(t)ᵀ P e(t)` and, for the MANN, `‖μ_i‖` and the
-//! attention weights `z_i` of every memory location.
+//! attention weights `z_i` of the memory locations (the first
+//! [`MAX_SIGNAL_LOCATIONS`]).
 
 use std::io::Write;
 
@@ -14,6 +15,10 @@ use crate::scenario::nominal_model;
 
 /// At most this many rows are kept; longer runs record every k-th tick.
 pub const MAX_SIGNAL_ROWS: u64 = 5000;
+/// At most this many memory locations get their `‖μ_i‖` and `z_i` recorded
+/// (the first ones): a page cannot show more, and a million locations would
+/// otherwise need tens of GB.
+pub const MAX_SIGNAL_LOCATIONS: usize = 32;
 
 /// A preallocated recorder of the adaptive signals every `stride` ticks.
 #[derive(Debug, Clone)]
@@ -43,7 +48,7 @@ impl SignalRecorder {
             config.controller.k_r,
             config.period(),
         )?;
-        let n_s = attention(ctrl).len();
+        let n_s = attention(ctrl).len().min(MAX_SIGNAL_LOCATIONS);
         let steps = config.steps().max(1);
         let stride = steps.div_ceil(MAX_SIGNAL_ROWS).max(1);
         let rows = (steps / stride + 2) as usize;
@@ -80,7 +85,7 @@ impl SignalRecorder {
         for i in 0..self.n_s {
             self.values.push(w.mu.column(i).norm());
         }
-        self.values.extend_from_slice(attention(ctrl));
+        self.values.extend_from_slice(&attention(ctrl)[..self.n_s]);
     }
 
     /// Rows held.
@@ -152,6 +157,30 @@ mod tests {
         assert!(
             row0[4..7].iter().all(|m| *m > 0.0),
             "μ starts uniform in [0, 1)"
+        );
+    }
+
+    #[test]
+    fn a_huge_memory_records_only_the_first_locations() {
+        let mut config = ScenarioConfig::default();
+        config.controller.n_s = 1000;
+        config.run.duration_s = 0.01;
+        let scenario = Scenario::build(&config).unwrap();
+        let mut rec = SignalRecorder::new(&config, &scenario.controller)
+            .unwrap()
+            .unwrap();
+        rec.record(0, 0.0, &scenario.controller, &[0.0; 3], &[0.0; 3]);
+        let mut out = Vec::new();
+        rec.write_csv(&mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let columns = text
+            .lines()
+            .map(|l| l.split(',').count())
+            .collect::<Vec<_>>();
+        assert_eq!(
+            columns,
+            vec![4 + 2 * MAX_SIGNAL_LOCATIONS; 2],
+            "{text:.200}"
         );
     }
 

@@ -36,9 +36,18 @@ pub struct StepTimes {
     pub off_cpu: u64,
     /// When the step ended.
     pub end_ns: u64,
+    /// The thread's CPU time then.
+    pub end_cpu_ns: u64,
 }
 
 impl StepTimes {
+    /// Wall time from the state's receipt to `u_k`'s publication that the
+    /// thread was not on the CPU: the part of this tick's lateness the
+    /// controller's compute did not cause.
+    pub fn compute_off_cpu(&self) -> u64 {
+        self.compute.saturating_sub(self.compute_cpu)
+    }
+
     /// The latency rows this step times, with their values.
     pub fn rows(&self) -> [(Row, u64); 7] {
         [
@@ -94,7 +103,8 @@ pub fn timed_step(
     let t5 = now_ns();
     controller.nn_update();
     let t6 = now_ns();
-    let cpu = thread_cpu_ns().saturating_sub(r.received_cpu_ns);
+    let end_cpu_ns = thread_cpu_ns();
+    let cpu = end_cpu_ns.saturating_sub(r.received_cpu_ns);
     let step_total = t6 - r.received_ns;
     Ok(StepTimes {
         published_ns: published.publish_ns,
@@ -107,5 +117,6 @@ pub fn timed_step(
         step_total,
         off_cpu: step_total.saturating_sub(cpu),
         end_ns: t6,
+        end_cpu_ns,
     })
 }

@@ -87,7 +87,8 @@ pub struct StateMsg {
     /// missed): the controller derives the previous round trip from it.
     pub prev_control_receive_ns: u64,
     /// The longest pause the plant saw in its wait loop during the previous
-    /// tick, ns (a host stall shows up here).
+    /// tick, or during all the waits since the last control came, ns (a host
+    /// stall shows up here).
     pub max_gap_ns: u64,
     /// Deadline misses so far (cumulative, including the previous tick).
     pub misses: u64,

@@ -1,14 +1,16 @@
-//! A controller that does not run for a while (here: `SIGSTOP`, then
-//! `SIGCONT`) is a process that did not run, exactly what a host stall is:
-//! the run goes on, the plant is not said to hang, and every miss of the
-//! stop, including the states that queued up in the ring behind it, is
-//! explained by that pause. Real pinned processes: serialised across test
-//! binaries (`file_serial(rt)`) and bounded in time.
+//! Miss attribution end to end, both ways. A controller that does not run
+//! for a while (here: `SIGSTOP`, then `SIGCONT`) is a process that did not
+//! run, exactly what a host stall is: the run goes on, the plant is not said
+//! to hang, and every miss of the stop, including the states that queued up
+//! in the ring behind it, is explained by that pause. A controller that needs
+//! 20 ms of CPU per 1 ms tick misses on any host: none of its misses is
+//! excused, however the host schedules it. Real pinned processes: serialised
+//! across test binaries (`file_serial(rt)`) and bounded in time.
 
 use std::process::Command;
 use std::time::Duration;
 
-use mannhil_e2e::{config, read_json, spawn, text, wait_bounded, wait_for_child};
+use mannhil_e2e::{config, read_json, run, spawn, text, wait_bounded, wait_for_child};
 use serial_test::file_serial;
 
 /// How long the controller is stopped: more than the 10 peer time-outs
@@ -110,5 +112,53 @@ fn a_stopped_controller_is_a_pause_that_explains_its_misses() {
     assert!(
         causes.contains("no_control"),
         "the states lost in the ring during the stop: {causes:?}"
+    );
+}
+
+#[test]
+#[file_serial(rt)]
+fn a_controller_computing_past_its_deadline_is_never_excused() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = config("ex1_mann_n4.toml");
+    let out = dir.path().join("check");
+    // A million memory locations: ~20 ms of compute per 1 ms tick.
+    let output = run(
+        &[
+            "check",
+            cfg.to_str().unwrap(),
+            "--set",
+            "run.duration_s=2",
+            "--set",
+            "controller.n_s=1000000",
+            "--set",
+            "budget.max_unexplained_rate=0.5",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        Duration::from_secs(120),
+    );
+    let (stdout, stderr) = text(&output);
+    assert_eq!(
+        output.status.code(),
+        Some(1),
+        "over budget: more than half of the misses unexplained\n{stdout}\n{stderr}"
+    );
+    let report = read_json(&out.join("ex1_mann_n4/report.json"));
+    let deadline = &report["deadline"];
+    let (misses, unexplained) = (
+        deadline["misses"].as_u64().unwrap(),
+        deadline["unexplained"].as_u64().unwrap(),
+    );
+    assert!(
+        misses >= 1900,
+        "nearly every tick of 2000 misses: {deadline}"
+    );
+    assert!(
+        unexplained * 2 > misses,
+        "the controller's own misses are not the host's: {unexplained} of {misses} unexplained"
+    );
+    assert!(
+        stdout.contains("max_unexplained_rate"),
+        "the gate names its key\n{stdout}"
     );
 }
