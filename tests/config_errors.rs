@@ -122,13 +122,6 @@ fn limits_of_the_clock_and_the_machine_are_checked_up_front() {
         );
     }
     refused(
-        &["run", cfg, "--set", "run.duration_s=1e6"],
-        &[
-            "run.duration_s = 1000000 needs",
-            "available on this machine",
-        ],
-    );
-    refused(
         &[
             "simulate",
             cfg,

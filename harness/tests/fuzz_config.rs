@@ -135,7 +135,7 @@ fn load(text: &str, sets: &[String], accepted: &AtomicU32) -> Result<(), TestCas
         return Ok(());
     };
     let (n, m) = (model.n(), model.m());
-    if config.check_memory(n, m, true, &host()).is_err() {
+    if config.check_memory(n, m, &host()).is_err() {
         return Ok(());
     }
     let _ = config.check_realtime(n, m, false, &host());

@@ -44,8 +44,7 @@ pub fn check_scenario(
 ) -> anyhow::Result<()> {
     let model = nominal_model(config)?;
     let (n, m) = (model.n(), model.m());
-    let realtime = matches!(usage, Use::Realtime { .. });
-    config.check_memory(n, m, realtime, host)?;
+    config.check_memory(n, m, host)?;
     if let Use::Realtime { external } = usage {
         config.check_realtime(n, m, external, host)?;
     }

@@ -1,7 +1,8 @@
 //! Limits that do not come from the model but from what the machine and the
 //! harness's integer clocks can hold: the longest time a key may name, the
-//! memory a scenario needs against the memory this machine has, and the cores
-//! a real-time run may pin to. All are checked before any process starts.
+//! memory the controller needs against the memory this machine has, and the
+//! cores a real-time run may pin to. All are checked before any process
+//! starts. A run's length costs no memory: its ticks are streamed to disk.
 
 use super::{ConfigError, ScenarioConfig};
 use crate::transport::wire::{MAX_INPUT, MAX_STATE};
@@ -106,21 +107,8 @@ impl ScenarioConfig {
         matrices.saturating_add(vectors).saturating_mul(16)
     }
 
-    /// The bytes the real-time controller preallocates for the trajectory:
-    /// `steps + 1` rows of `3 + 2n + 2m` values.
-    pub fn trajectory_bytes(&self, n: usize, m: usize) -> u128 {
-        (self.steps() as u128 + 1).saturating_mul((3 + 2 * n + 2 * m) as u128 * 8)
-    }
-
-    /// Checks the scenario's memory against `host`: the controller's always,
-    /// the real-time trajectory buffer when `realtime`.
-    pub fn check_memory(
-        &self,
-        n: usize,
-        m: usize,
-        realtime: bool,
-        host: &HostLimits,
-    ) -> Result<(), ConfigError> {
+    /// Checks the controller's memory against `host`.
+    pub fn check_memory(&self, n: usize, m: usize, host: &HostLimits) -> Result<(), ConfigError> {
         let available = format!(
             "the {} available on this machine (MemAvailable in /proc/meminfo)",
             human_bytes(u128::from(host.mem_available_bytes))
@@ -141,21 +129,6 @@ impl ScenarioConfig {
                     human_bytes(controller),
                     c.n_hidden,
                     c.n_s
-                ),
-                limit: available,
-            });
-        }
-        let trajectory = self.trajectory_bytes(n, m);
-        if realtime && controller.saturating_add(trajectory) > u128::from(host.mem_available_bytes)
-        {
-            return Err(ConfigError::Limit {
-                key: "run.duration_s".into(),
-                value: show_f64(self.run.duration_s),
-                need: format!(
-                    "{} ticks at run.rate_hz = {}, about {} of trajectory held in memory",
-                    self.steps() + 1,
-                    self.run.rate_hz,
-                    human_bytes(trajectory)
                 ),
                 limit: available,
             });
@@ -234,31 +207,25 @@ mod tests {
         c.controller.n_hidden = 1_000_000;
         let big = c.controller_bytes(4, 1);
         assert!(big > small * 1_000_000, "{small} {big}");
-        let err = c.check_memory(4, 1, false, &host(small as u64 * 4, &[0, 1]));
+        let err = c.check_memory(4, 1, &host(small as u64 * 4, &[0, 1]));
         let text = err.unwrap_err().to_string();
         assert!(text.contains("controller.N = 1000000"), "{text}");
         assert!(text.contains("available on this machine"), "{text}");
         c.controller.n_hidden = 4;
         let text = c
-            .check_memory(4, 1, false, &host(small as u64 * 4, &[0, 1]))
+            .check_memory(4, 1, &host(small as u64 * 4, &[0, 1]))
             .unwrap_err()
             .to_string();
         assert!(text.contains("controller.n_s = 1000000"), "{text}");
     }
 
     #[test]
-    fn a_long_run_needs_its_trajectory_memory_only_in_real_time() {
+    fn a_long_run_needs_no_more_memory() {
         let mut c = ScenarioConfig::default();
+        let need = c.controller_bytes(4, 1);
         c.run.duration_s = 1e6;
-        let need = c.controller_bytes(4, 1) + c.trajectory_bytes(4, 1);
-        let h = host((need - 1) as u64, &[0, 1]);
-        assert!(c.check_memory(4, 1, false, &h).is_ok());
-        let text = c.check_memory(4, 1, true, &h).unwrap_err().to_string();
-        assert!(text.starts_with("run.duration_s = 1000000 needs"), "{text}");
-        assert!(
-            c.check_memory(4, 1, true, &host(need as u64, &[0, 1]))
-                .is_ok()
-        );
+        assert_eq!(c.controller_bytes(4, 1), need);
+        assert!(c.check_memory(4, 1, &host(need as u64, &[0, 1])).is_ok());
     }
 
     #[test]

@@ -249,6 +249,9 @@ pub struct RunSection {
     pub peer_timeout_ms: f64,
     /// Record the adaptive law's signals into `signals.csv` (off the critical path).
     pub record_signals: bool,
+    /// Stream every tick to the parent, which writes `recording.mcap`,
+    /// `trajectory.csv`, `ticks.csv` and `misses.csv` while the run runs.
+    pub record: bool,
 }
 
 impl Default for RunSection {
@@ -271,6 +274,7 @@ impl Default for RunSection {
             startup_timeout_s: 10.0,
             peer_timeout_ms: 200.0,
             record_signals: true,
+            record: true,
         }
     }
 }

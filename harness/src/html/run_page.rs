@@ -264,7 +264,7 @@ fn probe_html(run: &RunDir) -> String {
     let mut rows: Vec<(String, Vec<f64>)> = Vec::new();
     if let Some(t) = &run.ticks {
         for (col, name) in [
-            ("probe_ns", "probe: histograms, tick log, trajectory row"),
+            ("probe_ns", "probe: histograms and metrics"),
             ("signals_ns", "adaptive-signal recording"),
             ("mem_read_ns", "MANN mem_read"),
             ("forward_ns", "MANN forward"),

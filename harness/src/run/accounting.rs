@@ -26,9 +26,10 @@ impl TickAccounts {
         }
     }
 
-    /// Every miss so far, in settling order (as far as the log reserved).
-    pub fn miss_log(&self) -> &[super::monitor::MissEvent] {
-        self.monitor.miss_log()
+    /// The misses settled since the last call, in settling order (as far as
+    /// the log reserved).
+    pub fn drain_miss_log(&mut self) -> std::vec::Drain<'_, super::monitor::MissEvent> {
+        self.monitor.drain_miss_log()
     }
 
     /// Misses so far.

@@ -22,9 +22,9 @@ use super::results::{ControllerResult, Ending, ProcessInfo};
 use super::setup::{check_hello, enter_child, hello_for};
 use super::signals::SignalRecorder;
 use super::stepper::{StepTimes, timed_step};
-use super::tick_log::{TickLog, TickTiming, sat32, write_misses_csv};
+use super::tick_log::{TickTiming, sat32};
+use super::tick_stream::{MISS_BATCH, StepValues, TickStream};
 use super::timing::RunTiming;
-use super::trajectory_buffer::TrajectoryBuffer;
 use crate::clock::{ClockCost, calibrate_clock_cost};
 use crate::config::ScenarioConfig;
 use crate::output::write_json;
@@ -33,8 +33,9 @@ use crate::scenario::Scenario;
 use crate::transport::wire::{FLAG_END, HelloAck, MAX_STATE};
 use crate::transport::{ControllerEndpoint, RunId};
 
-/// Runs the controller side of run `run_id`, writing `trajectory.csv`,
-/// `metrics.json` and `latency.hlog` into `out` (a live progress line on
+/// Runs the controller side of run `run_id`, writing `metrics.json`,
+/// `latency.hlog` and `signals.csv` into `out` and streaming every tick to the
+/// parent's recording (`run.record`) (a live progress line on
 /// stderr when `progress`). Always returns what `controller.json` holds; a
 /// failure is its `ending` and `error`.
 pub fn run_controller(
@@ -96,7 +97,14 @@ fn start(
     }
     endpoint.send_hello_ack(&HelloAck::accept())?;
     let signals = SignalRecorder::new(config, &scenario.controller).map_err(LoopError::Setup)?;
-    let run = ControllerLoop::new(timing, scenario, config.plant.output_index, signals);
+    let stream = config
+        .run
+        .record
+        .then(|| TickStream::open(run_id, config.run.clock))
+        .transpose()
+        .map_err(LoopError::Setup)?;
+    let mut run = ControllerLoop::new(timing, scenario, config.plant.output_index, signals);
+    run.stream = stream;
     Ok((endpoint, run))
 }
 
@@ -107,7 +115,7 @@ struct ControllerLoop {
     receiver: StateReceiver,
     accounts: TickAccounts,
     recorder: Recorder,
-    ticks: TickLog,
+    stream: Option<TickStream>,
     signals: Option<SignalRecorder>,
     previous: StepTimes,
     steps: u64,
@@ -131,16 +139,14 @@ impl ControllerLoop {
             controller: scenario.controller,
             receiver: StateReceiver::new(timing, n, m),
             accounts: TickAccounts::new(
-                DeadlineMonitor::new(timing.deadline.0, timing.stall.0)
-                    .with_miss_log(timing.steps as usize + 1),
+                DeadlineMonitor::new(timing.deadline.0, timing.stall.0).with_miss_log(MISS_BATCH),
             ),
             recorder: Recorder {
                 latency: LatencySet::new(),
-                trajectory: TrajectoryBuffer::with_capacity(n, m, timing.steps as usize + 1),
                 metrics: MetricsAccumulator::new(output_index, change_times, h),
                 diverged: false,
             },
-            ticks: TickLog::with_capacity(timing.steps as usize + 1),
+            stream: None,
             signals,
             previous: StepTimes::default(),
             steps: 0,
@@ -172,9 +178,15 @@ impl ControllerLoop {
             let own_gap = r.wait_gap_ns.max(self.previous.off_cpu);
             if let Some(ns) = self.accounts.settle(&r, own_gap) {
                 self.recorder.on_round_trip(ns);
-                self.ticks.set_round_trip(r.hdr.tick.saturating_sub(1), ns);
+                if let Some(stream) = self.stream.as_mut() {
+                    stream.round_trip(r.hdr.tick.saturating_sub(1), ns);
+                }
             }
             if r.hdr.is_end() {
+                if let Some(stream) = self.stream.as_mut() {
+                    stream.misses(&mut self.accounts);
+                    stream.settled(self.accounts.misses());
+                }
                 let complete = r.hdr.tick >= self.timing.steps;
                 return Ok(if complete {
                     Ending::Complete
@@ -195,8 +207,6 @@ impl ControllerLoop {
                 received: &r,
                 times: &times,
                 x_ref: &x_ref[..n],
-                u: self.controller.u(),
-                u_ad: self.controller.u_ad(),
             });
             self.log_tick(&r, &times, &x_ref[..n]);
             self.previous = times;
@@ -235,10 +245,11 @@ impl ControllerLoop {
         });
     }
 
-    /// The per-tick timing row of the report page, and the adaptive law's
-    /// signals, both into preallocated buffers; their own cost is logged too.
+    /// The adaptive law's signals into their preallocated buffer, then the
+    /// tick's settled misses and its step (trajectory and timing rows, with
+    /// the cost of the records before it) to the recording stream.
     fn log_tick(&mut self, r: &Received, times: &StepTimes, x_ref: &[f64]) {
-        self.ticks.push(TickTiming {
+        let mut timing = TickTiming {
             tick: r.hdr.tick,
             round_trip: 0,
             compute: sat32(times.compute),
@@ -250,15 +261,25 @@ impl ControllerLoop {
             wait_gap: sat32(r.wait_gap_ns),
             probe: 0,
             signals: 0,
-        });
+        };
         let t7 = crate::clock::now_ns();
         if let Some(rec) = self.signals.as_mut() {
             let n = x_ref.len();
             rec.record(r.hdr.tick, r.msg.t, &self.controller, &r.msg.x[..n], x_ref);
         }
         let t8 = crate::clock::now_ns();
-        self.ticks
-            .set_probe(t7.saturating_sub(times.end_ns), t8 - t7);
+        timing.probe = sat32(t7.saturating_sub(times.end_ns));
+        timing.signals = sat32(t8 - t7);
+        if let Some(stream) = self.stream.as_mut() {
+            stream.misses(&mut self.accounts);
+            let values = StepValues {
+                x_ref,
+                u: self.controller.u(),
+                u_ad: self.controller.u_ad(),
+                timing: &timing,
+            };
+            stream.step(r, &values, self.accounts.misses());
+        }
     }
 
     fn finish(&self, outcome: Result<Ending, LoopError>, clock: ClockCost) -> ControllerResult {
@@ -277,17 +298,12 @@ impl ControllerLoop {
             max_gap_ns: self.receiver.max_gap_ns,
             stalls: self.receiver.stalls,
             clock_read_ns: (clock.p50_ns, clock.p99_ns),
+            records_sent: self.stream.as_ref().map(TickStream::sent),
             error,
         }
     }
 
     fn write_files(&self, out: &Path) -> anyhow::Result<()> {
-        let mut file =
-            std::fs::File::create(out.join("trajectory.csv")).context("creating trajectory.csv")?;
-        self.recorder
-            .trajectory
-            .write_csv(&mut file)
-            .context("writing trajectory.csv")?;
         write_json(&out.join("metrics.json"), &self.recorder.metrics.finish())?;
         let mut log =
             std::fs::File::create(out.join("latency.hlog")).context("creating latency.hlog")?;
@@ -300,8 +316,6 @@ impl ControllerLoop {
                 .map(std::io::BufWriter::new)
                 .with_context(|| format!("creating {name}"))
         };
-        self.ticks.write_ticks_csv(create("ticks.csv")?)?;
-        write_misses_csv(self.accounts.miss_log(), create("misses.csv")?)?;
         if let Some(rec) = &self.signals {
             rec.write_csv(create("signals.csv")?)?;
         }

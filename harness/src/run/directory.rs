@@ -2,23 +2,27 @@
 //! `bench` all do it: clear the files a previous run left, record the config,
 //! run, and write `report.json`.
 
+use super::mcap_out::is_segment_name;
 use super::{RunReport, RunRequest, orchestrate};
 use crate::output::write_json;
 
 /// Files a previous run may have left in a run directory.
-const STALE: [&str; 6] = [
+const STALE: [&str; 8] = [
     "plant.json",
     "controller.json",
     "report.json",
     "trajectory.csv",
     "metrics.json",
     "latency.hlog",
+    "ticks.csv",
+    "misses.csv",
 ];
 
 /// Every file a run leaves in its directory, for the summary and for
 /// `--out` protection.
-pub const OUTPUTS: [&str; 7] = [
+pub const OUTPUTS: [&str; 8] = [
     "report.json",
+    "recording.mcap",
     "trajectory.csv",
     "metrics.json",
     "latency.hlog",
@@ -35,6 +39,11 @@ pub fn run_in_dir(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
         .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", out.display()))?;
     for stale in STALE {
         let _ = std::fs::remove_file(out.join(stale));
+    }
+    for entry in std::fs::read_dir(out).into_iter().flatten().flatten() {
+        if entry.file_name().to_str().is_some_and(is_segment_name) {
+            let _ = std::fs::remove_file(entry.path());
+        }
     }
     let config = out.join("config.toml");
     std::fs::write(&config, request.config.resolved().to_toml_string())

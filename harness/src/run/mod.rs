@@ -5,29 +5,35 @@
 //! The parent ([`orchestrate`]) spawns `mannhil controller …` and `mannhil
 //! plant …`; the plant ([`run_plant`]) is the clock, the controller
 //! ([`run_controller`]) collects every docs/timing.md row, because each state message
-//! also reports how the plant fared with the previous control. Both write
-//! their results into the run directory, which the parent merges into
-//! `report.json` ([`RunReport`]).
+//! also reports how the plant fared with the previous control, and streams
+//! every tick to the parent, which writes `recording.mcap`, `trajectory.csv`,
+//! `ticks.csv` and `misses.csv` while the run runs. Both write their results
+//! into the run directory, which the parent merges into `report.json`
+//! ([`RunReport`]).
 
 mod accounting;
 mod controller_loop;
 mod directory;
 mod error;
 mod latency;
+mod mcap_out;
 mod monitor;
 mod orchestrator;
 mod plant_loop;
 mod receiver;
 mod recorder;
+mod recording;
 mod report;
 mod results;
+mod run_files;
 mod setup;
 mod signals;
 mod stale;
 mod stepper;
 mod tick_log;
+mod tick_record;
+mod tick_stream;
 mod timing;
-mod trajectory_buffer;
 
 pub use controller_loop::run_controller;
 pub use directory::{OUTPUTS, run_in_dir};
@@ -36,10 +42,10 @@ pub use latency::{LatencySet, LatencySummary, PerRow, Row};
 pub use monitor::{DeadlineMonitor, DeadlineSummary, MissCause, MissEvent, PerCause, TickTimes};
 pub use orchestrator::{PlantChoice, RunRequest, orchestrate};
 pub use plant_loop::run_plant;
+pub use recording::RecordingSummary;
 pub use report::{Endings, PlantEnding, RunReport};
 pub use results::{ControllerResult, Ending, PlantResult, ProcessInfo, Verdict};
 pub use setup::{HelloMismatch, check_hello};
 pub use signals::SignalRecorder;
-pub use tick_log::{TickLog, TickTiming};
+pub use tick_log::TickTiming;
 pub use timing::{Nanos, RunTiming, TimingError};
-pub use trajectory_buffer::TrajectoryBuffer;

@@ -183,15 +183,17 @@ impl DeadlineMonitor {
         }
     }
 
-    /// Also keeps every miss, up to `capacity` of them (reserved now, never grown).
+    /// Also keeps every miss, up to `capacity` of them between two drains
+    /// (reserved now, never grown; the excess is only counted).
     pub fn with_miss_log(mut self, capacity: usize) -> DeadlineMonitor {
         self.log = Vec::with_capacity(capacity);
         self
     }
 
-    /// Every miss kept by [`DeadlineMonitor::with_miss_log`], in settling order.
-    pub fn miss_log(&self) -> &[MissEvent] {
-        &self.log
+    /// Takes the misses kept by [`DeadlineMonitor::with_miss_log`] since the
+    /// last call, in settling order; the reservation stays (no allocation).
+    pub fn drain_miss_log(&mut self) -> std::vec::Drain<'_, MissEvent> {
+        self.log.drain(..)
     }
 
     /// A tick whose control reached the plant in time.

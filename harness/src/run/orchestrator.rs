@@ -1,6 +1,7 @@
 //! The parent of a real-time run: spawns the plant and controller processes
 //! (the same binary, hidden subcommands), forwards Ctrl-C, bounds their time,
-//! and merges what they leave into `report.json`.
+//! records the controller's tick stream while they run ([`Recording`]), and
+//! merges what they leave into `report.json`.
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -12,6 +13,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 
+use super::recording::Recording;
 use super::report::{Collected, RunReport};
 use super::results::{ControllerResult, PlantResult};
 use crate::config::{ClockMode, CommandKind, ScenarioConfig, WaitMode};
@@ -146,6 +148,12 @@ fn time_limit(config: &ScenarioConfig) -> Duration {
 pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
     let run_id = RunId::generate();
     let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let recording = request
+        .config
+        .run
+        .record
+        .then(|| Recording::start(request.config, run_id, request.out))
+        .transpose()?;
     let started = Instant::now();
     let mut children = vec![Supervised::spawn("controller", request, run_id, progress)?];
     match request.plant {
@@ -195,6 +203,8 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
     );
     let controller: Option<ControllerResult> =
         read_result(&request.out.join("controller.json"), &mut errors, true);
+    let sent = controller.as_ref().and_then(|c| c.records_sent);
+    let recording = recording.map(|r| r.finish(sent));
     if request.stop.load(Ordering::Relaxed) {
         errors.push(crate::signals::interrupted());
     }
@@ -207,6 +217,7 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
         plant,
         external_plant: request.plant == PlantChoice::External,
         controller,
+        recording,
         errors,
     }))
 }

@@ -1,5 +1,5 @@
-//! What the controller loop keeps of each step: the latency rows, the
-//! trajectory row and the online metrics, behind a small observer trait (in
+//! What the controller loop keeps of each step: the latency rows and the
+//! online metrics (the trajectory row goes to the recording stream), behind a small observer trait (in
 //! the spirit of copper-rs's monitors) so that another recorder can watch the
 //! same steps. Nothing here allocates per step.
 
@@ -9,9 +9,7 @@ use std::io::Write as _;
 use super::latency::{LatencySet, Row};
 use super::receiver::Received;
 use super::stepper::StepTimes;
-use super::trajectory_buffer::TrajectoryBuffer;
-use crate::record::{MetricsAccumulator, TickRow};
-use crate::transport::wire::{MAX_INPUT, MAX_STATE};
+use crate::record::MetricsAccumulator;
 
 /// One completed step as the loop saw it.
 pub struct StepRecord<'a> {
@@ -21,10 +19,6 @@ pub struct StepRecord<'a> {
     pub times: &'a StepTimes,
     /// The reference state at the start of the tick.
     pub x_ref: &'a [f64],
-    /// The control sent.
-    pub u: &'a [f64],
-    /// Its adaptive part.
-    pub u_ad: &'a [f64],
 }
 
 /// Watches every step of the controller loop.
@@ -35,12 +29,10 @@ pub trait StepObserver {
     fn on_round_trip(&mut self, ns: u64);
 }
 
-/// The recorder every run has: histograms, trajectory, metrics.
+/// The recorder every run has: histograms and metrics.
 pub struct Recorder {
     /// One histogram per docs/timing.md row.
     pub latency: LatencySet,
-    /// The trajectory, written at the end.
-    pub trajectory: TrajectoryBuffer,
     /// The docs/model.md §3 metrics.
     pub metrics: MetricsAccumulator,
     /// Whether the last step left the metrics' bounds (diverged).
@@ -62,22 +54,7 @@ impl StepObserver for Recorder {
         for (row, ns) in step.times.rows() {
             self.latency.record(row, ns);
         }
-        let (mut u, mut u_ad) = ([0.0; MAX_INPUT], [0.0; MAX_INPUT]);
-        let m = step.u.len();
-        u[..m].copy_from_slice(step.u);
-        u_ad[..m].copy_from_slice(step.u_ad);
-        let mut x_ref = [0.0; MAX_STATE];
-        x_ref[..n].copy_from_slice(step.x_ref);
-        self.trajectory.push(&TickRow {
-            t: msg.t,
-            x: &msg.x[..n],
-            x_ref: &x_ref[..n],
-            s: msg.s,
-            u: &u[..m],
-            u_ad: &u_ad[..m],
-            f: msg.f[0],
-        });
-        self.diverged = !self.metrics.observe(msg.t, &msg.x[..n], &x_ref[..n], msg.s);
+        self.diverged = !self.metrics.observe(msg.t, &msg.x[..n], step.x_ref, msg.s);
     }
 
     fn on_round_trip(&mut self, ns: u64) {

@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use super::latency::{LatencySummary, PerRow, Row};
 use super::monitor::DeadlineSummary;
+use super::recording::RecordingSummary;
 use super::results::{ControllerResult, Ending, PlantResult, ProcessInfo, Verdict};
 use crate::host::HostFingerprint;
 use crate::transport::SeqCounts;
@@ -109,6 +110,9 @@ pub struct RunReport {
     pub transport: TransportCounts,
     /// The plant's own counters (ticks, misses, late discards, skipped ticks).
     pub plant: Option<serde_json::Value>,
+    /// What the parent recorded of the controller's tick stream; absent with
+    /// `run.record = false`.
+    pub recording: Option<RecordingSummary>,
     /// How the numbers were measured.
     pub measurement: &'static str,
 }
@@ -131,6 +135,8 @@ pub struct Collected {
     pub external_plant: bool,
     /// `controller.json`, if written.
     pub controller: Option<ControllerResult>,
+    /// The recording's account, when recorded.
+    pub recording: Option<RecordingSummary>,
     /// Errors seen by the parent (exit statuses, time-outs, stderr tails).
     pub errors: Vec<String>,
 }
@@ -231,6 +237,7 @@ impl RunReport {
                     "fmu_warnings": p.fmu_warnings,
                 })
             }),
+            recording: c.recording,
             measurement: MEASUREMENT_NOTE,
         }
     }
@@ -293,6 +300,21 @@ impl RunReport {
                     if w.host_stall { ", host stall" } else { "" }
                 );
             }
+        }
+        if let Some(r) = &self.recording {
+            let _ = writeln!(
+                s,
+                "  recording: {} steps, {} misses in {} ({} chunks); lost records {}, misses not recorded {}{}",
+                r.steps,
+                r.misses,
+                r.file,
+                r.chunks,
+                r.lost,
+                r.misses_unrecorded,
+                r.error
+                    .as_ref()
+                    .map_or(String::new(), |e| format!("; stopped: {e}"))
+            );
         }
         for e in &self.errors {
             let _ = writeln!(s, "  error: {e}");

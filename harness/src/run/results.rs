@@ -189,6 +189,10 @@ pub struct ControllerResult {
     pub stalls: u64,
     /// The cost of one clock read, ns (p50, p99), included once in every part timing.
     pub clock_read_ns: (u64, u64),
+    /// Records the controller sent (or tried to) on the recording stream;
+    /// absent with `run.record = false`.
+    #[serde(default)]
+    pub records_sent: Option<u64>,
     /// What went wrong, when the ending is not `complete`.
     pub error: Option<String>,
 }
@@ -207,6 +211,7 @@ impl ControllerResult {
             max_gap_ns: 0,
             stalls: 0,
             clock_read_ns: (0, 0),
+            records_sent: None,
             error: Some(error.to_string()),
         }
     }

@@ -1,0 +1,196 @@
+//! The parent's end of the recording stream: a thread, not pinned, that
+//! drains `mannhil/<run_id>/ticks` every [`DRAIN_PERIOD`] and writes the run
+//! directory's per-tick files while the run runs ([`RunFiles`]), closing an
+//! MCAP chunk every [`CHUNK_PERIOD`]. Its subscriber holds
+//! [`STREAM_BUFFER`] records, far more than one drain period at 10 kHz; what
+//! did not fit shows as gaps in the sequence numbers and is reported as
+//! `lost`, never hidden.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use serde::{Deserialize, Serialize};
+
+use super::mcap_out::MCAP_FILE;
+use super::run_files::FileCounts;
+use super::run_files::RunFiles;
+use super::tick_record::{
+    STREAM_BUFFER, TickService, TickSubscriber, create_node, open_ticks_service,
+};
+use crate::config::ScenarioConfig;
+use crate::transport::RunId;
+
+/// How long the drain thread sleeps between drains.
+pub const DRAIN_PERIOD: Duration = Duration::from_millis(10);
+/// How often the MCAP chunk is closed and the files flushed: what a SIGKILL
+/// of the parent loses at most.
+pub const CHUNK_PERIOD: Duration = Duration::from_millis(100);
+/// How long one MCAP segment covers: its chunk index (about 0.3 kB per
+/// chunk, kept for the file's summary) stays under 2 MB.
+pub const SEGMENT_PERIOD: Duration = Duration::from_secs(600);
+
+/// The `recording` section of `report.json`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RecordingSummary {
+    /// The (first) MCAP file in the run directory.
+    pub file: String,
+    /// MCAP files written: `recording.mcap`, `recording.1.mcap`, … one per
+    /// 10 minutes of run.
+    pub segments: u32,
+    /// Records received from the controller.
+    pub records: u64,
+    /// Records the controller sent or tried to send that never arrived (the
+    /// parent's buffer was full): the sequence numbers missing.
+    pub lost: u64,
+    /// Steps written (rows of `trajectory.csv` and `ticks.csv`).
+    pub steps: u64,
+    /// Misses written (rows of `misses.csv`).
+    pub misses: u64,
+    /// Misses the controller settled that are not in `misses.csv` (more in
+    /// one tick than its log holds, or in lost records).
+    pub misses_unrecorded: u64,
+    /// MCAP chunks written.
+    pub chunks: u64,
+    /// Why the files stopped being written, if they did.
+    pub error: Option<String>,
+}
+
+impl RecordingSummary {
+    fn set_counts(&mut self, c: FileCounts) {
+        (self.steps, self.misses, self.chunks) = (c.steps, c.miss_rows, c.chunks);
+        self.segments = c.segments;
+    }
+}
+
+/// The running drain thread.
+pub struct Recording {
+    stop: Arc<AtomicBool>,
+    thread: JoinHandle<RecordingSummary>,
+}
+
+impl Recording {
+    /// Opens the stream of `run_id` and starts draining it into `out`;
+    /// returns once the subscriber exists, so no record the controller sends
+    /// later is missed.
+    pub fn start(config: &ScenarioConfig, run_id: RunId, out: &Path) -> anyhow::Result<Recording> {
+        let model = crate::scenario::nominal_model(config)?;
+        let (n, m) = (model.n(), model.m());
+        let period_ns = (config.period() * 1e9).round() as u64;
+        let files = RunFiles::create(out, (n, m), period_ns, SEGMENT_PERIOD)?;
+        let stop = Arc::new(AtomicBool::new(false));
+        let (ready_tx, ready_rx) = mpsc::channel();
+        let flag = stop.clone();
+        let thread = std::thread::Builder::new()
+            .name("recording".into())
+            .spawn(move || {
+                let opened = match open_subscriber(run_id) {
+                    Ok(o) => o,
+                    Err(e) => {
+                        let _ = ready_tx.send(Err(e));
+                        return RecordingSummary::default();
+                    }
+                };
+                let _ = ready_tx.send(Ok(()));
+                drain(&opened.2, files, &flag)
+            })
+            .context("starting the recording thread")?;
+        ready_rx
+            .recv()
+            .context("the recording thread ended before it was ready")??;
+        Ok(Recording { stop, thread })
+    }
+
+    /// Drains what is left (call once the controller has ended), finishes
+    /// the files and returns the report section; `sent` is how many records
+    /// the controller says it sent, when it said.
+    pub fn finish(self, sent: Option<u64>) -> RecordingSummary {
+        self.stop.store(true, Ordering::Relaxed);
+        let mut summary = self.thread.join().unwrap_or_else(|_| RecordingSummary {
+            error: Some("the recording thread panicked".into()),
+            ..RecordingSummary::default()
+        });
+        if let Some(sent) = sent {
+            summary.lost = sent.saturating_sub(summary.records);
+        }
+        summary
+    }
+}
+
+/// The node and service stay open as long as the subscriber.
+type Opened = (
+    iceoryx2::node::Node<iceoryx2::prelude::ipc::Service>,
+    TickService,
+    TickSubscriber,
+);
+
+fn open_subscriber(run_id: RunId) -> anyhow::Result<Opened> {
+    let node = create_node(&format!("mannhil-parent-rec-{run_id}"))?;
+    let service = open_ticks_service(&node, run_id)?;
+    let subscriber = service
+        .subscriber_builder()
+        .buffer_size(STREAM_BUFFER)
+        .create()
+        .context("creating the subscriber of the recording stream")?;
+    Ok((node, service, subscriber))
+}
+
+/// Drains until `stop`, then once more; a write error stops the writing, not
+/// the draining (in lockstep the controller waits for room).
+fn drain(subscriber: &TickSubscriber, files: RunFiles, stop: &AtomicBool) -> RecordingSummary {
+    let mut summary = RecordingSummary {
+        file: MCAP_FILE.into(),
+        ..RecordingSummary::default()
+    };
+    let mut files = Some(files);
+    let (mut next_seq, mut misses_total) = (0u64, 0u64);
+    let mut last_flush = Instant::now();
+    loop {
+        let stopping = stop.load(Ordering::Relaxed);
+        while let Ok(Some(sample)) = subscriber.receive() {
+            let rec = *sample.payload();
+            drop(sample);
+            summary.records += 1;
+            summary.lost += rec.seq.saturating_sub(next_seq);
+            next_seq = rec.seq + 1;
+            misses_total = misses_total.max(rec.misses_total);
+            let taken = files.as_mut().map(|f| f.take(&rec));
+            stop_on_error(&mut files, taken, &mut summary);
+        }
+        if stopping {
+            break;
+        }
+        if last_flush.elapsed() >= CHUNK_PERIOD {
+            let flushed = files.as_mut().map(RunFiles::flush);
+            stop_on_error(&mut files, flushed, &mut summary);
+            last_flush = Instant::now();
+        }
+        std::thread::sleep(DRAIN_PERIOD);
+    }
+    if let Some(f) = files {
+        let (counts, result) = f.finish();
+        summary.set_counts(counts);
+        if let Err(e) = result {
+            summary.error.get_or_insert_with(|| format!("{e:#}"));
+        }
+    }
+    summary.misses_unrecorded = misses_total.saturating_sub(summary.misses);
+    summary
+}
+
+fn stop_on_error(
+    files: &mut Option<RunFiles>,
+    result: Option<anyhow::Result<()>>,
+    summary: &mut RecordingSummary,
+) {
+    if let Some(Err(e)) = result {
+        summary.error = Some(format!("writing the run directory: {e:#}"));
+        if let Some(f) = files.take() {
+            summary.set_counts(f.counts);
+        }
+    }
+}
