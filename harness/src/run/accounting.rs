@@ -26,9 +26,13 @@ impl TickAccounts {
         }
     }
 
-    /// Every miss so far, in settling order (as far as the log reserved).
-    pub fn miss_log(&self) -> &[super::monitor::MissEvent] {
-        self.monitor.miss_log()
+    /// At most `max` of the misses settled and not yet taken, in settling
+    /// order (as far as the log reserved).
+    pub fn drain_miss_log(
+        &mut self,
+        max: usize,
+    ) -> std::collections::vec_deque::Drain<'_, super::monitor::MissEvent> {
+        self.monitor.drain_miss_log(max)
     }
 
     /// Misses so far.

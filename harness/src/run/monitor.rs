@@ -169,7 +169,7 @@ pub struct DeadlineMonitor {
     unexplained_by_cause: PerCause<u64>,
     host_stall: u64,
     worst: [Option<MissEvent>; WORST_KEPT],
-    log: Vec<MissEvent>,
+    log: std::collections::VecDeque<MissEvent>,
 }
 
 impl DeadlineMonitor {
@@ -187,19 +187,26 @@ impl DeadlineMonitor {
             unexplained_by_cause: PerCause::default(),
             host_stall: 0,
             worst: [None; WORST_KEPT],
-            log: Vec::new(),
+            log: std::collections::VecDeque::new(),
         }
     }
 
-    /// Also keeps every miss, up to `capacity` of them (reserved now, never grown).
+    /// Also keeps every miss, up to `capacity` of them between two drains
+    /// (reserved now, never grown; the excess is only counted).
     pub fn with_miss_log(mut self, capacity: usize) -> DeadlineMonitor {
-        self.log = Vec::with_capacity(capacity);
+        self.log = std::collections::VecDeque::with_capacity(capacity);
         self
     }
 
-    /// Every miss kept by [`DeadlineMonitor::with_miss_log`], in settling order.
-    pub fn miss_log(&self) -> &[MissEvent] {
-        &self.log
+    /// Takes at most `max` of the misses kept by
+    /// [`DeadlineMonitor::with_miss_log`], oldest first; the reservation
+    /// stays (no allocation).
+    pub fn drain_miss_log(
+        &mut self,
+        max: usize,
+    ) -> std::collections::vec_deque::Drain<'_, MissEvent> {
+        let n = self.log.len().min(max);
+        self.log.drain(..n)
     }
 
     /// A tick whose control reached the plant in time.
@@ -277,7 +284,7 @@ impl DeadlineMonitor {
 
     fn record(&mut self, event: MissEvent) {
         if self.log.len() < self.log.capacity() {
-            self.log.push(event);
+            self.log.push_back(event);
         }
         self.misses += 1;
         self.streak += 1;
