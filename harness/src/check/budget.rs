@@ -168,6 +168,22 @@ pub fn evaluate(budget: &BudgetSection, report: &RunReport) -> Vec<Gate> {
         ),
         count("max_streak", d.max_streak, b.max_streak),
     ]);
+    let growth = report.resources.as_ref().and_then(|r| r.growth_kb());
+    gates.push(Gate {
+        actual: growth.map_or(f64::NAN, |g| g as f64),
+        why: report.resources.as_ref().map_or_else(
+            || "no resources.csv".to_string(),
+            |r| {
+                format!(
+                    "largest growth of a resident set after the {} s warm-up (parent {} kB, controller {} kB settled)",
+                    crate::run::RSS_WARM_UP.as_secs(),
+                    r.parent.settled_kb,
+                    r.controller.settled_kb
+                )
+            },
+        ),
+        ..count("rss_growth_kb", 0, b.rss_growth_kb)
+    });
     let step_total = &latency[Row::StepTotal];
     gates.push(Gate {
         why: format!(

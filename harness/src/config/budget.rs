@@ -43,6 +43,8 @@ pub struct BudgetSection {
     pub overruns: Option<u64>,
     /// Bounds on each latency row's tail (`<row>_p99_ns`, `<row>_p999_ns`).
     pub latency: PerRow<LatencyLimits>,
+    /// Allowed growth of any process's resident set after warm-up, kB (soaks).
+    pub rss_growth_kb: Option<u64>,
 }
 
 impl Default for BudgetSection {
@@ -59,6 +61,7 @@ impl Default for BudgetSection {
             max_streak: None,
             overruns: None,
             latency: PerRow::default(),
+            rss_growth_kb: None,
         }
     }
 }
@@ -81,6 +84,7 @@ fn count_slots(b: &mut BudgetSection) -> Vec<(String, &mut Option<u64>)> {
         ("host_stall_misses".to_string(), &mut b.host_stall_misses),
         ("max_streak".to_string(), &mut b.max_streak),
         ("overruns".to_string(), &mut b.overruns),
+        ("rss_growth_kb".to_string(), &mut b.rss_growth_kb),
     ];
     slots.extend(b.by_cause.iter_mut().map(|(c, v)| (cause_key(c), v)));
     for (row, limits) in b.latency.iter_mut() {

@@ -184,6 +184,8 @@ pub struct RunDir {
     pub signals: Option<Csv>,
     /// `misses.csv` (runs).
     pub misses: Option<Vec<Miss>>,
+    /// `resources.csv` (runs).
+    pub resources: Option<Csv>,
     /// The tagged histograms of `latency.hlog`, in [`ROWS`] order.
     pub hists: Vec<(String, Histogram<u64>)>,
     /// The uncertainty's change times, s (from the config).
@@ -244,6 +246,7 @@ impl RunDir {
             trajectory: text("trajectory.csv").map(|t| Csv::parse(&t)),
             ticks: text("ticks.csv").map(|t| Csv::parse(&t)),
             signals: text("signals.csv").map(|t| Csv::parse(&t)),
+            resources: text("resources.csv").map(|t| Csv::parse(&t)),
             misses: text("misses.csv").map(|t| parse_misses(&t)),
             hists,
             change_times,

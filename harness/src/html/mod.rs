@@ -9,6 +9,7 @@
 mod compare;
 mod data;
 mod law;
+mod memory;
 mod page;
 mod percentile;
 mod run_page;

@@ -8,6 +8,7 @@ use serde_json::Value;
 
 use super::data::{DirKind, RunDir, json_in};
 use super::law::{adaptive_section, trajectory_section};
+use super::memory::memory_section;
 use super::page::{Page, escape, figure, key_values, note, quantile_table, table, verdict};
 use super::percentile::{hist_table, percentile_chart, summary_points, us};
 use super::timeline::timeline_section;
@@ -30,6 +31,7 @@ pub fn run_page(run: &RunDir) -> String {
         page.section("latency", "Latency distributions", &latency_html(run));
         page.section("timeline", "Per-tick timeline", &timeline_section(run));
         page.section("probe", "Probe effect", &probe_html(run));
+        page.section("memory", "Memory over the run", &memory_section(run));
     }
     page.section("trajectory", "Trajectory", &trajectory_section(run));
     page.section("adaptive", "Adaptive law health", &adaptive_section(run));

@@ -15,6 +15,7 @@ use anyhow::Context;
 
 use super::recording::Recording;
 use super::report::{Collected, RunReport};
+use super::resources::ResourceLog;
 use super::results::{ControllerResult, PlantResult};
 use crate::config::{ClockMode, CommandKind, ScenarioConfig, WaitMode};
 use crate::transport::{RunId, ServiceNames};
@@ -164,9 +165,19 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
     let grace =
         Duration::from_millis(request.config.run.peer_timeout_ms as u64) + Duration::from_secs(3);
     let mut errors = Vec::new();
+    let mut resources = ResourceLog::create(request.out, request.plant == PlantChoice::Builtin)
+        .map_err(|e| errors.push(format!("resources.csv: {e}")))
+        .ok();
+    let pids: Vec<u32> = children.iter().map(|c| c.child.id()).collect();
     let mut forwarded = false;
     let mut first_exit: Option<Instant> = None;
     loop {
+        if let Some(log) = resources.as_mut()
+            && let Err(e) = log.sample_if_due(pids[0], pids.get(1).copied())
+        {
+            errors.push(format!("resources.csv: {e}"));
+            resources = None;
+        }
         let done: Vec<bool> = children.iter_mut().map(Supervised::poll).collect();
         if done.iter().all(|d| *d) {
             break;
@@ -218,6 +229,7 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
         external_plant: request.plant == PlantChoice::External,
         controller,
         recording,
+        resources: resources.map(ResourceLog::finish),
         errors,
     }))
 }

@@ -8,6 +8,7 @@ use serde::Serialize;
 use super::latency::{LatencySummary, PerRow, Row};
 use super::monitor::DeadlineSummary;
 use super::recording::RecordingSummary;
+use super::resources::ResourceSummary;
 use super::results::{ControllerResult, Ending, PlantResult, ProcessInfo, Verdict};
 use crate::host::HostFingerprint;
 use crate::transport::SeqCounts;
@@ -113,6 +114,8 @@ pub struct RunReport {
     /// What the parent recorded of the controller's tick stream; absent with
     /// `run.record = false`.
     pub recording: Option<RecordingSummary>,
+    /// Each process's resident set over the run (`resources.csv`).
+    pub resources: Option<ResourceSummary>,
     /// How the numbers were measured.
     pub measurement: &'static str,
 }
@@ -137,6 +140,8 @@ pub struct Collected {
     pub controller: Option<ControllerResult>,
     /// The recording's account, when recorded.
     pub recording: Option<RecordingSummary>,
+    /// The processes' memory over the run, when it could be logged.
+    pub resources: Option<ResourceSummary>,
     /// Errors seen by the parent (exit statuses, time-outs, stderr tails).
     pub errors: Vec<String>,
 }
@@ -238,6 +243,7 @@ impl RunReport {
                 })
             }),
             recording: c.recording,
+            resources: c.resources,
             measurement: MEASUREMENT_NOTE,
         }
     }
@@ -314,6 +320,23 @@ impl RunReport {
                 r.error
                     .as_ref()
                     .map_or(String::new(), |e| format!("; stopped: {e}"))
+            );
+        }
+        if let Some(r) = &self.resources {
+            let mb = |kb: u64| kb as f64 / 1024.0;
+            let plant = r
+                .plant
+                .map_or(String::new(), |p| format!(", plant {:.1}", mb(p.max_kb)));
+            let growth = r
+                .growth_kb()
+                .map_or("– (shorter than the warm-up)".into(), |g| {
+                    format!("{g} kB")
+                });
+            let _ = writeln!(
+                s,
+                "  memory (largest RSS, MB): parent {:.1}, controller {:.1}{plant}; growth after warm-up {growth}",
+                mb(r.parent.max_kb),
+                mb(r.controller.max_kb),
             );
         }
         for e in &self.errors {

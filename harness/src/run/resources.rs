@@ -1,0 +1,186 @@
+//! The memory of a run's processes over time, for soaks: once a second the
+//! parent reads the resident set (`VmRSS` in `/proc/<pid>/status`) of itself
+//! and of each child and appends a row to `resources.csv`, flushed at once so
+//! a crash keeps every row. The report gives each process's first, settled,
+//! largest and last size, and the growth after warm-up that `[budget]
+//! rss_growth_kb` gates.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+/// How often the sizes are read.
+pub const SAMPLE_EVERY: Duration = Duration::from_secs(1);
+/// Sizes before this are start-up (histograms, rings, shared memory being
+/// touched for the first time), not growth.
+pub const WARM_UP: Duration = Duration::from_secs(5);
+
+/// One process's resident set over the run, kB.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct RssSummary {
+    /// The first reading.
+    pub first_kb: u64,
+    /// The first reading after [`WARM_UP`] (0: the run ended before it).
+    pub settled_kb: u64,
+    /// The largest reading.
+    pub max_kb: u64,
+    /// The last reading.
+    pub last_kb: u64,
+    /// Readings taken.
+    pub samples: u64,
+}
+
+impl RssSummary {
+    fn add(&mut self, kb: u64, warm: bool) {
+        if self.samples == 0 {
+            self.first_kb = kb;
+        }
+        if warm && self.settled_kb == 0 {
+            self.settled_kb = kb;
+        }
+        self.max_kb = self.max_kb.max(kb);
+        self.last_kb = kb;
+        self.samples += 1;
+    }
+
+    /// How far it grew after warm-up (largest − settled), kB; `None` before.
+    pub fn growth_kb(&self) -> Option<u64> {
+        (self.settled_kb > 0).then(|| self.max_kb.saturating_sub(self.settled_kb))
+    }
+}
+
+/// `report.json` `resources`: each process's resident set.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct ResourceSummary {
+    /// The parent (`mannhil run`, which also writes the recording).
+    pub parent: RssSummary,
+    /// The controller process.
+    pub controller: RssSummary,
+    /// The built-in plant process (none for an external plant).
+    pub plant: Option<RssSummary>,
+}
+
+impl ResourceSummary {
+    /// The largest growth after warm-up of any process, kB; `None` when the
+    /// run was shorter than the warm-up.
+    pub fn growth_kb(&self) -> Option<u64> {
+        [Some(self.parent), Some(self.controller), self.plant]
+            .into_iter()
+            .flatten()
+            .filter_map(|r| r.growth_kb())
+            .max()
+    }
+}
+
+/// The resident set of `pid`, kB; `None` once it is gone.
+pub fn rss_kb(pid: u32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// Writes `resources.csv` and keeps the summary.
+pub struct ResourceLog {
+    out: BufWriter<File>,
+    started: Instant,
+    next: Instant,
+    summary: ResourceSummary,
+}
+
+impl ResourceLog {
+    /// Creates `resources.csv` in `dir`; `with_plant` when the plant is ours.
+    pub fn create(dir: &Path, with_plant: bool) -> std::io::Result<ResourceLog> {
+        let mut out = BufWriter::new(File::create(dir.join("resources.csv"))?);
+        writeln!(out, "t_s,parent_rss_kb,controller_rss_kb,plant_rss_kb")?;
+        out.flush()?;
+        let now = Instant::now();
+        Ok(ResourceLog {
+            out,
+            started: now,
+            next: now,
+            summary: ResourceSummary {
+                plant: with_plant.then(RssSummary::default),
+                ..ResourceSummary::default()
+            },
+        })
+    }
+
+    /// Reads and writes the sizes if a second has passed since the last row.
+    pub fn sample_if_due(&mut self, controller: u32, plant: Option<u32>) -> std::io::Result<()> {
+        let now = Instant::now();
+        if now < self.next {
+            return Ok(());
+        }
+        self.next = now + SAMPLE_EVERY;
+        let elapsed = now - self.started;
+        let warm = elapsed >= WARM_UP;
+        let parent = rss_kb(std::process::id());
+        let ctrl = rss_kb(controller);
+        let pl = plant.and_then(rss_kb);
+        let cell = |v: Option<u64>| v.map_or(String::new(), |kb| kb.to_string());
+        writeln!(
+            self.out,
+            "{:.3},{},{},{}",
+            elapsed.as_secs_f64(),
+            cell(parent),
+            cell(ctrl),
+            cell(pl)
+        )?;
+        self.out.flush()?;
+        let s = &mut self.summary;
+        parent.inspect(|&kb| s.parent.add(kb, warm));
+        ctrl.inspect(|&kb| s.controller.add(kb, warm));
+        if let (Some(kb), Some(p)) = (pl, s.plant.as_mut()) {
+            p.add(kb, warm);
+        }
+        Ok(())
+    }
+
+    /// The summary so far.
+    pub fn finish(self) -> ResourceSummary {
+        self.summary
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn growth_counts_only_after_warm_up() {
+        let mut r = RssSummary::default();
+        r.add(1_000, false);
+        r.add(50_000, false);
+        assert_eq!(r.growth_kb(), None, "start-up only");
+        r.add(52_000, true);
+        r.add(52_500, true);
+        r.add(52_100, true);
+        assert_eq!(r.growth_kb(), Some(500));
+        assert_eq!(
+            (r.first_kb, r.max_kb, r.last_kb, r.samples),
+            (1_000, 52_500, 52_100, 5)
+        );
+    }
+
+    #[test]
+    fn the_log_reads_this_process_and_keeps_every_row_on_disk() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut log = ResourceLog::create(dir.path(), false).unwrap();
+        let me = std::process::id();
+        log.sample_if_due(me, None).unwrap();
+        log.sample_if_due(me, None).unwrap();
+        let text = std::fs::read_to_string(dir.path().join("resources.csv")).unwrap();
+        assert_eq!(
+            text.lines().count(),
+            2,
+            "one row: the second call was not due\n{text}"
+        );
+        let s = log.finish();
+        assert!(s.parent.first_kb > 0 && s.controller.first_kb == s.parent.first_kb);
+        assert!(s.plant.is_none());
+        assert!(rss_kb(u32::MAX).is_none(), "no such process");
+    }
+}
