@@ -199,7 +199,7 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
         [
             "floor_iceoryx2",
             "floor_udp",
-            "floor_iceoryx2_paced",
+            "floor_run_path_paced",
             "harness"
         ],
         "{csv}"

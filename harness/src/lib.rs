@@ -1,21 +1,27 @@
 //! The mannhil harness: configs, the offline closed loop, the real-time
 //! processes over iceoryx2, timing, deadline monitoring and reports.
+//!
+//! Its public surface is what the `mannhil` binary ([`cli`]) and the
+//! property tests need (configs, scenarios, the run layer, the transport
+//! re-exported from `mannhil-sdk`); everything else is crate-private, so the
+//! compiler sees dead code. A plant of your own needs only `mannhil-sdk`.
 
-pub mod bench;
-pub mod check;
+pub(crate) mod bench;
+pub(crate) mod check;
 pub mod cli;
-pub mod closed_loop;
+pub(crate) mod closed_loop;
 pub mod config;
-pub mod floor;
-pub mod fmu;
-pub mod host;
-pub mod html;
-pub mod output;
-pub mod paper;
-pub mod plant_sim;
-pub mod record;
+pub(crate) mod floor;
+pub(crate) mod fmu;
+pub(crate) mod host;
+pub(crate) mod html;
+pub(crate) mod output;
+pub(crate) mod paper;
+pub(crate) mod plant_sim;
+pub(crate) mod record;
 pub mod run;
+pub(crate) mod run_path_floor;
 pub mod scenario;
-pub mod signals;
+pub(crate) mod signals;
 
 pub use mannhil_sdk::{clock, realtime, transport};

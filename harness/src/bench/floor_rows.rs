@@ -1,5 +1,8 @@
 //! The transport's floor beside the sweep: a bare iceoryx2 ping-pong of the
-//! state message's size between the run's cores, and UDP loopback for contrast.
+//! state message's size between the run's cores back to back, UDP loopback
+//! for contrast, and the floor the ratios divide by: the runs' own path
+//! (their services, messages, pacing and waits) with nothing computed
+//! ([`run_path_ping_pong`]).
 
 use std::time::Instant;
 
@@ -7,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::floor::{FloorConfig, FloorError, iceoryx2_ping_pong, udp_ping_pong};
 use crate::run::LatencySummary;
+use crate::run_path_floor::run_path_ping_pong;
 use crate::transport::StateMsg;
 
 /// The payload of the floor's pings: one [`StateMsg`], as the plant publishes.
@@ -36,10 +40,16 @@ pub struct FloorPair {
     pub measured_at_s: f64,
     /// The iceoryx2 ping-pong, round trips back to back.
     pub iceoryx2: FloorRow,
-    /// The iceoryx2 ping-pong paced at the runs' rate, over a comparable
-    /// stretch of time: the floor the ratios divide by, because a run meets the
-    /// host's stalls at the same rate per round trip.
+    /// The runs' own path paced at their rate and waiting as they wait (the
+    /// step services, `StateMsg`/`ControlMsg` under a `StepHeader`, sleep
+    /// until `spin_ns` before each tick, then spin), over a comparable
+    /// stretch of time: the floor the ratios divide by, because a run meets
+    /// the host's stalls at the same rate per round trip.
     pub paced: FloorRow,
+    /// How long before each tick the paced floor's waits stop sleeping and
+    /// spin, ns (the runs' `run.spin_us`; the period: spin throughout).
+    #[serde(default)]
+    pub spin_ns: u64,
     /// The UDP loopback ping-pong.
     pub udp: FloorRow,
 }
@@ -48,12 +58,13 @@ pub struct FloorPair {
 pub const PACED_FLOOR_MAX_S: f64 = 5.0;
 
 /// Measures the floors between `cores`: iceoryx2 and UDP with `iterations`
-/// round trips back to back, and iceoryx2 paced at `rate_hz` for
-/// `paced_s` seconds (at most [`PACED_FLOOR_MAX_S`]).
+/// round trips back to back, and the runs' path paced at `rate_hz`, spinning
+/// `spin_ns` before each tick, for `paced_s` seconds (at most
+/// [`PACED_FLOOR_MAX_S`]).
 pub fn measure_floor(
     iterations: usize,
     cores: (usize, usize),
-    rate_hz: f64,
+    (rate_hz, spin_ns): (f64, u64),
     paced_s: f64,
     started: Instant,
 ) -> Result<FloorPair, FloorError> {
@@ -81,11 +92,12 @@ pub fn measure_floor(
     };
     let iox = iceoryx2_ping_pong(&back_to_back)?;
     let udp = udp_ping_pong(&back_to_back)?;
-    let iox_paced = iceoryx2_ping_pong(&paced)?;
+    let run_path = run_path_ping_pong(&paced, spin_ns)?;
     Ok(FloorPair {
         measured_at_s,
         iceoryx2: row("iceoryx2", &back_to_back, &iox),
         udp: row("udp", &back_to_back, &udp),
-        paced: row("iceoryx2", &paced, &iox_paced),
+        paced: row("run_path", &paced, &run_path),
+        spin_ns,
     })
 }

@@ -20,16 +20,11 @@ mod scaling;
 mod sweep;
 mod table;
 
-pub use baseline::{Baseline, BaselineError, Compared, compare, format_comparison};
-pub use fit::{LinearFit, least_squares};
-pub use floor_rows::{FloorPair, FloorRow, measure_floor, state_payload_bytes};
-pub use hlog::{HlogError, read_tagged};
-pub use matrix::{
-    BenchScenario, Size, matrix, parse_kind, parse_rate, parse_size, parse_wait, rate_label,
-};
+pub use baseline::{Baseline, compare, format_comparison};
+pub use floor_rows::state_payload_bytes;
+pub use hlog::read_tagged;
+pub use matrix::{Size, matrix, parse_kind, parse_rate, parse_size, parse_wait};
 pub use plot::{plot_percentiles, plot_scaling};
-pub use scaling::{ScalingError, ScalingFit, ScalingGrid, ScalingPoint, fit_scaling, run_scaling};
-pub use sweep::{
-    FLOOR_MAX_AGE_S, FloorGroup, PlannedRun, SweepError, SweepPlan, SweepRow, plan_runs, run_sweep,
-};
+pub use scaling::{ScalingGrid, fit_scaling, run_scaling};
+pub use sweep::{FLOOR_MAX_AGE_S, FloorGroup, SweepError, SweepPlan, plan_runs, run_sweep};
 pub use table::{format_table, write_csv};

@@ -14,7 +14,7 @@ use super::floor_rows::{FloorPair, measure_floor};
 use super::matrix::{BenchScenario, kind_name, wait_name};
 use crate::config::{ConfigError, ScenarioConfig};
 use crate::floor::FloorError;
-use crate::run::{LatencySummary, PerCause, Row, RunReport};
+use crate::run::{LatencySummary, PerCause, Row, RunReport, RunTiming};
 use crate::run::{PlantChoice, RunRequest, run_in_dir};
 
 /// A floor older than this is measured again before the next run, s.
@@ -222,10 +222,17 @@ pub fn run_sweep(
         if stale {
             progress(&format!("floor before the {rate} Hz runs"), done);
             let run = &planned.config.run;
+            let spin = RunTiming::resolve(run)
+                .map_err(|e| SweepError::Run {
+                    scenario: planned.scenario.label(),
+                    source: e.into(),
+                })?
+                .spin
+                .0;
             let floor = measure_floor(
                 plan.floor_iterations,
                 (run.plant_core, run.controller_core),
-                rate,
+                (rate, spin),
                 run.duration_s,
                 started,
             )?;

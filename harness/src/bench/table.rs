@@ -41,9 +41,8 @@ fn floor_label(f: &FloorRow) -> String {
         format!("floor {} {} B", f.transport, f.payload_bytes)
     } else {
         format!(
-            "floor {} {} B paced {:.0} Hz",
+            "floor {} paced {:.0} Hz",
             f.transport,
-            f.payload_bytes,
             1e9 / f.period_ns as f64
         )
     }
@@ -94,13 +93,22 @@ fn run_line(s: &mut String, r: &SweepRow) {
         r.steps_per_s,
         r.overhead_p50,
         r.overhead_p99,
-        if r.complete { "" } else { "  INCOMPLETE" }
+        match (r.complete, r.overhead_p50 < FLOOR_RATIO_FLAG) {
+            (false, _) => "  INCOMPLETE",
+            (true, true) => "  BELOW THE FLOOR",
+            (true, false) => "",
+        }
     );
 }
 
+/// A run whose p50 round trip is below this fraction of (floor + compute)
+/// is flagged: the floor should bound every run from below.
+pub const FLOOR_RATIO_FLAG: f64 = 0.9;
+
 /// The table as text: values in ns, misses by cause (plant woke late, state
 /// late, compute overrun, control late, no control), and the overhead
-/// `rt / (paced iceoryx2 floor + compute)` at p50 and p99.
+/// `rt / (paced run-path floor + compute)` at p50 and p99, flagged when the
+/// p50 falls below [`FLOOR_RATIO_FLAG`].
 pub fn format_table(groups: &[FloorGroup]) -> String {
     let mut s = String::new();
     let _ = writeln!(

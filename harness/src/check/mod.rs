@@ -13,8 +13,8 @@ mod markdown;
 use std::path::PathBuf;
 use std::time::Duration;
 
-pub use budget::{Gate, Unit, evaluate};
-pub use junit::{JunitError, junit_report, write_junit};
+pub use budget::{Gate, evaluate};
+pub use junit::write_junit;
 pub use markdown::markdown_summary;
 
 use crate::run::{RunReport, Verdict as RunVerdict};

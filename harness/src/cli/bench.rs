@@ -138,7 +138,7 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
         out: args.out.clone(),
     };
     println!(
-        "mannhil bench  {} points × {duration_s} s from {}; floor: {} B iceoryx2 and UDP ping-pong, {floor_iterations} round trips back to back, and iceoryx2 paced at the rate for up to 5 s, before each rate group",
+        "mannhil bench  {} points × {duration_s} s from {}; floor: {} B iceoryx2 and UDP ping-pong, {floor_iterations} round trips back to back, and the runs' own path (their services, messages, pacing and waits, nothing computed) paced at the rate for up to 5 s, before each rate group",
         plan.runs.len(),
         args.config.display(),
         state_payload_bytes()
@@ -156,7 +156,7 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
     })?;
     bar.finish_and_clear();
     println!(
-        "(ns; misses by cause: plant woke late, state late, compute overrun, control late, no control; the ratio is rt / (paced iceoryx2 floor + compute))"
+        "(ns; misses by cause: plant woke late, state late, compute overrun, control late, no control; the ratio is rt / (paced run-path floor + compute), flagged BELOW THE FLOOR under 0.9 at p50)"
     );
     print!("{}", format_table(&groups));
     write_sweep(args, &groups, duration_s, &host)?;
@@ -187,7 +187,7 @@ fn write_sweep(
             "duration_s": duration_s,
             "floor_payload_bytes": state_payload_bytes(),
             "floor_max_age_s": FLOOR_MAX_AGE_S,
-            "overhead": "round_trip / (iceoryx2 floor paced at the same rate + compute), at p50 and p99",
+            "overhead": "round_trip / (the runs' path paced at the same rate and waiting as they wait, with nothing computed, + compute), at p50 and p99",
             "host": host,
             "groups": groups,
         }),

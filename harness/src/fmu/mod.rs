@@ -17,10 +17,9 @@ mod plant;
 
 use std::path::PathBuf;
 
-pub use describe::{FmiVersion, Fmu, FmuDescription, VarInfo, VarType};
-pub use instance::{Failure, FmuInstance, StepCode};
-pub use linearize::{Linearization, linearize};
-pub use mapping::{FmuMapping, ParamValue};
+pub use describe::Fmu;
+pub use linearize::linearize;
+pub use mapping::FmuMapping;
 pub use plant::{FmuPlant, StepFailure};
 
 /// Why an FMU cannot be used as configured: bad input, reported before any

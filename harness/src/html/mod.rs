@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-pub use data::{DataError, DirKind, RunDir, dir_kind};
+pub use data::{DirKind, RunDir, dir_kind};
 pub use sweep_page::write_check_json;
 
 /// The page's file name inside a directory.

@@ -179,7 +179,7 @@ fn config_html(run: &RunDir) -> String {
     o + "</div>"
 }
 
-/// The paced iceoryx2 floor of the bench group this run belongs to, if any.
+/// The paced run-path floor of the bench group this run belongs to, if any.
 pub fn bench_floor(dir: &Path) -> Option<Value> {
     let bench = json_in(dir.parent()?, "bench.json").ok()??;
     let name = dir.file_name()?.to_string_lossy().into_owned();
@@ -196,7 +196,7 @@ pub fn bench_floor(dir: &Path) -> Option<Value> {
 fn latency_html(run: &RunDir) -> String {
     let mut o = String::from("<div class=\"figs\">");
     let floor = bench_floor(&run.path)
-        .map(|f| vec![("iceoryx2 floor (paced)".to_string(), summary_points(&f))])
+        .map(|f| vec![("run-path floor (paced)".to_string(), summary_points(&f))])
         .unwrap_or_default();
     let groups: [(&str, &[&str], bool); 4] = [
         ("round trip", &["round_trip"], true),
@@ -231,7 +231,7 @@ fn latency_html(run: &RunDir) -> String {
     o += "</div>";
     if floor.is_empty() {
         o += &note(
-            "No bench floor for this run (a `mannhil bench` row directory shows its group's paced iceoryx2 floor dashed).",
+            "No bench floor for this run (a `mannhil bench` row directory shows its group's paced run-path floor dashed).",
         );
     }
     o

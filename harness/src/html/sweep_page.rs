@@ -67,7 +67,7 @@ fn group_html(g: &Value, base: &Path) -> String {
         .collect();
     let mut refs = Vec::new();
     for (key, name) in [
-        ("paced", "floor iceoryx2 paced"),
+        ("paced", "floor run path paced"),
         ("iceoryx2", "floor iceoryx2"),
         ("udp", "floor udp"),
     ] {

@@ -39,11 +39,6 @@ impl Summary {
             missing,
         }
     }
-
-    /// The IQR, `q75 − q25`.
-    pub fn iqr(&self) -> f64 {
-        self.q75 - self.q25
-    }
 }
 
 /// The `q`-quantile of sorted `values` by linear interpolation (NaN if empty).

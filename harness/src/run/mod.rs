@@ -16,6 +16,8 @@ mod controller_loop;
 mod directory;
 mod error;
 mod latency;
+#[cfg(test)]
+mod lockstep_equivalence;
 mod mcap_out;
 mod monitor;
 mod orchestrator;
