@@ -4,8 +4,8 @@
 //! sleeps until `spin` before each tick and spins to it, the controller side
 //! sleeps until `spin` before the next tick it expects and then polls), the
 //! same cores, with no plant step and no controller compute between them.
-//! A run's round trip can only be this plus the compute; the bench divides
-//! by it.
+//! A run's round trip is this (both one-way legs) plus its compute; the
+//! bench divides by the sum.
 
 use std::sync::{Arc, Barrier};
 use std::thread;
@@ -27,9 +27,12 @@ fn setup(what: &str) -> impl FnOnce(anyhow::Error) -> FloorError + '_ {
     move |e| FloorError::Iceoryx2(format!("{what}: {e:#}"))
 }
 
-/// Round trips, ns, from the state's publication to the control's receipt
-/// on the plant side, one every `cfg.period_ns` (which must be > 0), the
-/// waits sleeping until `spin_ns` before each tick.
+/// The transport's share of a run's round trip, ns: from the state's
+/// publication to the control's receipt on the plant side, less the echo's
+/// turnaround timed as a run times its compute (state received → control
+/// published), since a run's ratio adds its compute to this floor. One every
+/// `cfg.period_ns` (which must be > 0), the waits sleeping until `spin_ns`
+/// before each tick.
 pub fn run_path_ping_pong(cfg: &FloorConfig, spin_ns: u64) -> Result<Histogram<u64>, FloorError> {
     let run_id = RunId::generate();
     let ready = Arc::new(Barrier::new(2));
@@ -81,7 +84,7 @@ fn ping(
                 m.m = 1;
             })
             .map_err(|e| setup("publish state")(e.into()))?;
-        let received = loop {
+        let (received, turnaround) = loop {
             let got = endpoint
                 .try_receive_control()
                 .map_err(|e| setup("receive control")(e.into()))?;
@@ -89,7 +92,7 @@ fn ping(
             if let Some((_, c)) = got
                 && c.state_seq == published.seq
             {
-                break now;
+                break (now, c.control_publish_ns.saturating_sub(c.state_receive_ns));
             }
             if now - published.publish_ns > REPLY_TIMEOUT_NS {
                 return Err(FloorError::Timeout(round));
@@ -97,7 +100,8 @@ fn ping(
             core::hint::spin_loop();
         };
         if round >= cfg.warmup {
-            hist.saturating_record((received - published.publish_ns).max(1));
+            let both_ways = (received - published.publish_ns).saturating_sub(turnaround);
+            hist.saturating_record(both_ways.max(1));
         }
     }
     Ok(hist)
@@ -163,7 +167,7 @@ mod tests {
         let hist = run_path_ping_pong(&cfg, cfg.period_ns).unwrap();
         assert_eq!(hist.len(), cfg.iterations as u64, "one round trip per tick");
         println!(
-            "run-path floor at 1 kHz, round trip ns: p50 {} p99 {} p99.9 {} max {}",
+            "run-path floor at 1 kHz, both one-way legs ns: p50 {} p99 {} p99.9 {} max {}",
             hist.value_at_quantile(0.5),
             hist.value_at_quantile(0.99),
             hist.value_at_quantile(0.999),

@@ -42,7 +42,8 @@ pub struct FloorPair {
     pub iceoryx2: FloorRow,
     /// The runs' own path paced at their rate and waiting as they wait (the
     /// step services, `StateMsg`/`ControlMsg` under a `StepHeader`, sleep
-    /// until `spin_ns` before each tick, then spin), over a comparable
+    /// until `spin_ns` before each tick, then spin): its round trips less
+    /// the echo's turnaround, i.e. both one-way legs, over a comparable
     /// stretch of time: the floor the ratios divide by, because a run meets
     /// the host's stalls at the same rate per round trip.
     pub paced: FloorRow,
