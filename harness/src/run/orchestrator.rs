@@ -147,6 +147,9 @@ fn time_limit(config: &ScenarioConfig) -> Duration {
 
 /// Runs the two processes to the end and merges their results.
 pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
+    // The parent's own node (the recording) would otherwise note on stdout
+    // that iceoryx2 found no config file.
+    iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     let run_id = RunId::generate();
     let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let recording = request
