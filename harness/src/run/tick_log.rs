@@ -5,10 +5,14 @@
 
 use std::io::Write;
 
+use iceoryx2::prelude::ZeroCopySend;
+
 use super::monitor::MissEvent;
 
 /// One tick as the controller handled it; ns, saturated at `u32::MAX`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+/// Fixed layout: it travels as is inside the recording's `TickRecord`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[repr(C)]
 pub struct TickTiming {
     /// Tick number.
     pub tick: u64,

@@ -79,11 +79,8 @@ pub struct TickRecord {
     pub u: [f64; MAX_INPUT],
     /// Step: its adaptive part.
     pub u_ad: [f64; MAX_INPUT],
-    /// Step: compute, step total, mem read, forward, mem write, NN grad,
-    /// wait gap, probe, signals (ns, saturated), as [`TickTiming`] orders them.
-    pub timing: [u32; 9],
-    /// Padding, zero.
-    pub _pad: u32,
+    /// Step: its timing row (`round_trip` 0: it becomes known a tick later).
+    pub timing: TickTiming,
     /// Miss: lateness, wake lateness, state delivery, compute, max gap (ns).
     pub miss: [u64; 5],
 }
@@ -91,46 +88,16 @@ pub struct TickRecord {
 impl TickRecord {
     /// A step's timing row as `ticks.csv` holds it (round trip unknown yet).
     pub fn timing_row(&self) -> TickTiming {
-        let [
-            compute,
-            step_total,
-            mem_read,
-            forward,
-            mem_write,
-            nn_grad,
-            wait_gap,
-            probe,
-            signals,
-        ] = self.timing;
         TickTiming {
-            tick: self.tick,
             round_trip: 0,
-            compute,
-            step_total,
-            mem_read,
-            forward,
-            mem_write,
-            nn_grad,
-            wait_gap,
-            probe,
-            signals,
+            ..self.timing
         }
     }
 
-    /// Stores a timing row (all but the round trip).
+    /// Stores a timing row.
     pub fn set_timing(&mut self, t: &TickTiming) {
         self.tick = t.tick;
-        self.timing = [
-            t.compute,
-            t.step_total,
-            t.mem_read,
-            t.forward,
-            t.mem_write,
-            t.nn_grad,
-            t.wait_gap,
-            t.probe,
-            t.signals,
-        ];
+        self.timing = *t;
     }
 
     /// Stores a settled miss.
