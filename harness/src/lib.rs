@@ -22,6 +22,5 @@ pub(crate) mod record;
 pub mod run;
 pub(crate) mod run_path_floor;
 pub mod scenario;
-pub(crate) mod signals;
 
-pub use mannhil_sdk::{clock, realtime, transport};
+pub use mannhil_sdk::{clock, realtime, signals, transport};

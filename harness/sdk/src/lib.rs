@@ -5,7 +5,10 @@
 //!   per-run iceoryx2 service names, the Hello/HelloAck handshake and the two
 //!   endpoints ([`transport::PlantEndpoint`], [`transport::ControllerEndpoint`]);
 //! - [`clock`]: `CLOCK_MONOTONIC` nanoseconds and the sleep-then-spin wait;
-//! - [`realtime`]: pinning to a core and asking for SCHED_FIFO / `mlockall`.
+//! - [`realtime`]: pinning to a core and asking for SCHED_FIFO / `mlockall`;
+//! - [`plant`]: a plant in a few lines — implement [`plant::Simulator`] and
+//!   run it with [`plant::PlantRunner`], which speaks the whole protocol;
+//! - [`signals`]: SIGINT / SIGTERM / SIGHUP as a stop flag.
 //!
 //! The protocol is specified in `docs/protocol.md`; `examples/rust_plant.rs`
 //! is a complete plant built on this crate.
@@ -18,5 +21,7 @@
 //! ```
 
 pub mod clock;
+pub mod plant;
 pub mod realtime;
+pub mod signals;
 pub mod transport;

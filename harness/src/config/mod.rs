@@ -177,6 +177,34 @@ impl ScenarioConfig {
         (spin_us * 1e3) as u64
     }
 
+    /// What the built-in plant of this config says it is, e.g.
+    /// `mannhil-b747 example=1 substeps=10`.
+    pub fn plant_id(&self) -> String {
+        let p = &self.plant;
+        match p.model {
+            PlantModel::Fmu => {
+                let file = p.fmu.as_ref().and_then(|f| f.file_name());
+                format!("mannhil-fmu {}", file.map_or("?".into(), |f| f.to_string_lossy()))
+            }
+            model => format!(
+                "mannhil-{} example={} substeps={}",
+                serde_plain_name(model),
+                p.example,
+                p.substeps
+            ),
+        }
+    }
+
+    /// The id the controller requires of the plant's offer: the config's
+    /// `plant.id`, else (for a built-in plant) the built-in's own.
+    pub fn expected_plant_id(&self) -> Option<String> {
+        match (&self.plant.id, self.plant.model) {
+            (Some(id), _) => Some(id.clone()),
+            (None, PlantModel::External) => None,
+            (None, _) => Some(self.plant_id()),
+        }
+    }
+
     /// The number of ticks in a run: `round(duration_s · rate_hz)`.
     pub fn steps(&self) -> u64 {
         (self.run.duration_s * self.run.rate_hz).round() as u64
@@ -255,5 +283,15 @@ mod tests {
             seen += 1;
         }
         assert!(seen > 0);
+    }
+}
+
+/// A plant model's name as the config spells it.
+fn serde_plain_name(model: PlantModel) -> &'static str {
+    match model {
+        PlantModel::B747 => "b747",
+        PlantModel::Linear => "linear",
+        PlantModel::External => "external",
+        PlantModel::Fmu => "fmu",
     }
 }

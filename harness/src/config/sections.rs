@@ -44,6 +44,12 @@ pub struct PlantSection {
     pub fmu: Option<PathBuf>,
     /// Which FMU variables are `x`, `u`, `s`, `f`, only with `model = "fmu"`.
     pub mapping: Option<crate::fmu::FmuMapping>,
+    /// What the plant must say it is in its offer (`Hello.plant_id`); an
+    /// external plant with another id is refused. Absent: any id.
+    pub id: Option<String>,
+    /// The external plant's command line: `mannhil run` and `mannhil check`
+    /// start it themselves (as `--plant-cmd` does); implies `model = "external"`.
+    pub cmd: Option<String>,
 }
 
 impl Default for PlantSection {
@@ -59,6 +65,8 @@ impl Default for PlantSection {
             output_index: 1,
             fmu: None,
             mapping: None,
+            id: None,
+            cmd: None,
         }
     }
 }
@@ -150,6 +158,10 @@ pub struct ControllerSection {
     pub seed: u64,
     /// Initial weights in the docs/model.md §2 JSON schema, replacing the seeded ones.
     pub init_weights: Option<PathBuf>,
+    /// The controller integrates the tracking error `e_I` (state 0 of the
+    /// model) itself from the plant's tracked output; the plant sends the
+    /// other states only (docs/protocol.md §4).
+    pub integrate_error: bool,
 }
 
 impl Default for ControllerSection {
@@ -174,6 +186,7 @@ impl Default for ControllerSection {
             u_max: p.u_max,
             seed: 0,
             init_weights: None,
+            integrate_error: false,
         }
     }
 }

@@ -19,7 +19,9 @@ use super::monitor::{DeadlineMonitor, TickTimes};
 use super::receiver::{Received, StateReceiver};
 use super::recorder::{Progress, Recorder, StepObserver, StepRecord};
 use super::results::{ControllerResult, Ending, ProcessInfo};
-use super::setup::{check_hello, enter_child, hello_for};
+use super::plant_view::PlantView;
+use super::offer::{InputClamp, PlantOffer};
+use super::setup::{Expected, check_hello, enter_child};
 use super::signals::SignalRecorder;
 use super::stepper::{StepTimes, timed_step};
 use super::tick_log::{TickTiming, sat32};
@@ -30,7 +32,7 @@ use crate::config::ScenarioConfig;
 use crate::output::write_json;
 use crate::record::MetricsAccumulator;
 use crate::scenario::Scenario;
-use crate::transport::wire::{FLAG_END, HelloAck, MAX_STATE};
+use crate::transport::wire::{EndCode, FLAG_END, HelloAck, MAX_STATE};
 use crate::transport::{ControllerEndpoint, RunId};
 
 /// Runs the controller side of run `run_id`, writing `metrics.json`,
@@ -51,6 +53,7 @@ pub fn run_controller(
         Ok((mut endpoint, mut run)) => {
             let progress = progress.then(|| Progress::new(run.timing.steps, 1_000));
             let outcome = run.run(&mut endpoint, stop, progress);
+            send_end(&mut endpoint, &outcome);
             let clock = calibrate_clock_cost();
             let mut result = run.finish(outcome, clock);
             if let Err(e) = run.write_files(out) {
@@ -73,7 +76,8 @@ fn start(
 ) -> Result<(ControllerEndpoint, ControllerLoop), LoopError> {
     let (timing, setup) = enter_child(config, config.run.controller_core, process)?;
     let scenario = Scenario::build_for_controller(config).map_err(LoopError::setup)?;
-    let (n, m) = (scenario.plant.model().n(), scenario.plant.model().m());
+    let view = plant_view(config, &scenario);
+    let m = scenario.plant.model().m();
     let endpoint = ControllerEndpoint::builder(run_id)
         .wait(setup.wait_mode)
         .open_or_create()
@@ -83,11 +87,19 @@ fn start(
         .wait_hello(timing.startup_timeout.duration())?
         .ok_or_else(|| {
             LoopError::setup(anyhow::anyhow!(
-                "no plant offered run {run_id} within {} ms (run.startup_timeout_s)",
+                "no plant offered run {run_id} within {} ms (run.startup_timeout_s); \
+                 a plant built for an older protocol cannot open these services (docs/protocol.md)",
                 timing.startup_timeout.ms()
             ))
         })?;
-    if let Err(mismatch) = check_hello(&hello, &hello_for(&timing, run_id, n as u32, m as u32)) {
+    let expected = Expected {
+        run_id,
+        n: view.plant_outputs() as u32,
+        m: m as u32,
+        timing,
+        plant_id: config.expected_plant_id(),
+    };
+    if let Err(mismatch) = check_hello(&hello, &expected) {
         endpoint.send_hello_ack(&HelloAck::reject(&mismatch.to_string()))?;
         return Err(LoopError::Protocol {
             peer: Peer::Plant,
@@ -95,7 +107,7 @@ fn start(
             detail: format!("refused the plant: {mismatch}"),
         });
     }
-    endpoint.send_hello_ack(&HelloAck::accept())?;
+    endpoint.send_hello_ack(&expected.accept())?;
     let signals = SignalRecorder::new(config, &scenario.controller).map_err(LoopError::Setup)?;
     let stream = config
         .run
@@ -104,8 +116,52 @@ fn start(
         .transpose()
         .map_err(LoopError::Setup)?;
     let mut run = ControllerLoop::new(timing, scenario, config.plant.output_index, signals);
+    run.receiver.expect(view.plant_outputs(), m, hello.n_extra);
+    run.offer = PlantOffer::of(&hello);
+    run.clamp = run.offer.clamp();
+    run.view = view;
     run.stream = stream;
     Ok((endpoint, run))
+}
+
+/// How the run ended by the plant's END state: complete only with every
+/// tick run; the plant's own failure keeps its code and words.
+fn plant_end(r: &Received, steps: u64) -> Result<Ending, LoopError> {
+    match EndCode::from_wire(r.msg.end_code) {
+        Some(EndCode::Complete | EndCode::None) if r.hdr.tick >= steps => Ok(Ending::Complete),
+        Some(EndCode::Complete | EndCode::None | EndCode::Interrupted) => Ok(Ending::Interrupted),
+        code => Err(LoopError::PlantEnded {
+            code: code.unwrap_or(EndCode::Failed),
+            tick: r.hdr.tick,
+            text: r.msg.end_text_str().to_owned(),
+        }),
+    }
+}
+
+/// Tells a plant that still listens why the controller stops (best effort:
+/// the plant may be gone, which is why the run ends).
+fn send_end(endpoint: &mut ControllerEndpoint, outcome: &Result<Ending, LoopError>) {
+    let (code, text) = match outcome {
+        Ok(Ending::Interrupted) => (EndCode::Interrupted, crate::signals::interrupted()),
+        Err(e @ (LoopError::Protocol { .. } | LoopError::NonFinite { .. })) => {
+            (EndCode::ProtocolViolation, e.to_string())
+        }
+        _ => return,
+    };
+    let _ = endpoint.publish_control(|h, c| {
+        h.flags = FLAG_END;
+        c.set_end(code, &text);
+    });
+}
+
+/// How the controller reads the plant's states under `config`.
+fn plant_view(config: &ScenarioConfig, scenario: &Scenario) -> PlantView {
+    let n = scenario.plant.model().n();
+    let e_i0 = config
+        .controller
+        .integrate_error
+        .then(|| config.plant.x0.as_ref().map_or(0.0, |x0| x0[0]));
+    PlantView::new(scenario.command.clone(), n, config.plant.output_index, e_i0)
 }
 
 /// The controller's loop state between two states.
@@ -113,6 +169,9 @@ struct ControllerLoop {
     timing: RunTiming,
     controller: Controller,
     receiver: StateReceiver,
+    view: PlantView,
+    offer: PlantOffer,
+    clamp: InputClamp,
     accounts: TickAccounts,
     recorder: Recorder,
     stream: Option<TickStream>,
@@ -138,6 +197,9 @@ impl ControllerLoop {
             timing,
             controller: scenario.controller,
             receiver: StateReceiver::new(timing, n, m),
+            view: PlantView::new(scenario.command.clone(), n, output_index, None),
+            offer: PlantOffer::default(),
+            clamp: InputClamp::default(),
             accounts: TickAccounts::new(
                 DeadlineMonitor::new(timing.deadline.0, timing.stall.0).with_miss_log(MISS_BATCH),
             ),
@@ -165,12 +227,17 @@ impl ControllerLoop {
         let mut x_ref = [0.0; MAX_STATE];
         loop {
             let step_end = (self.previous.end_ns, self.previous.end_cpu_ns);
-            let Some(r) = self
+            let Some(mut r) = self
                 .receiver
                 .receive(endpoint, step_end, self.steps, stop)?
             else {
                 return Ok(Ending::Interrupted);
             };
+            if !r.hdr.is_end() {
+                let mut x = [0.0; MAX_STATE];
+                r.s = self.view.resolve(&r.msg, &mut x);
+                r.msg.x = x;
+            }
             if self.first_ns == 0 {
                 self.first_ns = r.received_ns;
             }
@@ -187,17 +254,13 @@ impl ControllerLoop {
                     stream.misses(&mut self.accounts, usize::MAX);
                     stream.settled(self.accounts.misses());
                 }
-                let complete = r.hdr.tick >= self.timing.steps;
-                return Ok(if complete {
-                    Ending::Complete
-                } else {
-                    Ending::Interrupted
-                });
+                return plant_end(&r, self.timing.steps);
             }
             let times = timed_step(
                 &mut self.controller,
                 endpoint,
                 &r,
+                &self.clamp,
                 &self.previous,
                 &mut x_ref,
             )?;
@@ -213,7 +276,14 @@ impl ControllerLoop {
             self.previous = times;
             self.steps += 1;
             if self.recorder.diverged {
-                endpoint.publish_control(|h, _| h.flags = FLAG_END)?;
+                let text = format!(
+                    "the closed loop diverged at tick {} (docs/model.md §3)",
+                    r.hdr.tick
+                );
+                endpoint.publish_control(|h, c| {
+                    h.flags = FLAG_END;
+                    c.set_end(EndCode::Diverged, &text);
+                })?;
                 return Ok(Ending::Diverged);
             }
             if let Some(p) = progress.as_mut() {

@@ -4,6 +4,7 @@
 use std::fmt;
 
 use super::results::Ending;
+use crate::transport::wire::EndCode;
 use crate::transport::{ReceiveError, SendError};
 
 /// The other process of a run.
@@ -71,6 +72,16 @@ pub enum LoopError {
         /// The value.
         value: f64,
     },
+    /// The plant ended the run before its last tick with a failure code.
+    #[error("the plant ended the run at tick {tick}: {}: {text}", code.name())]
+    PlantEnded {
+        /// Its END code.
+        code: EndCode,
+        /// The tick of its END.
+        tick: u64,
+        /// Its reason in words.
+        text: String,
+    },
     /// Sending failed.
     #[error("sending failed: {0}")]
     Send(#[from] SendError),
@@ -90,6 +101,12 @@ impl LoopError {
             LoopError::PeerHung { .. } => Ending::PeerHung,
             LoopError::Protocol { .. } => Ending::ProtocolViolation,
             LoopError::NonFinite { .. } => Ending::NonFinite,
+            LoopError::PlantEnded { code, .. } => match code {
+                EndCode::ProtocolViolation => Ending::ProtocolViolation,
+                EndCode::PeerGone => Ending::PeerLost,
+                EndCode::Diverged => Ending::Diverged,
+                _ => Ending::PlantFailed,
+            },
             LoopError::Receive(ReceiveError::ProtocolVersion { .. }) => Ending::ProtocolViolation,
             LoopError::Send(_) | LoopError::Receive(_) => Ending::TransportFailed,
             LoopError::Setup(_) => Ending::SetupFailed,

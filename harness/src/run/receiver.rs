@@ -34,6 +34,10 @@ pub struct Received {
     pub wait_gap_ns: u64,
     /// How its sequence number continued the previous one.
     pub class: SeqClass,
+    /// The command `s(t_k)` for it (the controller's; set after receipt).
+    pub s: f64,
+    /// States lost in the ring so far (gaps in `seq`).
+    pub states_lost: u64,
 }
 
 /// Receives the states of one run.
@@ -41,6 +45,7 @@ pub struct StateReceiver {
     timing: RunTiming,
     seq: SeqTracker,
     dims: (usize, usize),
+    n_extra: usize,
     next_tick_ns: Option<u64>,
     /// The longest pause seen in any wait, ns.
     pub max_gap_ns: u64,
@@ -58,11 +63,19 @@ impl StateReceiver {
             timing,
             seq: SeqTracker::new(),
             dims: (n, m),
+            n_extra: 0,
             next_tick_ns: None,
             max_gap_ns: 0,
             stalls: 0,
             pauses: Pauses::new(timing.stall.0),
         }
+    }
+
+    /// From now on expects states of `n` outputs, `m` inputs and `n_extra`
+    /// extra signals (the handshake's).
+    pub fn expect(&mut self, n: usize, m: usize, n_extra: u32) {
+        self.dims = (n, m);
+        self.n_extra = (n_extra as usize).min(crate::transport::wire::MAX_EXTRA);
     }
 
     /// The sequence counts so far.
@@ -217,6 +230,8 @@ impl StateReceiver {
             received_cpu_ns,
             wait_gap_ns,
             class,
+            s: 0.0,
+            states_lost: self.seq.counts().lost,
         })
     }
 
@@ -237,12 +252,15 @@ impl StateReceiver {
             field,
             value,
         };
-        if let Some(i) = msg.x[..n].iter().position(|v| !v.is_finite()) {
-            return Err(non_finite(format!("x[{i}]"), msg.x[i]));
-        }
-        for (name, value) in [("s", msg.s), ("t", msg.t)] {
-            if !value.is_finite() {
-                return Err(non_finite(name.to_string(), value));
+        let arrays: [(&str, &[f64]); 4] = [
+            ("t", core::slice::from_ref(&msg.t)),
+            ("x", &msg.x[..n]),
+            ("u_applied", &msg.u_applied[..m]),
+            ("extra", &msg.extra[..self.n_extra]),
+        ];
+        for (name, values) in arrays {
+            if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+                return Err(non_finite(format!("{name}[{i}]"), values[i]));
             }
         }
         Ok(())

@@ -6,7 +6,9 @@ use anyhow::Context;
 use super::timing::RunTiming;
 use crate::config::{ClockMode, ScenarioConfig, WaitMode as ConfigWait};
 use crate::realtime::{Granted, pin_to_core, request_realtime};
-use crate::transport::wire::{CLOCK_LOCKSTEP, CLOCK_REALTIME, Hello, PROTOCOL_VERSION};
+use crate::transport::wire::{
+    CLOCK_ANY, CLOCK_LOCKSTEP, CLOCK_REALTIME, Hello, HelloAck, ICEORYX2_VERSION, PROTOCOL_VERSION,
+};
 use crate::transport::{RunId, WaitMode, cleanup_dead_nodes};
 
 /// A child process, pinned and (if asked) real-time.
@@ -64,19 +66,38 @@ pub fn clock_code(mode: ClockMode) -> u32 {
     }
 }
 
-/// The handshake offer a plant with `n` states and `m` inputs makes for this run.
-pub fn hello_for(timing: &RunTiming, run_id: RunId, n: u32, m: u32) -> Hello {
-    let mut hello = Hello {
-        protocol_version: PROTOCOL_VERSION,
-        n,
-        m,
-        clock_mode: clock_code(timing.clock),
-        rate_hz: timing.rate_hz,
-        run_id: run_id.0,
-        ..Hello::default()
-    };
-    hello.set_iceoryx2_version();
-    hello
+/// What the controller expects of a plant's offer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Expected {
+    /// The run.
+    pub run_id: RunId,
+    /// Outputs per state.
+    pub n: u32,
+    /// Inputs.
+    pub m: u32,
+    /// The run's timing (clock and rate).
+    pub timing: RunTiming,
+    /// The config's `plant.id`, when set.
+    pub plant_id: Option<String>,
+}
+
+impl Expected {
+    /// The acceptance carrying the run's parameters.
+    pub fn accept(&self) -> HelloAck {
+        let t = &self.timing;
+        HelloAck {
+            accepted: 1,
+            clock_mode: clock_code(t.clock),
+            rate_hz: t.rate_hz,
+            period_ns: t.period.0,
+            deadline_ns: t.deadline.0,
+            steps: t.steps,
+            peer_timeout_ns: t.peer_timeout.0,
+            n: self.n,
+            m: self.m,
+            ..HelloAck::default()
+        }
+    }
 }
 
 /// A plant's offer that does not match the controller's run.
@@ -91,54 +112,54 @@ pub struct HelloMismatch {
     pub controller: String,
 }
 
-/// Checks a plant's offer against the controller's; the error names the
-/// field and both values.
-pub fn check_hello(hello: &Hello, expected: &Hello) -> Result<(), HelloMismatch> {
-    if let Err(e) = hello.check() {
-        return Err(HelloMismatch {
-            field: e.field,
-            plant: e.to_string(),
-            controller: "a valid offer".to_string(),
-        });
+/// Checks a plant's offer against the run; the error names the field and
+/// both values. A plant may leave the clock (`CLOCK_ANY`) and the rate (0)
+/// to the controller.
+pub fn check_hello(hello: &Hello, expected: &Expected) -> Result<(), HelloMismatch> {
+    let mismatch = |field, plant: String, controller: String| HelloMismatch {
+        field,
+        plant,
+        controller,
+    };
+    if hello.iceoryx2_version_str() != ICEORYX2_VERSION {
+        let plant = format!("{:?}", hello.iceoryx2_version_str());
+        return Err(mismatch("iceoryx2_version", plant, format!("{ICEORYX2_VERSION:?}")));
     }
-    let fields: [(&'static str, String, String); 7] = [
-        (
-            "iceoryx2_version",
-            format!("{:?}", hello.iceoryx2_version_str()),
-            format!("{:?}", expected.iceoryx2_version_str()),
-        ),
-        (
-            "protocol_version",
-            hello.protocol_version.to_string(),
-            expected.protocol_version.to_string(),
-        ),
+    if hello.protocol_version != PROTOCOL_VERSION {
+        let (plant, ours) = (hello.protocol_version.to_string(), PROTOCOL_VERSION.to_string());
+        return Err(mismatch("protocol_version", plant, ours));
+    }
+    if let Err(e) = hello.check() {
+        return Err(mismatch(e.field, e.to_string(), "a valid offer".to_string()));
+    }
+    let t = &expected.timing;
+    let clock = clock_code(t.clock);
+    let rate_ok = hello.rate_hz == 0.0 || hello.rate_hz == t.rate_hz;
+    let checks: [(&'static str, bool, String, String); 6] = [
         (
             "run_id",
+            hello.run_id == expected.run_id.0,
             format!("{:x}", hello.run_id),
-            format!("{:x}", expected.run_id),
+            format!("{:x}", expected.run_id.0),
         ),
-        ("n", hello.n.to_string(), expected.n.to_string()),
-        ("m", hello.m.to_string(), expected.m.to_string()),
+        ("n", hello.n == expected.n, hello.n.to_string(), expected.n.to_string()),
+        ("m", hello.m == expected.m, hello.m.to_string(), expected.m.to_string()),
         (
             "clock_mode",
+            hello.clock_mode == CLOCK_ANY || hello.clock_mode == clock,
             hello.clock_mode.to_string(),
-            expected.clock_mode.to_string(),
+            clock.to_string(),
         ),
+        ("rate_hz", rate_ok, hello.rate_hz.to_string(), t.rate_hz.to_string()),
         (
-            "rate_hz",
-            hello.rate_hz.to_string(),
-            expected.rate_hz.to_string(),
+            "plant_id",
+            expected.plant_id.as_deref().is_none_or(|id| id == hello.plant_id_str()),
+            format!("{:?}", hello.plant_id_str()),
+            format!("{:?} (plant.id)", expected.plant_id.as_deref().unwrap_or("")),
         ),
     ];
-    match fields
-        .into_iter()
-        .find(|(_, plant, controller)| plant != controller)
-    {
+    match checks.into_iter().find(|(_, ok, _, _)| !ok) {
         None => Ok(()),
-        Some((field, plant, controller)) => Err(HelloMismatch {
-            field,
-            plant,
-            controller,
-        }),
+        Some((field, _, plant, controller)) => Err(mismatch(field, plant, controller)),
     }
 }

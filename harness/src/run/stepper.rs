@@ -7,6 +7,7 @@ use controller::{AdaptiveControl, Controller};
 
 use super::error::LoopError;
 use super::latency::Row;
+use super::offer::InputClamp;
 use super::receiver::Received;
 use crate::clock::{now_ns, thread_cpu_ns};
 use crate::transport::ControllerEndpoint;
@@ -63,19 +64,21 @@ impl StepTimes {
 }
 
 /// Runs one step for the state in `r` and publishes `u_k` as soon as it is
-/// ready, carrying the previous step's part timings; `x_ref` receives the
+/// ready (clamped to the plant's input limits), carrying the previous
+/// step's part timings; `x_ref` receives the
 /// reference state at the start of the tick.
 pub fn timed_step(
     controller: &mut Controller,
     endpoint: &mut ControllerEndpoint,
     r: &Received,
+    clamp: &InputClamp,
     previous: &StepTimes,
     x_ref: &mut [f64; MAX_STATE],
 ) -> Result<StepTimes, LoopError> {
     let (n, m) = (controller.n(), controller.m());
     x_ref[..n].copy_from_slice(controller.x_ref());
     let t0 = now_ns();
-    controller.observe(&r.msg.x[..n], r.msg.s);
+    controller.observe(&r.msg.x[..n], r.s);
     let t1 = now_ns();
     controller.memory_read();
     let t2 = now_ns();
@@ -93,7 +96,11 @@ pub fn timed_step(
         c.prev_nn_grad_ns = previous.nn_grad;
         c.n = n as u32;
         c.m = m as u32;
-        c.u[..m].copy_from_slice(u);
+        c.s = r.s;
+        c.states_lost = r.states_lost;
+        for (i, (wire, &u)) in c.u[..m].iter_mut().zip(u).enumerate() {
+            *wire = clamp.apply(i, u);
+        }
         c.u_ad[..m].copy_from_slice(u_ad);
         c.x_ref[..n].copy_from_slice(&x_ref[..n]);
     })?;

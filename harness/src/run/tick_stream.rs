@@ -96,7 +96,7 @@ impl TickStream {
             rec.misses_total = misses_total;
             rec.set_timing(v.timing);
             rec.t = r.msg.t;
-            rec.s = r.msg.s;
+            rec.s = r.s;
             rec.f = r.msg.f[0];
             rec.x[..n].copy_from_slice(&r.msg.x[..n]);
             rec.x_ref[..n].copy_from_slice(v.x_ref);

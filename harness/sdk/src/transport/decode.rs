@@ -3,8 +3,9 @@
 //! message, the field, its value and what it must be.
 
 use super::wire::{
-    CLOCK_LOCKSTEP, CLOCK_REALTIME, ControlMsg, FLAG_END, Hello, HelloAck, MAX_INPUT, MAX_STATE,
-    PROTOCOL_VERSION, StateMsg, StepHeader,
+    CLOCK_ANY, CLOCK_LOCKSTEP, CLOCK_REALTIME, ControlMsg, EndCode, FLAG_END, HELLO_HAS_LIMITS,
+    HELLO_HAS_TRIM, Hello, HelloAck, MAX_EXTRA, MAX_INPUT, MAX_STATE, PROTOCOL_VERSION, StateMsg,
+    StepHeader,
 };
 
 /// Why a message was rejected.
@@ -145,25 +146,43 @@ impl StepHeader {
     }
 }
 
+fn end_code(message: &'static str, code: u32, text: &[u8]) -> Result<(), WireError> {
+    if EndCode::from_wire(code).is_none() {
+        return Err(reject(
+            message,
+            "end_code",
+            code,
+            format!("must be < {} (docs/protocol.md §2)", EndCode::ALL.len()),
+        ));
+    }
+    utf8(message, "end_text", text)
+}
+
+fn dims(message: &'static str, n: u32, m: u32) -> Result<(usize, usize), WireError> {
+    if n as usize > MAX_STATE || m as usize > MAX_INPUT {
+        return Err(reject(
+            message,
+            "n",
+            n,
+            format!("must be <= {MAX_STATE} (and m <= {MAX_INPUT})"),
+        ));
+    }
+    Ok((n as usize, m as usize))
+}
+
 impl StateMsg {
-    /// Checks a state of a plant with `n` states and `m` inputs.
-    pub fn check(&self, n: u32, m: u32) -> Result<(), WireError> {
+    /// Checks a state of a plant with `n` outputs, `m` inputs and `n_extra`
+    /// extra signals.
+    pub fn check(&self, n: u32, m: u32, n_extra: u32) -> Result<(), WireError> {
         const M: &str = "StateMsg";
         equal(M, "n", self.n.into(), n.into())?;
         equal(M, "m", self.m.into(), m.into())?;
-        let (n, m) = (self.n as usize, self.m as usize);
-        if n > MAX_STATE || m > MAX_INPUT {
-            return Err(reject(
-                M,
-                "n",
-                n,
-                format!("must be <= {MAX_STATE} (and m <= {MAX_INPUT})"),
-            ));
-        }
+        let (n, m) = dims(M, self.n, self.m)?;
         finite(M, "t", &[self.t])?;
-        finite(M, "s", &[self.s])?;
         finite(M, "x", &self.x[..n])?;
         finite(M, "f", &self.f[..m])?;
+        finite(M, "u_applied", &self.u_applied[..m])?;
+        finite(M, "extra", &self.extra[..(n_extra as usize).min(MAX_EXTRA)])?;
         if self.prev_status > 2 {
             return Err(reject(
                 M,
@@ -172,7 +191,7 @@ impl StateMsg {
                 "must be 0 (none), 1 (on time) or 2 (missed)",
             ));
         }
-        Ok(())
+        end_code(M, self.end_code, &self.end_text)
     }
 }
 
@@ -182,18 +201,12 @@ impl ControlMsg {
         const M: &str = "ControlMsg";
         equal(M, "n", self.n.into(), n.into())?;
         equal(M, "m", self.m.into(), m.into())?;
-        let (n, m) = (self.n as usize, self.m as usize);
-        if n > MAX_STATE || m > MAX_INPUT {
-            return Err(reject(
-                M,
-                "n",
-                n,
-                format!("must be <= {MAX_STATE} (and m <= {MAX_INPUT})"),
-            ));
-        }
+        let (n, m) = dims(M, self.n, self.m)?;
+        finite(M, "s", &[self.s])?;
         finite(M, "u", &self.u[..m])?;
         finite(M, "u_ad", &self.u_ad[..m])?;
-        finite(M, "x_ref", &self.x_ref[..n])
+        finite(M, "x_ref", &self.x_ref[..n])?;
+        end_code(M, self.end_code, &self.end_text)
     }
 }
 
@@ -212,18 +225,60 @@ impl Hello {
                 return Err(reject(M, field, value, format!("must be in 1..={max}")));
             }
         }
-        if self.clock_mode != CLOCK_LOCKSTEP && self.clock_mode != CLOCK_REALTIME {
+        if ![CLOCK_LOCKSTEP, CLOCK_REALTIME, CLOCK_ANY].contains(&self.clock_mode) {
             return Err(reject(
                 M,
                 "clock_mode",
                 self.clock_mode,
-                format!("must be {CLOCK_LOCKSTEP} (lockstep) or {CLOCK_REALTIME} (realtime)"),
+                format!(
+                    "must be {CLOCK_LOCKSTEP} (lockstep), {CLOCK_REALTIME} (realtime) or {CLOCK_ANY} (any)"
+                ),
             ));
         }
-        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
-            return Err(reject(M, "rate_hz", self.rate_hz, "must be finite and > 0"));
+        if !(self.rate_hz.is_finite() && self.rate_hz >= 0.0) {
+            return Err(reject(M, "rate_hz", self.rate_hz, "must be finite and >= 0 (0 = any)"));
         }
-        utf8(M, "iceoryx2_version", &self.iceoryx2_version)
+        utf8(M, "iceoryx2_version", &self.iceoryx2_version)?;
+        self.check_operating_point()?;
+        utf8(M, "plant_id", &self.plant_id)?;
+        self.check_extras()
+    }
+
+    fn check_operating_point(&self) -> Result<(), WireError> {
+        const M: &str = "Hello";
+        if self.flags & !(HELLO_HAS_LIMITS | HELLO_HAS_TRIM) != 0 {
+            return Err(reject(M, "flags", self.flags, "only bits 0 (limits) and 1 (trim) are defined"));
+        }
+        let m = self.m as usize;
+        finite(M, "u_trim", &self.u_trim[..m])?;
+        if self.flags & HELLO_HAS_LIMITS == 0 {
+            return Ok(());
+        }
+        finite(M, "u_min", &self.u_min[..m])?;
+        finite(M, "u_max", &self.u_max[..m])?;
+        match (0..m).find(|&i| self.u_min[i] >= self.u_max[i]) {
+            None => Ok(()),
+            Some(i) => Err(reject(
+                M,
+                "u_min",
+                format!("[{i}] {} (u_max[{i}] = {})", self.u_min[i], self.u_max[i]),
+                "must be below u_max",
+            )),
+        }
+    }
+
+    fn check_extras(&self) -> Result<(), WireError> {
+        const M: &str = "Hello";
+        if self.n_extra as usize > MAX_EXTRA {
+            return Err(reject(M, "n_extra", self.n_extra, format!("must be <= {MAX_EXTRA}")));
+        }
+        for i in 0..self.n_extra as usize {
+            utf8(M, "extra_names", &self.extra_names[i])?;
+            if self.extra_name(i).is_empty() {
+                return Err(reject(M, "extra_names", format!("[{i}] \"\""), "must not be empty"));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -234,6 +289,20 @@ impl HelloAck {
         if self.accepted > 1 {
             return Err(reject(M, "accepted", self.accepted, "must be 0 or 1"));
         }
-        utf8(M, "reason", &self.reason)
+        utf8(M, "reason", &self.reason)?;
+        if self.accepted == 0 {
+            return Ok(());
+        }
+        if self.clock_mode != CLOCK_LOCKSTEP && self.clock_mode != CLOCK_REALTIME {
+            return Err(reject(M, "clock_mode", self.clock_mode, "must be 0 or 1"));
+        }
+        if self.period_ns == 0 || self.deadline_ns == 0 {
+            return Err(reject(M, "period_ns", self.period_ns, "must be > 0 (and deadline_ns too)"));
+        }
+        let (n, m) = dims(M, self.n, self.m)?;
+        if n == 0 || m == 0 {
+            return Err(reject(M, "n", n, "must be >= 1 (and m too)"));
+        }
+        Ok(())
     }
 }

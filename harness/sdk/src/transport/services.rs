@@ -45,7 +45,16 @@ impl RunId {
         z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
         Self(z ^ (z >> 31))
     }
+
+    /// The id in [`RUN_ID_ENV`] (set by `mannhil run --plant-cmd` for the
+    /// plant it starts); `None` when unset or not hex.
+    pub fn from_env() -> Option<Self> {
+        std::env::var(RUN_ID_ENV).ok()?.parse().ok()
+    }
 }
+
+/// The environment variable that hands a spawned plant its run id.
+pub const RUN_ID_ENV: &str = "MANNHIL_RUN_ID";
 
 /// Rendered as 16 lower-case hex digits.
 impl fmt::Display for RunId {

@@ -18,22 +18,87 @@ use iceoryx2::prelude::ZeroCopySend;
 
 /// Capacity of every state-sized array (`x`, `x_ref`).
 pub const MAX_STATE: usize = 16;
-/// Capacity of every input-sized array (`u`, `u_ad`, `f`).
+/// Capacity of every input-sized array (`u`, `u_ad`, `f`, `u_applied`, limits).
 pub const MAX_INPUT: usize = 4;
+/// Capacity of the named extra signals a plant may send with each state.
+pub const MAX_EXTRA: usize = 8;
+/// Bytes of one extra signal's name in [`Hello::extra_names`] (UTF-8, NUL padded).
+pub const EXTRA_NAME_LEN: usize = 24;
+/// Bytes of [`Hello::plant_id`].
+pub const PLANT_ID_LEN: usize = 64;
+/// Bytes of the `end_text` of [`StateMsg`] and [`ControlMsg`].
+pub const END_TEXT_LEN: usize = 96;
 /// Version of this protocol; a peer with another version is rejected at the handshake.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 /// [`StepHeader::flags`] bit 0: the sender ends the run with this message.
 pub const FLAG_END: u32 = 1;
-/// [`Hello::clock_mode`] value of a lockstep run.
+/// [`Hello::clock_mode`] / [`HelloAck::clock_mode`] value of a lockstep run.
 pub const CLOCK_LOCKSTEP: u32 = 0;
-/// [`Hello::clock_mode`] value of a real-time run.
+/// [`Hello::clock_mode`] / [`HelloAck::clock_mode`] value of a real-time run.
 pub const CLOCK_REALTIME: u32 = 1;
+/// [`Hello::clock_mode`]: the plant runs in whichever mode the controller says.
+pub const CLOCK_ANY: u32 = 2;
+/// [`Hello::flags`] bit 0: `u_min` / `u_max` are the plant's input limits.
+pub const HELLO_HAS_LIMITS: u32 = 1;
+/// [`Hello::flags`] bit 1: `u_trim` is the plant's operating-point input.
+pub const HELLO_HAS_TRIM: u32 = 2;
 /// `StateMsg::prev_status`: no previous tick (the first state).
 pub const PREV_NONE: u32 = 0;
 /// `StateMsg::prev_status`: the previous tick's control arrived in time.
 pub const PREV_ON_TIME: u32 = 1;
 /// `StateMsg::prev_status`: the previous tick missed its deadline (the control was held).
 pub const PREV_MISSED: u32 = 2;
+
+/// Why a sender ends the run: the `end_code` of an END [`StateMsg`] or [`ControlMsg`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum EndCode {
+    /// Not an END message.
+    None = 0,
+    /// Every tick ran.
+    Complete = 1,
+    /// Stopped by a signal (Ctrl-C, SIGTERM) or by the user.
+    Interrupted = 2,
+    /// The closed loop left its envelope (state, input or adaptive term).
+    Diverged = 3,
+    /// The peer broke the protocol; `end_text` names the field.
+    ProtocolViolation = 4,
+    /// The sender's simulator or controller failed; `end_text` says how.
+    Failed = 5,
+    /// The peer stopped answering.
+    PeerGone = 6,
+}
+
+impl EndCode {
+    /// Every code, in wire order.
+    pub const ALL: [EndCode; 7] = [
+        EndCode::None,
+        EndCode::Complete,
+        EndCode::Interrupted,
+        EndCode::Diverged,
+        EndCode::ProtocolViolation,
+        EndCode::Failed,
+        EndCode::PeerGone,
+    ];
+
+    /// The code of wire value `v`, if defined.
+    pub fn from_wire(v: u32) -> Option<EndCode> {
+        EndCode::ALL.into_iter().find(|c| *c as u32 == v)
+    }
+
+    /// Its name in reports and docs.
+    pub fn name(self) -> &'static str {
+        match self {
+            EndCode::None => "none",
+            EndCode::Complete => "complete",
+            EndCode::Interrupted => "interrupted",
+            EndCode::Diverged => "diverged",
+            EndCode::ProtocolViolation => "protocol_violation",
+            EndCode::Failed => "failed",
+            EndCode::PeerGone => "peer_gone",
+        }
+    }
+}
 
 /// User header of every `state` and `control` sample (48 bytes).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
@@ -63,23 +128,33 @@ impl StepHeader {
     }
 }
 
-/// The plant's state at the start of a tick (232 bytes).
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+/// What the plant measured at the start of a tick (432 bytes).
+///
+/// The plant sends what a simulator knows: its outputs, the input it actually
+/// applied over the last period, and named extra signals. The command `s`
+/// and (where the config asks for it) the tracking-error integral are the
+/// controller's.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[type_name("mannhil::StateMsg")]
 #[repr(C)]
 pub struct StateMsg {
-    /// Simulation time in seconds.
+    /// Simulation time `t_k = k·h`, s.
     pub t: f64,
-    /// The command signal.
-    pub s: f64,
-    /// Number of valid entries of `x`.
+    /// Number of valid entries of `x` (the handshake's `n`).
     pub n: u32,
-    /// Number of valid entries of `f`.
+    /// Number of valid entries of `f` and `u_applied` (the handshake's `m`).
     pub m: u32,
-    /// Plant state; the first `n` entries are valid.
+    /// The plant's outputs `x_k` (the state, or the measured part of it); the
+    /// first `n` entries are valid.
     pub x: [f64; MAX_STATE],
-    /// True matched uncertainty, for logging only; the first `m` entries are valid.
+    /// True matched uncertainty, for logging only (0 when unknown); the first `m` entries are valid.
     pub f: [f64; MAX_INPUT],
+    /// The input the plant actually applied over the previous period (after
+    /// its own limits), as a deviation from trim; the first `m` entries are valid.
+    pub u_applied: [f64; MAX_INPUT],
+    /// Values of the extra signals named in the handshake; the first
+    /// `Hello::n_extra` entries are valid.
+    pub extra: [f64; MAX_EXTRA],
     /// When the plant actually woke up for this tick (`CLOCK_MONOTONIC` ns);
     /// `wake_ns − tick_time_ns` is the wake jitter.
     pub wake_ns: u64,
@@ -94,19 +169,66 @@ pub struct StateMsg {
     pub misses: u64,
     /// Late controls discarded so far (cumulative).
     pub late_discarded: u64,
+    /// Controls the plant never saw (gaps in the control `seq`: the ring
+    /// overflowed), cumulative.
+    pub controls_lost: u64,
     /// The previous tick's outcome: 0 none (first tick), 1 on time, 2 missed.
     pub prev_status: u32,
     /// The longest time the plant did not run while waking for this tick
     /// (an oversleep or a pause in its spin), µs, saturating; 0 when it does
     /// not measure it.
     pub wake_gap_us: u32,
+    /// On an END state: why the plant ends ([`EndCode`]); otherwise 0.
+    pub end_code: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+    /// On an END state: the reason in words, UTF-8, NUL padded.
+    pub end_text: [u8; END_TEXT_LEN],
 }
 
-/// The controller's answer to one [`StateMsg`] (272 bytes).
+impl Default for StateMsg {
+    fn default() -> Self {
+        Self {
+            t: 0.0,
+            n: 0,
+            m: 0,
+            x: [0.0; MAX_STATE],
+            f: [0.0; MAX_INPUT],
+            u_applied: [0.0; MAX_INPUT],
+            extra: [0.0; MAX_EXTRA],
+            wake_ns: 0,
+            prev_control_receive_ns: 0,
+            max_gap_ns: 0,
+            misses: 0,
+            late_discarded: 0,
+            controls_lost: 0,
+            prev_status: 0,
+            wake_gap_us: 0,
+            end_code: 0,
+            reserved: 0,
+            end_text: [0; END_TEXT_LEN],
+        }
+    }
+}
+
+impl StateMsg {
+    /// Marks this state as the plant's END with `code` and `text` (truncated).
+    pub fn set_end(&mut self, code: EndCode, text: &str) {
+        self.end_code = code as u32;
+        put_str(&mut self.end_text, text);
+    }
+
+    /// The END reason in words.
+    pub fn end_text_str(&self) -> &str {
+        get_str(&self.end_text)
+    }
+}
+
+/// The controller's answer to one [`StateMsg`] (392 bytes).
 ///
 /// The MANN updates run after the control is published, so the part timings
 /// carried here are those of the previous step.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[type_name("mannhil::ControlMsg")]
 #[repr(C)]
 pub struct ControlMsg {
@@ -132,65 +254,170 @@ pub struct ControlMsg {
     pub m: u32,
     /// Number of valid entries of `x_ref`.
     pub n: u32,
-    /// Total control input; the first `m` entries are valid.
+    /// The command `s(t_k)` of the answered tick, held over the period like
+    /// `u`; a plant whose model has a command input (`B_r s`) applies it.
+    pub s: f64,
+    /// Total control input, a deviation from trim, within the plant's limits;
+    /// the first `m` entries are valid.
     pub u: [f64; MAX_INPUT],
     /// Adaptive part of the control; the first `m` entries are valid.
     pub u_ad: [f64; MAX_INPUT],
     /// Reference-model state at the start of the tick; the first `n` entries are valid.
     pub x_ref: [f64; MAX_STATE],
+    /// States the controller never saw (gaps in the state `seq`), cumulative.
+    pub states_lost: u64,
+    /// On an END control: why the controller ends ([`EndCode`]); otherwise 0.
+    pub end_code: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+    /// On an END control: the reason in words, UTF-8, NUL padded.
+    pub end_text: [u8; END_TEXT_LEN],
 }
 
-/// Handshake offer, plant → controller (48 bytes).
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+impl Default for ControlMsg {
+    fn default() -> Self {
+        Self {
+            state_seq: 0,
+            state_publish_ns: 0,
+            state_receive_ns: 0,
+            control_publish_ns: 0,
+            prev_step_total_ns: 0,
+            prev_mem_read_ns: 0,
+            prev_forward_ns: 0,
+            prev_mem_write_ns: 0,
+            prev_nn_grad_ns: 0,
+            m: 0,
+            n: 0,
+            s: 0.0,
+            u: [0.0; MAX_INPUT],
+            u_ad: [0.0; MAX_INPUT],
+            x_ref: [0.0; MAX_STATE],
+            states_lost: 0,
+            end_code: 0,
+            reserved: 0,
+            end_text: [0; END_TEXT_LEN],
+        }
+    }
+}
+
+impl ControlMsg {
+    /// Marks this control as the controller's END with `code` and `text` (truncated).
+    pub fn set_end(&mut self, code: EndCode, text: &str) {
+        self.end_code = code as u32;
+        put_str(&mut self.end_text, text);
+    }
+
+    /// The END reason in words.
+    pub fn end_text_str(&self) -> &str {
+        get_str(&self.end_text)
+    }
+}
+
+/// Handshake offer, plant → controller (408 bytes): what the plant is and
+/// what it needs. The run's parameters come back in the [`HelloAck`].
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[type_name("mannhil::Hello")]
 #[repr(C)]
 pub struct Hello {
     /// The plant's [`PROTOCOL_VERSION`].
     pub protocol_version: u32,
-    /// Plant state dimension.
+    /// Number of outputs the plant sends in `StateMsg::x`.
     pub n: u32,
     /// Plant input dimension.
     pub m: u32,
-    /// [`CLOCK_LOCKSTEP`] or [`CLOCK_REALTIME`].
+    /// [`CLOCK_LOCKSTEP`], [`CLOCK_REALTIME`] or [`CLOCK_ANY`].
     pub clock_mode: u32,
-    /// Tick rate in Hz.
+    /// The tick rate the plant needs, Hz; 0 = any.
     pub rate_hz: f64,
     /// The run id.
     pub run_id: u64,
     /// The plant's iceoryx2 version, e.g. `"0.10.0"`, NUL padded.
     pub iceoryx2_version: [u8; 16],
+    /// [`HELLO_HAS_LIMITS`] | [`HELLO_HAS_TRIM`].
+    pub flags: u32,
+    /// Number of valid `extra_names` (and `StateMsg::extra` values).
+    pub n_extra: u32,
+    /// The operating-point input the plant adds to every `u` (information).
+    pub u_trim: [f64; MAX_INPUT],
+    /// Lower input limits, as deviations from trim (with [`HELLO_HAS_LIMITS`]).
+    pub u_min: [f64; MAX_INPUT],
+    /// Upper input limits, as deviations from trim (with [`HELLO_HAS_LIMITS`]).
+    pub u_max: [f64; MAX_INPUT],
+    /// What the plant is, e.g. `"mannhil-b747 example=1 substeps=10"`,
+    /// compared with the config's `plant.id` when that is set; NUL padded.
+    pub plant_id: [u8; PLANT_ID_LEN],
+    /// Names of the extra signals (columns of `trajectory.csv`), NUL padded.
+    pub extra_names: [[u8; EXTRA_NAME_LEN]; MAX_EXTRA],
 }
 
-/// Handshake answer, controller → plant (124 bytes).
+impl Default for Hello {
+    fn default() -> Self {
+        Self {
+            protocol_version: 0,
+            n: 0,
+            m: 0,
+            clock_mode: 0,
+            rate_hz: 0.0,
+            run_id: 0,
+            iceoryx2_version: [0; 16],
+            flags: 0,
+            n_extra: 0,
+            u_trim: [0.0; MAX_INPUT],
+            u_min: [0.0; MAX_INPUT],
+            u_max: [0.0; MAX_INPUT],
+            plant_id: [0; PLANT_ID_LEN],
+            extra_names: [[0; EXTRA_NAME_LEN]; MAX_EXTRA],
+        }
+    }
+}
+
+/// Handshake answer, controller → plant (184 bytes): accepted with the
+/// run's parameters, or refused with the reason.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[type_name("mannhil::HelloAck")]
 #[repr(C)]
 pub struct HelloAck {
     /// 1 if the controller accepts the run, 0 otherwise.
     pub accepted: u32,
-    /// Why the run was rejected, UTF-8, NUL padded.
-    pub reason: [u8; 120],
+    /// The run's clock: [`CLOCK_LOCKSTEP`] or [`CLOCK_REALTIME`].
+    pub clock_mode: u32,
+    /// The tick rate, Hz.
+    pub rate_hz: f64,
+    /// The control period `h`, ns.
+    pub period_ns: u64,
+    /// How long after its tick a control must arrive to be on time, ns.
+    pub deadline_ns: u64,
+    /// The number of ticks of the run.
+    pub steps: u64,
+    /// The silence after which a peer counts as gone, ns.
+    pub peer_timeout_ns: u64,
+    /// The outputs the controller expects per state (`n`) and the inputs it sends (`m`).
+    pub n: u32,
+    /// See `n`.
+    pub m: u32,
+    /// Why the run was refused, UTF-8, NUL padded (truncated at 128 bytes).
+    pub reason: [u8; 128],
 }
 
 impl Default for HelloAck {
     fn default() -> Self {
         Self {
             accepted: 0,
-            reason: [0; 120],
+            clock_mode: 0,
+            rate_hz: 0.0,
+            period_ns: 0,
+            deadline_ns: 0,
+            steps: 0,
+            peer_timeout_ns: 0,
+            n: 0,
+            m: 0,
+            reason: [0; 128],
         }
     }
 }
 
 impl HelloAck {
-    /// An acceptance.
-    pub fn accept() -> Self {
-        Self {
-            accepted: 1,
-            ..Self::default()
-        }
-    }
-
-    /// A rejection; `reason` is truncated to 120 bytes at a char boundary.
+    /// A rejection; `reason` is truncated to 128 bytes at a char boundary.
     pub fn reject(reason: &str) -> Self {
         let mut ack = Self::default();
         put_str(&mut ack.reason, reason);
@@ -216,6 +443,32 @@ impl Hello {
     pub fn set_iceoryx2_version(&mut self) {
         put_str(&mut self.iceoryx2_version, ICEORYX2_VERSION);
     }
+
+    /// The plant id as text.
+    pub fn plant_id_str(&self) -> &str {
+        get_str(&self.plant_id)
+    }
+
+    /// Sets the plant id (truncated to [`PLANT_ID_LEN`] bytes).
+    pub fn set_plant_id(&mut self, id: &str) {
+        put_str(&mut self.plant_id, id);
+    }
+
+    /// Names the extra signals (at most [`MAX_EXTRA`], each truncated to
+    /// [`EXTRA_NAME_LEN`] bytes) and sets `n_extra`.
+    pub fn set_extra_names<'a>(&mut self, names: impl IntoIterator<Item = &'a str>) {
+        let mut count = 0;
+        for (slot, name) in self.extra_names.iter_mut().zip(names) {
+            put_str(slot, name);
+            count += 1;
+        }
+        self.n_extra = count;
+    }
+
+    /// The name of extra signal `i`.
+    pub fn extra_name(&self, i: usize) -> &str {
+        get_str(&self.extra_names[i])
+    }
 }
 
 fn put_str(dst: &mut [u8], src: &str) {
@@ -235,75 +488,18 @@ fn get_str(src: &[u8]) -> &str {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use core::mem::{align_of, offset_of, size_of};
+    use core::mem::{align_of, size_of};
 
+    // Every field's offset is checked against docs/mannhil_wire.h by
+    // harness/sdk/tests/wire_header.rs; the sizes here are the ones
+    // docs/protocol.md states.
     #[test]
-    fn step_header_layout() {
-        assert_eq!(size_of::<StepHeader>(), 48);
-        assert_eq!(align_of::<StepHeader>(), 8);
-        assert_eq!(offset_of!(StepHeader, protocol_version), 0);
-        assert_eq!(offset_of!(StepHeader, flags), 4);
-        assert_eq!(offset_of!(StepHeader, run_id), 8);
-        assert_eq!(offset_of!(StepHeader, seq), 16);
-        assert_eq!(offset_of!(StepHeader, tick), 24);
-        assert_eq!(offset_of!(StepHeader, tick_time_ns), 32);
-        assert_eq!(offset_of!(StepHeader, publish_ns), 40);
-    }
-
-    #[test]
-    fn state_layout() {
-        assert_eq!(size_of::<StateMsg>(), 232);
-        assert_eq!(align_of::<StateMsg>(), 8);
-        assert_eq!(offset_of!(StateMsg, t), 0);
-        assert_eq!(offset_of!(StateMsg, s), 8);
-        assert_eq!(offset_of!(StateMsg, n), 16);
-        assert_eq!(offset_of!(StateMsg, m), 20);
-        assert_eq!(offset_of!(StateMsg, x), 24);
-        assert_eq!(offset_of!(StateMsg, f), 152);
-        assert_eq!(offset_of!(StateMsg, wake_ns), 184);
-        assert_eq!(offset_of!(StateMsg, prev_control_receive_ns), 192);
-        assert_eq!(offset_of!(StateMsg, max_gap_ns), 200);
-        assert_eq!(offset_of!(StateMsg, misses), 208);
-        assert_eq!(offset_of!(StateMsg, late_discarded), 216);
-        assert_eq!(offset_of!(StateMsg, prev_status), 224);
-        assert_eq!(offset_of!(StateMsg, wake_gap_us), 228);
-    }
-
-    #[test]
-    fn control_layout() {
-        assert_eq!(size_of::<ControlMsg>(), 272);
-        assert_eq!(align_of::<ControlMsg>(), 8);
-        assert_eq!(offset_of!(ControlMsg, state_seq), 0);
-        assert_eq!(offset_of!(ControlMsg, state_publish_ns), 8);
-        assert_eq!(offset_of!(ControlMsg, state_receive_ns), 16);
-        assert_eq!(offset_of!(ControlMsg, control_publish_ns), 24);
-        assert_eq!(offset_of!(ControlMsg, prev_step_total_ns), 32);
-        assert_eq!(offset_of!(ControlMsg, prev_mem_read_ns), 40);
-        assert_eq!(offset_of!(ControlMsg, prev_forward_ns), 48);
-        assert_eq!(offset_of!(ControlMsg, prev_mem_write_ns), 56);
-        assert_eq!(offset_of!(ControlMsg, prev_nn_grad_ns), 64);
-        assert_eq!(offset_of!(ControlMsg, m), 72);
-        assert_eq!(offset_of!(ControlMsg, n), 76);
-        assert_eq!(offset_of!(ControlMsg, u), 80);
-        assert_eq!(offset_of!(ControlMsg, u_ad), 112);
-        assert_eq!(offset_of!(ControlMsg, x_ref), 144);
-    }
-
-    #[test]
-    fn hello_layout() {
-        assert_eq!(size_of::<Hello>(), 48);
-        assert_eq!(align_of::<Hello>(), 8);
-        assert_eq!(offset_of!(Hello, protocol_version), 0);
-        assert_eq!(offset_of!(Hello, n), 4);
-        assert_eq!(offset_of!(Hello, m), 8);
-        assert_eq!(offset_of!(Hello, clock_mode), 12);
-        assert_eq!(offset_of!(Hello, rate_hz), 16);
-        assert_eq!(offset_of!(Hello, run_id), 24);
-        assert_eq!(offset_of!(Hello, iceoryx2_version), 32);
-        assert_eq!(size_of::<HelloAck>(), 124);
-        assert_eq!(align_of::<HelloAck>(), 4);
-        assert_eq!(offset_of!(HelloAck, accepted), 0);
-        assert_eq!(offset_of!(HelloAck, reason), 4);
+    fn sizes_and_alignments() {
+        assert_eq!((size_of::<StepHeader>(), align_of::<StepHeader>()), (48, 8));
+        assert_eq!((size_of::<StateMsg>(), align_of::<StateMsg>()), (432, 8));
+        assert_eq!((size_of::<ControlMsg>(), align_of::<ControlMsg>()), (392, 8));
+        assert_eq!((size_of::<Hello>(), align_of::<Hello>()), (408, 8));
+        assert_eq!((size_of::<HelloAck>(), align_of::<HelloAck>()), (184, 8));
     }
 
     #[test]
@@ -323,11 +519,25 @@ mod tests {
         let mut hello = Hello::default();
         hello.set_iceoryx2_version();
         assert_eq!(hello.iceoryx2_version_str(), "0.10.0");
+        hello.set_extra_names(["airspeed_kt", "altitude_ft"]);
+        assert_eq!((hello.n_extra, hello.extra_name(1)), (2, "altitude_ft"));
         assert_eq!(HelloAck::reject("n mismatch").reason_str(), "n mismatch");
         let long = "é".repeat(100);
         let ack = HelloAck::reject(&long);
-        assert_eq!(ack.reason_str().len(), 120);
+        assert_eq!(ack.reason_str().len(), 128);
         assert_eq!(ack.accepted, 0);
-        assert_eq!(HelloAck::accept().accepted, 1);
+        let mut end = ControlMsg::default();
+        end.set_end(EndCode::Diverged, &long);
+        assert_eq!(end.end_text_str().len(), END_TEXT_LEN);
+        assert_eq!(EndCode::from_wire(end.end_code), Some(EndCode::Diverged));
+    }
+
+    #[test]
+    fn end_codes_are_their_wire_values() {
+        for (i, code) in EndCode::ALL.into_iter().enumerate() {
+            assert_eq!(code as u32 as usize, i, "{}", code.name());
+            assert_eq!(EndCode::from_wire(i as u32), Some(code));
+        }
+        assert_eq!(EndCode::from_wire(EndCode::ALL.len() as u32), None);
     }
 }

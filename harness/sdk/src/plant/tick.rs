@@ -1,0 +1,351 @@
+//! The plant's per-tick loop: wake (realtime: on the absolute tick, sleep
+//! then spin; lockstep: at once), publish `x_k`, wait for `u_k` until the
+//! deadline, hold the last control on a miss and discard late ones, then
+//! advance one period. It never stalls for the controller in realtime, and
+//! watches that the controller lives in both clock modes.
+
+use std::sync::atomic::Ordering;
+
+use super::PlantMonitor;
+use super::info::{Outputs, PlantInfo, RunParams, Simulator, Step};
+use super::report::{PlantEnding, PlantReport};
+use super::runner::{OnStall, PlantRunner};
+use crate::clock::{now_ns, sleep_until_then_spin, thread_cpu_ns};
+use crate::transport::wire::{
+    EndCode, FLAG_END, MAX_INPUT, PREV_MISSED, PREV_NONE, PREV_ON_TIME,
+};
+use crate::transport::{PlantEndpoint, SeqTracker, StepHeader, WaitMode};
+
+/// Polls between two peer-liveness checks while waiting.
+const POLLS_PER_PEER_CHECK: u32 = 4096;
+/// The first tick is scheduled this many periods (at least 1 ms each) after
+/// the loop starts, so that both sides are spinning when it comes.
+const START_PERIODS: u64 = 2;
+
+/// The evidence and counters the states carry (docs/protocol.md §4).
+#[derive(Default)]
+struct Counters {
+    misses: u64,
+    late_discarded: u64,
+    skipped: u64,
+    streak: u64,
+    max_gap_ns: u64,
+    prev_status: u32,
+    prev_receive_ns: u64,
+    tick_gap_ns: u64,
+    wake_gap_ns: u64,
+    busy_off_cpu_ns: u64,
+    /// Ticks were skipped since the last state went out.
+    catching_up: bool,
+    /// A control came in the last wait.
+    control_came: bool,
+}
+
+/// One tick's schedule: when it was due, when the plant woke, and until when
+/// it waits for the control and still counts it as on time.
+#[derive(Clone, Copy)]
+struct TickPlan {
+    tick: u64,
+    tick_ns: u64,
+    wake_ns: u64,
+    wait_until: u64,
+    deadline: u64,
+}
+
+/// How one exchange ended the tick.
+enum Exchange {
+    Continue,
+    ControllerEnded(EndCode, String),
+}
+
+/// The running loop of one plant.
+pub(super) struct TickLoop<'r> {
+    runner: &'r PlantRunner,
+    endpoint: PlantEndpoint,
+    params: RunParams,
+    n: usize,
+    m: usize,
+    limits: Option<([f64; MAX_INPUT], [f64; MAX_INPUT])>,
+    out: Outputs,
+    seq: SeqTracker,
+    held_u: [f64; MAX_INPUT],
+    held_s: f64,
+    c: Counters,
+}
+
+impl<'r> TickLoop<'r> {
+    pub(super) fn new(
+        runner: &'r PlantRunner,
+        endpoint: PlantEndpoint,
+        params: RunParams,
+        info: &PlantInfo,
+    ) -> Self {
+        let limits = info.limits.as_ref().map(|(lo, hi)| {
+            let (mut a, mut b) = ([f64::NEG_INFINITY; MAX_INPUT], [f64::INFINITY; MAX_INPUT]);
+            a[..info.m].copy_from_slice(&lo[..info.m]);
+            b[..info.m].copy_from_slice(&hi[..info.m]);
+            (a, b)
+        });
+        TickLoop {
+            runner,
+            endpoint,
+            params,
+            n: info.n,
+            m: info.m,
+            limits,
+            out: Outputs::default(),
+            seq: SeqTracker::new(),
+            held_u: [0.0; MAX_INPUT],
+            held_s: 0.0,
+            c: Counters {
+                prev_status: PREV_NONE,
+                ..Counters::default()
+            },
+        }
+    }
+
+    pub(super) fn run<S: Simulator, M: PlantMonitor>(mut self, sim: &mut S, monitor: &mut M) -> PlantReport {
+        let (ending, error, ticks) = match sim.reset(&self.params, &mut self.out) {
+            Ok(()) => self.ticks(sim, monitor),
+            Err(e) => (PlantEnding::SimulatorFailed, Some(format!("reset failed: {e}")), 0),
+        };
+        let mut error = error;
+        if ending.sends_end() {
+            let text = error.clone().unwrap_or_default();
+            let now = now_ns();
+            if let Err(e) = self.publish(ticks, now, now, Some((ending.end_code(), &text))) {
+                error.get_or_insert_with(|| format!("sending the final END failed: {e}"));
+            }
+        }
+        PlantReport {
+            ending,
+            params: Some(self.params),
+            ticks,
+            misses: self.c.misses,
+            late_discarded: self.c.late_discarded,
+            skipped: self.c.skipped,
+            max_gap_ns: self.c.max_gap_ns,
+            control_seq: self.seq.counts(),
+            error,
+        }
+    }
+
+    fn ticks<S: Simulator, M: PlantMonitor>(&mut self, sim: &mut S, monitor: &mut M) -> (PlantEnding, Option<String>, u64) {
+        let p = self.params;
+        let start_ns = now_ns() + START_PERIODS * p.period_ns.max(1_000_000);
+        let mut tick = 0;
+        while tick < p.steps {
+            if self.runner.stop.load(Ordering::Relaxed) {
+                return (PlantEnding::Interrupted, Some(crate::signals::interrupted()), tick);
+            }
+            let plan = self.wake(tick, start_ns);
+            if p.realtime() && plan.wake_ns >= plan.deadline && self.runner.on_stall == OnStall::Skip {
+                self.c.skipped += 1;
+                self.c.catching_up = true;
+                self.miss();
+            } else {
+                match self.exchange(plan) {
+                    Ok(Exchange::Continue) => {}
+                    Ok(Exchange::ControllerEnded(code, text)) => {
+                        return (PlantEnding::ControllerEnded(code), Some(text), tick);
+                    }
+                    Err((ending, e)) => return (ending, Some(e), tick),
+                }
+            }
+            if let Err(e) = self.advance(sim, monitor, tick) {
+                return (PlantEnding::SimulatorFailed, Some(format!("advance from tick {tick} failed: {e}")), tick);
+            }
+            tick += 1;
+            let abort = self.runner.abort_after_misses;
+            if abort > 0 && self.c.streak >= abort {
+                let e = format!("aborted after {} consecutive misses (run.abort_after_misses)", self.c.streak);
+                return (PlantEnding::Aborted, Some(e), tick);
+            }
+        }
+        (PlantEnding::Complete, None, tick)
+    }
+
+    /// Waits for `tick` (realtime: its absolute time, sleeping then spinning;
+    /// lockstep: not at all) and plans its exchange.
+    fn wake(&mut self, tick: u64, start_ns: u64) -> TickPlan {
+        let p = self.params;
+        if !p.realtime() {
+            let now = now_ns();
+            self.c.wake_gap_ns = 0;
+            return TickPlan { tick, tick_ns: now, wake_ns: now, wait_until: u64::MAX, deadline: u64::MAX };
+        }
+        let tick_ns = start_ns + tick * p.period_ns;
+        let wake = sleep_until_then_spin(tick_ns, self.runner.spin_ns.unwrap_or(p.period_ns));
+        let gap = wake.max_gap_ns.max(self.c.busy_off_cpu_ns);
+        // While catching up after skipped ticks, the pause that made the plant
+        // late was seen by an earlier wake-up or step of the catch-up: the
+        // next state carries the longest, not the last.
+        self.c.wake_gap_ns = if self.c.catching_up { self.c.wake_gap_ns.max(gap) } else { gap };
+        self.c.max_gap_ns = self.c.max_gap_ns.max(wake.max_gap_ns);
+        let passed = wake.at_ns >= tick_ns + p.deadline_ns;
+        TickPlan {
+            tick,
+            tick_ns,
+            wake_ns: wake.at_ns,
+            wait_until: if passed { wake.at_ns } else { tick_ns } + p.deadline_ns,
+            deadline: tick_ns + p.deadline_ns,
+        }
+    }
+
+    fn miss(&mut self) {
+        self.c.misses += 1;
+        self.c.streak += 1;
+        self.c.prev_status = PREV_MISSED;
+        self.c.prev_receive_ns = 0;
+    }
+
+    /// Advances one period with the held control (clipped to the limits);
+    /// the step's wall time off the CPU is kept as evidence for a late
+    /// wake-up (a plant busy with its own step is not stalled, one kept from
+    /// its CPU is).
+    fn advance<S: Simulator, M: PlantMonitor>(&mut self, sim: &mut S, monitor: &mut M, tick: u64) -> Result<(), super::SimError> {
+        let m = self.m;
+        let mut u = self.held_u;
+        if let Some((lo, hi)) = &self.limits {
+            for i in 0..m {
+                u[i] = u[i].clamp(lo[i], hi[i]);
+            }
+        }
+        let h = self.params.h();
+        self.out.t = (tick + 1) as f64 * h;
+        self.out.u_applied[..m].copy_from_slice(&u[..m]);
+        let step = Step { u: &u[..m], s: self.held_s, h, tick };
+        let (start, cpu0) = (now_ns(), thread_cpu_ns());
+        let result = sim.advance(&step, &mut self.out);
+        let (wall, cpu) = (now_ns() - start, thread_cpu_ns() - cpu0);
+        self.c.busy_off_cpu_ns = wall.saturating_sub(cpu);
+        monitor.plant_step(wall);
+        result
+    }
+
+    fn publish(&mut self, tick: u64, tick_ns: u64, wake_ns: u64, end: Option<(EndCode, &str)>) -> Result<u64, String> {
+        let (n, m, out, c) = (self.n, self.m, &self.out, &self.c);
+        let controls_lost = self.seq.counts().lost;
+        let published = self
+            .endpoint
+            .publish_state(|hdr: &mut StepHeader, msg| {
+                hdr.tick = tick;
+                hdr.tick_time_ns = tick_ns;
+                msg.t = out.t;
+                msg.n = n as u32;
+                msg.m = m as u32;
+                msg.x[..n].copy_from_slice(&out.x[..n]);
+                msg.f[..m].copy_from_slice(&out.f[..m]);
+                msg.u_applied[..m].copy_from_slice(&out.u_applied[..m]);
+                msg.extra = out.extra;
+                msg.wake_ns = wake_ns;
+                msg.prev_status = c.prev_status;
+                msg.prev_control_receive_ns = c.prev_receive_ns;
+                msg.max_gap_ns = c.tick_gap_ns;
+                msg.misses = c.misses;
+                msg.late_discarded = c.late_discarded;
+                msg.controls_lost = controls_lost;
+                msg.wake_gap_us = u32::try_from(c.wake_gap_ns / 1_000).unwrap_or(u32::MAX);
+                if let Some((code, text)) = end {
+                    hdr.flags = FLAG_END;
+                    msg.set_end(code, text);
+                }
+            })
+            .map_err(|e| e.to_string())?;
+        Ok(published.seq)
+    }
+}
+
+impl TickLoop<'_> {
+    /// Publishes the state of the planned tick and waits for its control
+    /// until `wait_until`; it counts as on time if it came by `deadline`.
+    fn exchange(&mut self, plan: TickPlan) -> Result<Exchange, (PlantEnding, String)> {
+        let seq = self
+            .publish(plan.tick, plan.tick_ns, plan.wake_ns, None)
+            .map_err(|e| (PlantEnding::TransportFailed, e))?;
+        // The state just sent reported the pauses of the waits since the last
+        // control came: after ticks without one (the controller away, its
+        // states perhaps lost in the ring) those of all of them.
+        if self.c.control_came {
+            self.c.tick_gap_ns = 0;
+        }
+        self.c.control_came = false;
+        self.c.catching_up = false;
+        let peer_timeout = self.params.peer_timeout_ns;
+        // The wait is timed from the wake-up, so a pause while publishing
+        // counts: the publish is a copy of a few hundred bytes into shared
+        // memory, two orders of magnitude below a stall.
+        let mut last = plan.wake_ns.min(now_ns());
+        let mut silent_since = now_ns();
+        let mut polls = 0u32;
+        let transport = |e: crate::transport::ReceiveError| (PlantEnding::TransportFailed, e.to_string());
+        loop {
+            let received = match self.endpoint.wait_mode() {
+                WaitMode::Poll => self.endpoint.try_receive_control().map_err(transport)?,
+                WaitMode::Event => self
+                    .endpoint
+                    .wait_control(plan.wait_until.min(last + peer_timeout))
+                    .map_err(transport)?,
+            };
+            let now = now_ns();
+            let gap = now - last;
+            last = now;
+            self.c.tick_gap_ns = self.c.tick_gap_ns.max(gap);
+            self.c.max_gap_ns = self.c.max_gap_ns.max(gap);
+            if let Some((hdr, control)) = received {
+                self.seq.observe(hdr.seq);
+                if hdr.is_end() {
+                    let code = EndCode::from_wire(control.end_code).unwrap_or(EndCode::Failed);
+                    return Ok(Exchange::ControllerEnded(code, control.end_text_str().to_owned()));
+                }
+                if control.state_seq < seq {
+                    self.c.late_discarded += 1;
+                    continue;
+                }
+                if control.state_seq > seq {
+                    let e = format!(
+                        "control.state_seq = {} answers a state never sent (the last was seq {seq})",
+                        control.state_seq
+                    );
+                    return Err((PlantEnding::ProtocolViolation, e));
+                }
+                if let Err(e) = control.check(control.n, self.m as u32) {
+                    return Err((PlantEnding::ProtocolViolation, e.to_string()));
+                }
+                self.held_u[..self.m].copy_from_slice(&control.u[..self.m]);
+                self.held_s = control.s;
+                self.c.control_came = true;
+                if now <= plan.deadline {
+                    self.c.streak = 0;
+                    self.c.prev_status = PREV_ON_TIME;
+                    self.c.prev_receive_ns = now;
+                } else {
+                    self.miss();
+                }
+                return Ok(Exchange::Continue);
+            }
+            if now >= plan.wait_until {
+                self.miss();
+                return Ok(Exchange::Continue);
+            }
+            polls = polls.wrapping_add(1);
+            if now - silent_since >= peer_timeout || polls.is_multiple_of(POLLS_PER_PEER_CHECK) {
+                if !self.endpoint.peer_alive() {
+                    let e = format!(
+                        "the controller process is gone: nothing from it for {} ms after tick {}",
+                        (now - silent_since) / 1_000_000,
+                        plan.tick
+                    );
+                    return Err((PlantEnding::PeerGone, e));
+                }
+                if now - silent_since >= peer_timeout {
+                    silent_since = now;
+                }
+            }
+            if self.runner.stop.load(Ordering::Relaxed) {
+                return Err((PlantEnding::Interrupted, crate::signals::interrupted()));
+            }
+            core::hint::spin_loop();
+        }
+    }
+}
