@@ -3,10 +3,13 @@
 //! message is rejected naming its field. Each property runs a fixed budget of
 //! [`CASES`] cases (CI runs them as they are) and prints its count.
 
-use harness::run::check_hello;
+use harness::config::{ClockMode, RunSection};
+use harness::run::{Expected, RunTiming, check_hello};
+use harness::transport::RunId;
 use harness::transport::decode::{Plain, from_bytes};
 use harness::transport::wire::{
-    ControlMsg, Hello, HelloAck, MAX_INPUT, MAX_STATE, PROTOCOL_VERSION, StateMsg, StepHeader,
+    CLOCK_ANY, ControlMsg, Hello, HelloAck, MAX_INPUT, MAX_STATE, PROTOCOL_VERSION, StateMsg,
+    StepHeader,
 };
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
@@ -64,10 +67,10 @@ fn arbitrary_bytes_never_panic_and_only_the_exact_length_decodes() {
             decode_any::<HelloAck>(&bytes)?;
             if let Ok(h) = from_bytes::<Hello>(&bytes) {
                 let _ = h.check();
-                let _ = check_hello(&h, &valid_hello());
+                let _ = check_hello(&h, &expected());
             }
             if let Ok(s) = from_bytes::<StateMsg>(&bytes) {
-                let _ = s.check(4, 1);
+                let _ = s.check(4, 1, 2);
             }
             if let Ok(c) = from_bytes::<ControlMsg>(&bytes) {
                 let _ = c.check(4, 1);
@@ -94,6 +97,22 @@ fn valid_hello() -> Hello {
     hello
 }
 
+/// The run `valid_hello` matches: 1 kHz realtime, run 0xabc, n = 4, m = 1.
+fn expected() -> Expected {
+    let run = RunSection {
+        rate_hz: 1000.0,
+        clock: ClockMode::Realtime,
+        ..RunSection::default()
+    };
+    Expected {
+        run_id: RunId(0xabc),
+        n: 4,
+        m: 1,
+        timing: RunTiming::resolve(&run).unwrap(),
+        plant_id: None,
+    }
+}
+
 fn float() -> impl Strategy<Value = f64> {
     prop_oneof![
         any::<f64>(),
@@ -109,8 +128,8 @@ fn hello_fields() -> impl Strategy<Value = Hello> {
         prop_oneof![Just(PROTOCOL_VERSION), any::<u32>()],
         prop_oneof![Just(4u32), 0u32..=20, any::<u32>()],
         prop_oneof![Just(1u32), 0u32..=6, any::<u32>()],
-        prop_oneof![Just(1u32), any::<u32>()],
-        float(),
+        prop_oneof![Just(1u32), Just(2u32), any::<u32>()],
+        prop_oneof![float(), Just(0.0)],
         prop_oneof![Just(0xabcu64), any::<u64>()],
         any::<bool>(),
     )
@@ -135,9 +154,10 @@ fn hello_fields() -> impl Strategy<Value = Hello> {
 
 #[test]
 fn the_handshake_accepts_exactly_the_matching_offer_and_names_the_field() {
-    let expected = valid_hello();
+    let (valid, run) = (valid_hello(), expected());
+    let expected = &valid;
     fuzz("handshake", hello_fields(), |hello| {
-        let verdict = check_hello(&hello, &expected);
+        let verdict = check_hello(&hello, &run);
         let differs: Vec<&str> = [
             (
                 "iceoryx2_version",
@@ -150,10 +170,13 @@ fn the_handshake_accepts_exactly_the_matching_offer_and_names_the_field() {
             ("run_id", hello.run_id != expected.run_id),
             ("n", hello.n != expected.n),
             ("m", hello.m != expected.m),
-            ("clock_mode", hello.clock_mode != expected.clock_mode),
+            (
+                "clock_mode",
+                hello.clock_mode != expected.clock_mode && hello.clock_mode != CLOCK_ANY,
+            ),
             (
                 "rate_hz",
-                hello.rate_hz.to_bits() != expected.rate_hz.to_bits(),
+                !(hello.rate_hz == 0.0 || hello.rate_hz == expected.rate_hz),
             ),
         ]
         .into_iter()
@@ -205,7 +228,7 @@ fn a_state_is_accepted_only_when_every_field_is_valid() {
     fuzz("state", state_fields(), |msg| {
         let bytes = bytes_of(&msg);
         let decoded: StateMsg = from_bytes(&bytes).unwrap();
-        match decoded.check(4, 1) {
+        match decoded.check(4, 1, 0) {
             Ok(()) => {
                 prop_assert!(msg.n == 4 && msg.m == 1 && msg.t.is_finite());
                 prop_assert!(msg.x[..4].iter().all(|v| v.is_finite()));

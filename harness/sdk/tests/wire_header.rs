@@ -11,7 +11,8 @@ use iceoryx2::prelude::ZeroCopySend;
 use mannhil_sdk::transport::wire::{
     CLOCK_LOCKSTEP, CLOCK_REALTIME, ControlMsg, FLAG_END, Hello, HelloAck, ICEORYX2_VERSION,
     MAX_INPUT, MAX_STATE, PREV_MISSED, PREV_NONE, PREV_ON_TIME, PROTOCOL_VERSION, StateMsg,
-    StepHeader,
+    StepHeader, CLOCK_ANY, HELLO_HAS_LIMITS, HELLO_HAS_TRIM, MAX_EXTRA, EXTRA_NAME_LEN,
+    PLANT_ID_LEN, END_TEXT_LEN, EndCode,
 };
 
 /// One line per fact, `key value`, from both languages.
@@ -72,18 +73,24 @@ layouts! {
         protocol_version, flags, run_id, seq, tick, tick_time_ns, publish_ns,
     }
     StateMsg => "mannhil_state_t" {
-        t, s, n, m, x, f, wake_ns, prev_control_receive_ns, max_gap_ns, misses,
-        late_discarded, prev_status, wake_gap_us,
+        t, n, m, x, f, u_applied, extra, wake_ns, prev_control_receive_ns, max_gap_ns,
+        misses, late_discarded, controls_lost, prev_status, wake_gap_us, end_code,
+        reserved, end_text,
     }
     ControlMsg => "mannhil_control_t" {
         state_seq, state_publish_ns, state_receive_ns, control_publish_ns,
         prev_step_total_ns, prev_mem_read_ns, prev_forward_ns, prev_mem_write_ns,
-        prev_nn_grad_ns, m, n, u, u_ad, x_ref,
+        prev_nn_grad_ns, m, n, s, u, u_ad, x_ref, states_lost, end_code, reserved,
+        end_text,
     }
     Hello => "mannhil_hello_t" {
-        protocol_version, n, m, clock_mode, rate_hz, run_id, iceoryx2_version,
+        protocol_version, n, m, clock_mode, rate_hz, run_id, iceoryx2_version, flags,
+        n_extra, u_trim, u_min, u_max, plant_id, extra_names,
     }
-    HelloAck => "mannhil_hello_ack_t" { accepted, reason }
+    HelloAck => "mannhil_hello_ack_t" {
+        accepted, clock_mode, rate_hz, period_ns, deadline_ns, steps, peer_timeout_ns, n,
+        m, reason,
+    }
 }
 
 /// The type names and constants the header defines, as the C program prints them.
@@ -99,6 +106,21 @@ printf("PROTOCOL_VERSION %u\n", MANNHIL_PROTOCOL_VERSION);
 printf("FLAG_END %u\n", MANNHIL_FLAG_END);
 printf("CLOCK_LOCKSTEP %u\n", MANNHIL_CLOCK_LOCKSTEP);
 printf("CLOCK_REALTIME %u\n", MANNHIL_CLOCK_REALTIME);
+printf("CLOCK_ANY %u\n", MANNHIL_CLOCK_ANY);
+printf("HELLO_HAS_LIMITS %u\n", MANNHIL_HELLO_HAS_LIMITS);
+printf("HELLO_HAS_TRIM %u\n", MANNHIL_HELLO_HAS_TRIM);
+printf("MAX_EXTRA %d\n", MANNHIL_MAX_EXTRA);
+printf("EXTRA_NAME_LEN %d\n", MANNHIL_EXTRA_NAME_LEN);
+printf("PLANT_ID_LEN %d\n", MANNHIL_PLANT_ID_LEN);
+printf("END_TEXT_LEN %d\n", MANNHIL_END_TEXT_LEN);
+printf("END_NONE %u\n", MANNHIL_END_NONE);
+printf("END_COMPLETE %u\n", MANNHIL_END_COMPLETE);
+printf("END_INTERRUPTED %u\n", MANNHIL_END_INTERRUPTED);
+printf("END_DIVERGED %u\n", MANNHIL_END_DIVERGED);
+printf("END_PROTOCOL_VIOLATION %u\n", MANNHIL_END_PROTOCOL_VIOLATION);
+printf("END_FAILED %u\n", MANNHIL_END_FAILED);
+printf("END_PEER_GONE %u\n", MANNHIL_END_PEER_GONE);
+printf("RUN_ID_ENV %s\n", MANNHIL_RUN_ID_ENV);
 printf("PREV_NONE %u\n", MANNHIL_PREV_NONE);
 printf("PREV_ON_TIME %u\n", MANNHIL_PREV_ON_TIME);
 printf("PREV_MISSED %u\n", MANNHIL_PREV_MISSED);
@@ -130,6 +152,14 @@ fn rust_constants() -> Facts {
         ("FLAG_END", FLAG_END.to_string()),
         ("CLOCK_LOCKSTEP", CLOCK_LOCKSTEP.to_string()),
         ("CLOCK_REALTIME", CLOCK_REALTIME.to_string()),
+        ("CLOCK_ANY", CLOCK_ANY.to_string()),
+        ("HELLO_HAS_LIMITS", HELLO_HAS_LIMITS.to_string()),
+        ("HELLO_HAS_TRIM", HELLO_HAS_TRIM.to_string()),
+        ("MAX_EXTRA", MAX_EXTRA.to_string()),
+        ("EXTRA_NAME_LEN", EXTRA_NAME_LEN.to_string()),
+        ("PLANT_ID_LEN", PLANT_ID_LEN.to_string()),
+        ("END_TEXT_LEN", END_TEXT_LEN.to_string()),
+        ("RUN_ID_ENV", mannhil_sdk::transport::services::RUN_ID_ENV.to_string()),
         ("PREV_NONE", PREV_NONE.to_string()),
         ("PREV_ON_TIME", PREV_ON_TIME.to_string()),
         ("PREV_MISSED", PREV_MISSED.to_string()),
@@ -140,6 +170,10 @@ fn rust_constants() -> Facts {
         ),
     ] {
         facts.insert(k.to_string(), v);
+    }
+    for code in EndCode::ALL {
+        let key = format!("END_{}", code.name().to_uppercase());
+        facts.insert(key, (code as u32).to_string());
     }
     facts
 }

@@ -44,6 +44,10 @@ pub struct CheckArgs {
     /// Do not write report.html.
     #[arg(long)]
     pub no_report: bool,
+    /// Run every scenario against this external plant command (as
+    /// `mannhil run --plant-cmd`; the same as plant.cmd).
+    #[arg(long, value_name = "CMD")]
+    pub plant_cmd: Option<String>,
 }
 
 /// A scenario ready to run.
@@ -63,7 +67,14 @@ fn plan(
         let config = ScenarioConfig::load(path, overrides)
             .with_context(|| format!("in {}", path.display()))
             .map_err(CliError::input)?;
-        check_scenario(&config, Use::Realtime { external: false }, host)
+        let external = PlantChoice::of(&config) == PlantChoice::External;
+        if external && config.plant.cmd.is_none() {
+            return Err(CliError::input(anyhow::anyhow!(
+                "in {}: plant.model = \"external\" without plant.cmd: mannhil check starts its plants itself; give the command with --plant-cmd or plant.cmd",
+                path.display()
+            )));
+        }
+        check_scenario(&config, Use::Realtime { external }, host)
             .with_context(|| format!("in {}", path.display()))
             .map_err(CliError::input)?;
         let stem = path
@@ -96,7 +107,7 @@ fn check_one(
         overrides,
         config: &p.config,
         out: &dir,
-        plant: PlantChoice::Builtin,
+        plant: PlantChoice::of(&p.config),
         stop: stop.clone(),
     }) {
         Ok(report) => {
@@ -159,7 +170,8 @@ fn create_parent(path: &Path) -> Result<(), CliError> {
 /// Runs the subcommand: 0 within budget, 1 over budget, 2 bad input, 3 harness failure.
 pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
-    let mut overrides = args.overrides.clone();
+    let mut overrides =
+        super::run::plant_overrides(&args.overrides, None, args.plant_cmd.as_deref());
     overrides.push(REALTIME.into());
     let planned = plan(&args, &overrides, &HostLimits::read())?;
     for (flag, path) in [("--junit", &args.junit), ("--markdown", &args.markdown)] {

@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 use super::CliError;
 use super::input::{Use, check_scenario};
 use super::outdir::{OutDir, protect_inputs};
-use crate::config::{HostLimits, PlantModel, ScenarioConfig};
+use crate::config::{HostLimits, ScenarioConfig};
 use crate::output::{self, describe_scenario};
 use crate::run::{OUTPUTS, PlantChoice, RunRequest, RunTiming, Verdict, run_in_dir};
 
@@ -32,9 +32,16 @@ pub struct RunArgs {
     /// Run directory [default: runs/run-<config name>].
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Use an external plant instead of the built-in one (same as plant.model = "external").
+    /// Use an external plant instead of the built-in one: exactly
+    /// `--set plant.model=external`. Started by hand, it needs only the run
+    /// id printed (docs/protocol.md).
     #[arg(long, value_enum)]
     pub plant: Option<PlantArg>,
+    /// Start this external plant command (through `sh -c`, pinned to
+    /// run.plant_core, run id in $MANNHIL_RUN_ID, output in plant-cmd.log);
+    /// the same as plant.cmd. Implies --plant external.
+    #[arg(long, value_name = "CMD")]
+    pub plant_cmd: Option<String>,
     /// Do not write report.html.
     #[arg(long)]
     pub no_report: bool,
@@ -42,12 +49,10 @@ pub struct RunArgs {
 
 /// Runs the subcommand.
 pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
-    let config = ScenarioConfig::load(&args.config, &args.overrides).map_err(CliError::input)?;
+    let overrides = plant_overrides(&args.overrides, args.plant, args.plant_cmd.as_deref());
+    let config = ScenarioConfig::load(&args.config, &overrides).map_err(CliError::input)?;
     RunTiming::resolve(&config.run).map_err(CliError::input)?;
-    let plant = match (args.plant, config.plant.model) {
-        (Some(PlantArg::External), _) | (None, PlantModel::External) => PlantChoice::External,
-        _ => PlantChoice::Builtin,
-    };
+    let plant = PlantChoice::of(&config);
     let external = plant == PlantChoice::External;
     check_scenario(&config, Use::Realtime { external }, &HostLimits::read())
         .map_err(CliError::input)?;
@@ -61,7 +66,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
     println!("{}", describe_scenario(&config));
     let report = run_in_dir(&RunRequest {
         config_path: &args.config,
-        overrides: &args.overrides,
+        overrides: &overrides,
         config: &config,
         out: &out,
         plant,
@@ -84,4 +89,19 @@ pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
             anyhow::anyhow!("the run is incomplete: {}", report.errors.join("; ")),
         )),
     }
+}
+
+/// The `--set` overrides with `--plant` and `--plant-cmd` as the config keys
+/// they stand for (`plant.model`, `plant.cmd`), so that each is exactly its key.
+pub fn plant_overrides(sets: &[String], plant: Option<PlantArg>, cmd: Option<&str>) -> Vec<String> {
+    let mut all = sets.to_vec();
+    match plant {
+        Some(PlantArg::External) => all.push("plant.model=\"external\"".into()),
+        Some(PlantArg::Builtin) | None => {}
+    }
+    if let Some(cmd) = cmd {
+        let quoted = toml::Value::String(cmd.to_owned()).to_string();
+        all.push(format!("plant.cmd={quoted}"));
+    }
+    all
 }

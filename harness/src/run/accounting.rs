@@ -165,6 +165,8 @@ mod tests {
             received_cpu_ns: 0,
             wait_gap_ns: 0,
             class: seq_tracker.observe(seq),
+            s: 0.0,
+            states_lost: 0,
         };
         a.settle(&r, own_gap)
     }

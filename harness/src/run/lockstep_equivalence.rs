@@ -4,6 +4,7 @@
 //! metrics the offline closed loop computes. (`tests/run_realtime.rs` checks
 //! the same end to end, trajectory byte for byte, through the real binary.)
 
+use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use super::{Ending, run_controller, run_plant};
@@ -22,9 +23,9 @@ fn the_two_loops_in_lockstep_compute_what_simulate_computes() {
     config.run.record_signals = false;
     let run_id = RunId::generate();
     let dir = tempfile::tempdir().unwrap();
-    let stop = AtomicBool::new(false);
+    let stop = Arc::new(AtomicBool::new(false));
     let (plant, controller) = std::thread::scope(|s| {
-        let plant = s.spawn(|| run_plant(&config, run_id, &stop));
+        let plant = s.spawn(|| run_plant(&config, run_id, stop.clone()));
         let controller = s.spawn(|| run_controller(&config, run_id, dir.path(), &stop, false));
         (plant.join().unwrap(), controller.join().unwrap())
     });

@@ -17,7 +17,7 @@ use super::recording::Recording;
 use super::report::{Collected, RunReport};
 use super::resources::ResourceLog;
 use super::results::{ControllerResult, PlantResult};
-use crate::config::{ClockMode, CommandKind, ScenarioConfig, WaitMode};
+use crate::config::{ClockMode, ScenarioConfig, WaitMode};
 use crate::transport::{RunId, ServiceNames};
 
 /// Which plant closes the loop.
@@ -27,6 +27,16 @@ pub enum PlantChoice {
     Builtin,
     /// An external simulator attaches through the wire protocol.
     External,
+}
+
+impl PlantChoice {
+    /// The plant `config` asks for (`plant.model = "external"`, or a `plant.cmd`).
+    pub fn of(config: &ScenarioConfig) -> PlantChoice {
+        match (config.plant.model, &config.plant.cmd) {
+            (crate::config::PlantModel::External, _) | (_, Some(_)) => PlantChoice::External,
+            _ => PlantChoice::Builtin,
+        }
+    }
 }
 
 /// What `mannhil run` was asked to do.
@@ -45,11 +55,13 @@ pub struct RunRequest<'a> {
     pub stop: Arc<AtomicBool>,
 }
 
-struct Supervised {
-    name: &'static str,
-    child: Child,
-    stderr: Option<JoinHandle<()>>,
-    status: Option<ExitStatus>,
+pub(super) struct Supervised {
+    pub(super) name: &'static str,
+    pub(super) child: Child,
+    pub(super) stderr: Option<JoinHandle<()>>,
+    pub(super) status: Option<ExitStatus>,
+    /// The external plant's process group and log, killed and reported at the end.
+    pub(super) command: Option<super::plant_command::PlantCommand>,
 }
 
 impl Supervised {
@@ -102,6 +114,7 @@ impl Supervised {
             child,
             stderr,
             status: None,
+            command: None,
         })
     }
 
@@ -113,18 +126,26 @@ impl Supervised {
     }
 
     fn signal(&self, sig: i32) {
-        // SAFETY: kill with a pid we spawned and have not reaped.
-        unsafe { libc::kill(self.child.id() as i32, sig) };
+        // An external plant's whole process group (its shell and what it
+        // started), else the child itself.
+        let pid = self.child.id() as i32;
+        let target = if self.command.is_some() { -pid } else { pid };
+        // SAFETY: kill with a pid (group) we spawned and have not reaped.
+        unsafe { libc::kill(target, sig) };
     }
 
     fn finish(mut self, errors: &mut Vec<String>) {
         let status = match self.status {
             Some(s) => s,
             None => {
-                let _ = self.child.kill();
+                self.signal(libc::SIGKILL);
                 self.child.wait().expect("wait after kill")
             }
         };
+        if let Some(command) = &self.command {
+            command.finish(status, errors);
+            return;
+        }
         if let Some(h) = self.stderr.take() {
             let _ = h.join();
         }
@@ -160,15 +181,20 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
         .transpose()?;
     let started = Instant::now();
     let mut children = vec![Supervised::spawn("controller", request, run_id, progress)?];
-    match request.plant {
-        PlantChoice::Builtin => children.push(Supervised::spawn("plant", request, run_id, false)?),
-        PlantChoice::External => print_attach_instructions(request, run_id),
+    match (request.plant, &request.config.plant.cmd) {
+        (PlantChoice::Builtin, _) => {
+            children.push(Supervised::spawn("plant", request, run_id, false)?)
+        }
+        (PlantChoice::External, Some(cmd)) => {
+            children.push(Supervised::plant_command(cmd, request, run_id)?)
+        }
+        (PlantChoice::External, None) => print_attach_instructions(request, run_id),
     }
     let limit = time_limit(request.config);
     let grace =
         Duration::from_millis(request.config.run.peer_timeout_ms as u64) + Duration::from_secs(3);
     let mut errors = Vec::new();
-    let mut resources = ResourceLog::create(request.out, request.plant == PlantChoice::Builtin)
+    let mut resources = ResourceLog::create(request.out, children.len() > 1)
         .map_err(|e| errors.push(format!("resources.csv: {e}")))
         .ok();
     let pids: Vec<u32> = children.iter().map(|c| c.child.id()).collect();
@@ -264,9 +290,9 @@ fn read_result<T: serde::de::DeserializeOwned>(
     }
 }
 
-/// Tells the user how to attach the Python plant of `plant/python` (or any
-/// plant speaking docs/protocol.md) to this run: the services, and the exact
-/// command line whose every option matches the controller's config.
+/// Tells the user how to attach a plant started by hand to this run: the
+/// run id (all a plant on the SDK needs; the rest comes in the handshake),
+/// the services, and the bundled Python plant's command line.
 fn print_attach_instructions(request: &RunRequest<'_>, run_id: RunId) {
     let config = request.config;
     let names = ServiceNames::new(run_id);
@@ -278,36 +304,14 @@ fn print_attach_instructions(request: &RunRequest<'_>, run_id: RunId) {
         "  services: {}, {}, {}, {}",
         names.state, names.control, names.hello, names.hello_ack
     );
+    eprintln!("  attach:   MANNHIL_RUN_ID={run_id} <your plant>   (or its --run-id {run_id})");
     eprintln!(
-        "  attach:   cd plant/python && python -m mannhil_plant --run-id {run_id} --example {} --rate-hz {} --duration-s {} --clock {} --substeps {} --amplitude-deg {} --deadline-periods {}",
-        config.plant.example,
-        config.run.rate_hz,
-        config.run.duration_s,
-        format!("{:?}", config.run.clock).to_lowercase(),
-        config.plant.substeps,
-        config.command.amplitude_deg,
-        config.run.deadline_periods,
+        "  bundled:  python -m mannhil_plant --run-id {run_id} --example {} --substeps {}   (once: pip install ./plant/python)",
+        config.plant.example, config.plant.substeps,
     );
-    eprintln!("            (once: pip install -r plant/python/requirements.txt)");
-    let mut unsupported = Vec::new();
-    if config.command.kind != CommandKind::Step || config.command.start_s != 0.0 {
-        unsupported.push("a command other than a step at t = 0");
-    }
-    if config.plant.x0.is_some() {
-        unsupported.push("plant.x0");
-    }
-    if config.plant.a.is_some() || config.plant.b.is_some() || config.plant.b_r.is_some() {
-        unsupported.push("a linear model other than the B747");
-    }
-    if !unsupported.is_empty() {
-        eprintln!(
-            "  note:     the Python plant does not simulate {}; its trajectory will differ from the built-in plant's",
-            unsupported.join(", ")
-        );
-    }
     if config.run.wait == WaitMode::Event {
         eprintln!(
-            "  note:     run.wait = \"event\" needs a plant that notifies {}; the Python plant only polls (use --set run.wait=poll)",
+            "  note:     run.wait = \"event\" needs a plant that notifies {}; the SDK plants poll (use --set run.wait=poll)",
             names.state_event
         );
     }

@@ -193,6 +193,8 @@ mod tests {
             received_cpu_ns: 0,
             wait_gap_ns: 0,
             class: SeqClass::InOrder,
+            s: 0.0,
+            states_lost: 0,
         };
         let timing = TickTiming::default();
         let (x_ref, u) = ([0.5; 3], [0.25]);

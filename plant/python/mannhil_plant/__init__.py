@@ -1,11 +1,17 @@
-"""mannhil_plant: an external plant for the mannhil HIL harness.
+"""mannhil_plant: plants for the mannhil HIL harness, in Python.
 
-It speaks the mannhil wire protocol (docs/protocol.md) over iceoryx2 shared
-memory, so ``mannhil run CONFIG --plant external`` can close the loop with a
-simulator outside the harness. The package is both a working plant (the
-paper's B747 model with uncertainty examples 1-4, ``python -m mannhil_plant``)
-and a template: replace :mod:`mannhil_plant.model` with your simulator and
-keep :mod:`mannhil_plant.plant`'s loop.
+A plant process closes the loop with ``mannhil run`` over iceoryx2 shared
+memory, speaking the mannhil wire protocol version 2 (docs/protocol.md).
+The package is
+
+- an SDK: subclass :class:`Simulator` (``n_outputs``, ``n_inputs``,
+  ``reset``, ``advance``) and call :func:`serve`; it does the handshake,
+  clock, deadlines, holds and END (:mod:`mannhil_plant.sdk`);
+- a working plant built on it: the paper's B747 with uncertainty examples
+  0-4 (:class:`~mannhil_plant.b747.B747`, ``python -m mannhil_plant``).
 """
 
-__version__ = "0.1.0"
+from .sdk import Outputs, RunParams, Simulator, plant_arguments, run, serve
+
+__all__ = ["Outputs", "RunParams", "Simulator", "plant_arguments", "run", "serve"]
+__version__ = "0.2.0"

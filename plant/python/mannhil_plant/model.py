@@ -170,19 +170,3 @@ class Plant:
         self.x = x
         self.tick += 1
 
-
-@dataclass(frozen=True)
-class StepCommand:
-    """The command ``s(t)``: ``amplitude`` rad from ``start`` s on, zero before."""
-
-    amplitude: float
-    start: float = 0.0
-
-    @staticmethod
-    def from_degrees(degrees: float, start: float = 0.0) -> "StepCommand":
-        """A step of ``degrees`` (converted like Rust's ``f64::to_radians``)."""
-        return StepCommand(degrees * (math.pi / 180.0), start)
-
-    def value(self, t: float) -> float:
-        """``s(t)``."""
-        return self.amplitude if t >= self.start else 0.0

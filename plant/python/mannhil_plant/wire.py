@@ -1,11 +1,11 @@
-"""The mannhil wire protocol as ctypes structures (docs/protocol.md).
+"""The mannhil wire protocol, version 2, as ctypes structures (docs/protocol.md).
 
-Every structure mirrors ``harness/src/transport/wire.rs`` field for field:
+Every structure mirrors ``harness/sdk/src/transport/wire.rs`` field for field:
 same order, same types, same size and alignment, and the same iceoryx2 type
-name (returned by the ``type_name()`` classmethod, which iceoryx2's Python
+name (returned by the ``type_name()`` static method, which iceoryx2's Python
 bindings use to describe the payload). iceoryx2 refuses to connect two ports
 whose type name, size or alignment differ, so any drift shows up as an open
-error rather than as garbage.
+error rather than as garbage; the sizes are also checked at import.
 
 All integers are native-endian and all times are ``CLOCK_MONOTONIC``
 nanoseconds: both processes run on one host.
@@ -15,16 +15,30 @@ import ctypes
 
 #: Capacity of every state-sized array (``x``, ``x_ref``).
 MAX_STATE = 16
-#: Capacity of every input-sized array (``u``, ``u_ad``, ``f``).
+#: Capacity of every input-sized array (``u``, ``u_ad``, ``f``, ``u_applied``, limits).
 MAX_INPUT = 4
-#: Version of the protocol; the controller refuses any other.
-PROTOCOL_VERSION = 1
+#: Capacity of the named extra signals a plant may send with each state.
+MAX_EXTRA = 8
+#: Bytes of one extra signal's name in ``Hello.extra_names`` (UTF-8, NUL padded).
+EXTRA_NAME_LEN = 24
+#: Bytes of ``Hello.plant_id``.
+PLANT_ID_LEN = 64
+#: Bytes of the ``end_text`` of ``StateMsg`` and ``ControlMsg``.
+END_TEXT_LEN = 96
+#: Version of the protocol; a peer with another version is refused at the handshake.
+PROTOCOL_VERSION = 2
 #: ``StepHeader.flags`` bit 0: the sender ends the run with this message.
 FLAG_END = 1
-#: ``Hello.clock_mode`` of a lockstep run.
+#: ``Hello.clock_mode`` / ``HelloAck.clock_mode`` of a lockstep run.
 CLOCK_LOCKSTEP = 0
-#: ``Hello.clock_mode`` of a real-time run.
+#: ``Hello.clock_mode`` / ``HelloAck.clock_mode`` of a real-time run.
 CLOCK_REALTIME = 1
+#: ``Hello.clock_mode``: the plant runs in whichever mode the controller says.
+CLOCK_ANY = 2
+#: ``Hello.flags`` bit 0: ``u_min`` / ``u_max`` are the plant's input limits.
+HELLO_HAS_LIMITS = 1
+#: ``Hello.flags`` bit 1: ``u_trim`` is the plant's operating-point input.
+HELLO_HAS_TRIM = 2
 #: ``StateMsg.prev_status``: no previous tick (the first state).
 PREV_NONE = 0
 #: ``StateMsg.prev_status``: the previous tick's control arrived in time.
@@ -33,6 +47,30 @@ PREV_ON_TIME = 1
 PREV_MISSED = 2
 #: The iceoryx2 version this package speaks, as put into ``Hello``.
 ICEORYX2_VERSION = "0.10.0"
+
+#: ``end_code``: not an END message.
+END_NONE = 0
+#: ``end_code``: every tick ran.
+END_COMPLETE = 1
+#: ``end_code``: stopped by a signal (Ctrl-C, SIGTERM) or by the user.
+END_INTERRUPTED = 2
+#: ``end_code``: the closed loop left its envelope.
+END_DIVERGED = 3
+#: ``end_code``: the peer broke the protocol; ``end_text`` names the field.
+END_PROTOCOL_VIOLATION = 4
+#: ``end_code``: the sender's simulator or controller failed; ``end_text`` says how.
+END_FAILED = 5
+#: ``end_code``: the peer stopped answering.
+END_PEER_GONE = 6
+#: The name of every ``end_code``, indexed by its wire value.
+END_NAMES = (
+    "none", "complete", "interrupted", "diverged", "protocol_violation", "failed", "peer_gone",
+)
+
+
+def end_name(code: int) -> str:
+    """The name of wire ``end_code`` ``code`` (``"unknown(N)"`` if undefined)."""
+    return END_NAMES[code] if 0 <= code < len(END_NAMES) else f"unknown({code})"
 
 
 class StepHeader(ctypes.Structure):
@@ -55,22 +93,27 @@ class StepHeader(ctypes.Structure):
 
 
 class StateMsg(ctypes.Structure):
-    """The plant's state at the start of a tick (232 bytes)."""
+    """What the plant measured at the start of a tick (432 bytes)."""
 
     _fields_ = [
         ("t", ctypes.c_double),
-        ("s", ctypes.c_double),
         ("n", ctypes.c_uint32),
         ("m", ctypes.c_uint32),
         ("x", ctypes.c_double * MAX_STATE),
         ("f", ctypes.c_double * MAX_INPUT),
+        ("u_applied", ctypes.c_double * MAX_INPUT),
+        ("extra", ctypes.c_double * MAX_EXTRA),
         ("wake_ns", ctypes.c_uint64),
         ("prev_control_receive_ns", ctypes.c_uint64),
         ("max_gap_ns", ctypes.c_uint64),
         ("misses", ctypes.c_uint64),
         ("late_discarded", ctypes.c_uint64),
+        ("controls_lost", ctypes.c_uint64),
         ("prev_status", ctypes.c_uint32),
         ("wake_gap_us", ctypes.c_uint32),
+        ("end_code", ctypes.c_uint32),
+        ("reserved", ctypes.c_uint32),
+        ("end_text", ctypes.c_uint8 * END_TEXT_LEN),
     ]
 
     @staticmethod
@@ -80,7 +123,7 @@ class StateMsg(ctypes.Structure):
 
 
 class ControlMsg(ctypes.Structure):
-    """The controller's answer to one state (272 bytes)."""
+    """The controller's answer to one state (392 bytes)."""
 
     _fields_ = [
         ("state_seq", ctypes.c_uint64),
@@ -94,9 +137,14 @@ class ControlMsg(ctypes.Structure):
         ("prev_nn_grad_ns", ctypes.c_uint64),
         ("m", ctypes.c_uint32),
         ("n", ctypes.c_uint32),
+        ("s", ctypes.c_double),
         ("u", ctypes.c_double * MAX_INPUT),
         ("u_ad", ctypes.c_double * MAX_INPUT),
         ("x_ref", ctypes.c_double * MAX_STATE),
+        ("states_lost", ctypes.c_uint64),
+        ("end_code", ctypes.c_uint32),
+        ("reserved", ctypes.c_uint32),
+        ("end_text", ctypes.c_uint8 * END_TEXT_LEN),
     ]
 
     @staticmethod
@@ -106,7 +154,7 @@ class ControlMsg(ctypes.Structure):
 
 
 class Hello(ctypes.Structure):
-    """Handshake offer, plant to controller (48 bytes)."""
+    """Handshake offer, plant to controller (408 bytes): what the plant is and needs."""
 
     _fields_ = [
         ("protocol_version", ctypes.c_uint32),
@@ -116,6 +164,13 @@ class Hello(ctypes.Structure):
         ("rate_hz", ctypes.c_double),
         ("run_id", ctypes.c_uint64),
         ("iceoryx2_version", ctypes.c_uint8 * 16),
+        ("flags", ctypes.c_uint32),
+        ("n_extra", ctypes.c_uint32),
+        ("u_trim", ctypes.c_double * MAX_INPUT),
+        ("u_min", ctypes.c_double * MAX_INPUT),
+        ("u_max", ctypes.c_double * MAX_INPUT),
+        ("plant_id", ctypes.c_uint8 * PLANT_ID_LEN),
+        ("extra_names", (ctypes.c_uint8 * EXTRA_NAME_LEN) * MAX_EXTRA),
     ]
 
     @staticmethod
@@ -125,11 +180,19 @@ class Hello(ctypes.Structure):
 
 
 class HelloAck(ctypes.Structure):
-    """Handshake answer, controller to plant (124 bytes)."""
+    """Handshake answer, controller to plant (184 bytes): the run's parameters or a refusal."""
 
     _fields_ = [
         ("accepted", ctypes.c_uint32),
-        ("reason", ctypes.c_uint8 * 120),
+        ("clock_mode", ctypes.c_uint32),
+        ("rate_hz", ctypes.c_double),
+        ("period_ns", ctypes.c_uint64),
+        ("deadline_ns", ctypes.c_uint64),
+        ("steps", ctypes.c_uint64),
+        ("peer_timeout_ns", ctypes.c_uint64),
+        ("n", ctypes.c_uint32),
+        ("m", ctypes.c_uint32),
+        ("reason", ctypes.c_uint8 * 128),
     ]
 
     @staticmethod
@@ -143,10 +206,13 @@ class HelloAck(ctypes.Structure):
 
 
 def put_str(dst: ctypes.Array, text: str) -> None:
-    """Writes ``text`` as UTF-8 into the byte array ``dst``, truncated, NUL padded."""
-    data = text.encode("utf-8")[: len(dst)]
-    for i in range(len(dst)):
-        dst[i] = data[i] if i < len(data) else 0
+    """Writes ``text`` as UTF-8 into the byte array ``dst``, NUL padded.
+
+    Like the Rust side it truncates at a character boundary to fit.
+    """
+    data = text.encode("utf-8")[: len(dst)].decode("utf-8", errors="ignore").encode("utf-8")
+    ctypes.memset(dst, 0, len(dst))
+    ctypes.memmove(dst, data, len(data))
 
 
 def get_str(src: ctypes.Array) -> str:
@@ -160,10 +226,10 @@ def get_str(src: ctypes.Array) -> str:
 #: platform with another ABI fails loudly instead of corrupting messages.
 LAYOUT = {
     StepHeader: (48, 8),
-    StateMsg: (232, 8),
-    ControlMsg: (272, 8),
-    Hello: (48, 8),
-    HelloAck: (124, 4),
+    StateMsg: (432, 8),
+    ControlMsg: (392, 8),
+    Hello: (408, 8),
+    HelloAck: (184, 8),
 }
 
 for _struct, (_size, _align) in LAYOUT.items():

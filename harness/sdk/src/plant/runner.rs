@@ -111,6 +111,8 @@ impl PlantRunner {
 
     fn connect(&self, info: &PlantInfo) -> Result<(PlantEndpoint, RunParams), (PlantEnding, String)> {
         let setup = |e: String| (PlantEnding::SetupFailed, e);
+        // iceoryx2's notices (e.g. "no config file") are not the plant's output.
+        iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
         cleanup_dead_nodes().map_err(|e| setup(format!("cleaning up dead iceoryx2 nodes: {e}")))?;
         let endpoint = PlantEndpoint::builder(self.run_id)
             .wait(self.wait)

@@ -1,0 +1,92 @@
+//! `--plant-cmd` / `plant.cmd`: the external plant started by `mannhil run`
+//! itself — in its own process group, pinned to `run.plant_core`, handed the
+//! run id in `MANNHIL_RUN_ID`, its output in `plant-cmd.log` of the run directory,
+//! killed with its group when the run fails or is stopped.
+
+use std::fs::File;
+use std::os::unix::process::CommandExt;
+use std::path::PathBuf;
+use std::process::{Command, ExitStatus, Stdio};
+
+use anyhow::Context;
+
+use super::orchestrator::{RunRequest, Supervised};
+use crate::transport::services::RUN_ID_ENV;
+use crate::transport::RunId;
+
+/// The log of the external plant's stdout and stderr in the run directory.
+pub const PLANT_LOG: &str = "plant-cmd.log";
+/// Lines of the log quoted in the report when the plant failed.
+const TAIL_LINES: usize = 5;
+
+/// What the parent keeps of a started plant command.
+#[derive(Debug)]
+pub struct PlantCommand {
+    cmd: String,
+    log: PathBuf,
+}
+
+impl PlantCommand {
+    /// Its exit status into the run's errors when it failed, with the end
+    /// of its log.
+    pub fn finish(&self, status: ExitStatus, errors: &mut Vec<String>) {
+        if status.success() {
+            return;
+        }
+        let text = std::fs::read_to_string(&self.log).unwrap_or_default();
+        let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+        let tail = lines[lines.len().saturating_sub(TAIL_LINES)..].join(" | ");
+        errors.push(format!(
+            "the plant command `{}` ended with {status} (its output: {}): {tail}",
+            self.cmd,
+            self.log.display()
+        ));
+    }
+}
+
+impl Supervised {
+    /// Starts `cmd` through `sh -c` as the run's plant.
+    pub(super) fn plant_command(
+        cmd: &str,
+        request: &RunRequest<'_>,
+        run_id: RunId,
+    ) -> anyhow::Result<Supervised> {
+        let log = request.out.join(PLANT_LOG);
+        let file = File::create(&log).with_context(|| format!("creating {}", log.display()))?;
+        let core = request.config.run.plant_core;
+        let mut command = Command::new("sh");
+        command
+            .arg("-c")
+            .arg(cmd)
+            .env(RUN_ID_ENV, run_id.to_string())
+            .stdin(Stdio::null())
+            .stdout(file.try_clone().context("duplicating the plant log")?)
+            .stderr(file);
+        // SAFETY: only async-signal-safe calls between fork and exec.
+        unsafe {
+            command.pre_exec(move || {
+                libc::setpgid(0, 0);
+                libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
+                let mut set: libc::cpu_set_t = std::mem::zeroed();
+                libc::CPU_SET(core, &mut set);
+                if libc::sched_setaffinity(0, size_of::<libc::cpu_set_t>(), &set) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                Ok(())
+            });
+        }
+        let child = command
+            .spawn()
+            .with_context(|| format!("starting the plant command `{cmd}` on core {core} (run.plant_core)"))?;
+        Ok(Supervised {
+            name: "plant command",
+            child,
+            stderr: None,
+            status: None,
+            command: Some(PlantCommand {
+                cmd: cmd.to_owned(),
+                log,
+            }),
+        })
+    }
+}

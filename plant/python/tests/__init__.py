@@ -1,0 +1,1 @@
+"""Tests of mannhil_plant that need no Rust controller: ``cd plant/python && python -m unittest``."""
