@@ -1,21 +1,22 @@
-//! `mannhil run --plant external` end to end with the Python plant of
-//! `plant/python` (docs/protocol.md): the test makes its own virtualenv from
-//! `plant/python/requirements.txt`, starts `mannhil run`, reads the attach
-//! line it prints and runs exactly that command.
+//! `mannhil run --plant external` end to end with the bundled Python plant of
+//! `plant/python` (on its plant SDK, docs/protocol.md): the test makes its own
+//! virtualenv (`scripts/python-plant-env.sh`), starts `mannhil run`,
+//! reads the attach line it prints and runs exactly that command (from
+//! `plant/python`, so the package needs no install). `--plant-cmd` runs are in
+//! `tests/plant_cmd.rs`.
 //!
 //! Every test spins pinned processes, so they hold the `rt` file lock like all
 //! real-time tests, and every wait is bounded. The machine is a noisy 2-vCPU
 //! VM: realtime runs are checked for consistent accounting, not for latency.
 
 use std::io::{BufRead, BufReader, Read};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
-use std::sync::OnceLock;
 use std::sync::mpsc::{Receiver, channel};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use mannhil_e2e::{compare_trajectories, config, mannhil, read_json, repo, run, text};
+use mannhil_e2e::{compare_trajectories, config, mannhil, plant_python, read_json, repo, run, text};
 use serial_test::file_serial;
 
 /// Bound of one `mannhil run` / plant pair.
@@ -24,57 +25,8 @@ const LIMIT: Duration = Duration::from_secs(120);
 /// start-up, the fault's tick, the 2 s hang detection, writing the report.
 const FAULT_LIMIT: Duration = Duration::from_secs(20);
 
-/// The Python of a virtualenv holding `plant/python/requirements.txt`, made
-/// once per test process under the target directory and reused while the
-/// requirements stay the same.
 fn python() -> &'static Path {
-    static PYTHON: OnceLock<PathBuf> = OnceLock::new();
-    PYTHON.get_or_init(|| {
-        let requirements = repo().join("plant/python/requirements.txt");
-        let wanted = std::fs::read_to_string(&requirements).expect("requirements.txt");
-        let target = std::env::var_os("CARGO_TARGET_DIR")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| repo().join("target"));
-        let venv = target.join("mannhil-plant-venv");
-        let python = venv.join("bin/python");
-        let stamp = venv.join("requirements.installed");
-        if std::fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str())
-            && python.is_file()
-        {
-            return python;
-        }
-        let _ = std::fs::remove_dir_all(&venv);
-        let host_python = std::env::var("PYTHON3").unwrap_or_else(|_| "python3".into());
-        let made = Command::new(&host_python)
-            .args(["-m", "venv"])
-            .arg(&venv)
-            .status()
-            .unwrap_or_else(|e| panic!("{host_python} must be runnable to make the venv: {e}"));
-        assert!(
-            made.success(),
-            "`{host_python} -m venv {}` failed",
-            venv.display()
-        );
-        let installed = Command::new(&python)
-            .args([
-                "-m",
-                "pip",
-                "install",
-                "-q",
-                "--disable-pip-version-check",
-                "-r",
-            ])
-            .arg(&requirements)
-            .status()
-            .expect("pip runs");
-        assert!(
-            installed.success(),
-            "pip install -r {} failed",
-            requirements.display()
-        );
-        std::fs::write(&stamp, wanted).unwrap();
-        python
-    })
+    plant_python()
 }
 
 /// A child process killed when the test lets go of it (a failed assertion
@@ -391,7 +343,7 @@ fn every_plant_fault_stops_the_run_with_a_report_naming_it_and_the_next_run_work
     fault(
         "lockstep",
         "wrong-version@1000",
-        "protocol version 2, expected 1",
+        "protocol version 3, expected 2",
     );
     // No manual cleanup: the next runs, external and built-in, just work.
     lockstep_run("1").assert_complete();
@@ -415,22 +367,26 @@ fn every_plant_fault_stops_the_run_with_a_report_naming_it_and_the_next_run_work
 
 #[test]
 #[file_serial(rt)]
-fn a_plant_with_another_rate_is_refused_with_the_field_and_both_values() {
-    let run = ExternalRun::start(&["run.clock=lockstep", "run.duration_s=1"])
-        .finish(&["--rate-hz", "500"]);
+fn a_plant_that_is_not_the_configured_one_is_refused_with_the_field_and_both_values() {
+    let run = ExternalRun::start(&[
+        "run.clock=lockstep",
+        "run.duration_s=1",
+        "plant.id=\"mannhil-b747 example=2 substeps=10\"",
+    ])
+    .finish(&[]);
     assert!(!run.status.success(), "{}", run.describe());
     assert_eq!(run.plant_status.code(), Some(1), "{}", run.describe());
+    let why = "plant_id mismatch: plant says \"mannhil-b747 example=1 substeps=10\", controller expects \"mannhil-b747 example=2 substeps=10\" (plant.id)";
     assert!(
-        run.plant_stderr
-            .contains("the controller refused the run: rate_hz mismatch: plant says 500, controller expects 1000"),
+        run.plant_stderr.contains(&format!("the controller refused the run: {why}")),
         "{}",
         run.describe()
     );
     assert_eq!(run.report["complete"], false);
     assert!(
-        run.report["errors"]
-            .to_string()
-            .contains("rate_hz mismatch")
+        run.report["errors"].to_string().contains("plant_id mismatch"),
+        "{}",
+        run.describe()
     );
 }
 
@@ -445,12 +401,9 @@ fn the_python_plant_teaches_its_options() {
     assert!(output.status.success(), "{help}");
     for option in [
         "--run-id",
+        "MANNHIL_RUN_ID",
         "--example",
-        "--rate-hz",
-        "--duration-s",
-        "--clock",
         "--substeps",
-        "--amplitude-deg",
         "--startup-timeout-s",
         "lockstep",
         "realtime",

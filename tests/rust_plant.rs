@@ -1,15 +1,16 @@
-//! The example Rust plant (`examples/rust_plant.rs`, on the `mannhil-sdk`
-//! crate alone) closes the loop with `mannhil run --plant external` in
-//! lockstep and gives the built-in plant's trajectory byte for byte.
+//! Three plants, one trajectory: in lockstep, the built-in plant, the example
+//! Rust plant (`examples/rust_plant.rs`, on the `mannhil-sdk` crate alone)
+//! and the bundled Python plant (`plant/python`, on the Python SDK), each
+//! started by `mannhil run --plant-cmd`, give `mannhil simulate`'s
+//! trajectory byte for byte.
 
-use std::io::{BufRead, BufReader};
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::Duration;
 
-use mannhil_e2e::{config, mannhil, read_json, repo, run, text, wait_bounded};
+use mannhil_e2e::{config, plant_python, read_json, repo, run, text};
 use serial_test::file_serial;
 
-const LIMIT: Duration = Duration::from_secs(120);
+const LIMIT: Duration = Duration::from_secs(180);
 
 /// Builds the example once and returns its path.
 fn example() -> std::path::PathBuf {
@@ -25,74 +26,39 @@ fn example() -> std::path::PathBuf {
     target.join("release/examples/rust_plant")
 }
 
+/// `mannhil ARGS… --set run.duration_s=4 --out <tmp>` for ex1; its trajectory.
+fn trajectory(args: &[&str]) -> Vec<u8> {
+    let out = tempfile::tempdir().unwrap();
+    let cfg = config("ex1_mann_n4.toml");
+    let mut all = vec![args[0], cfg.to_str().unwrap(), "--set", "run.duration_s=4"];
+    all.extend_from_slice(&args[1..]);
+    all.extend(["--no-report", "--out", out.path().to_str().unwrap()]);
+    let output = run(&all, LIMIT);
+    assert!(output.status.success(), "{args:?}: {:?}", text(&output));
+    if args[0] == "run" {
+        let report = read_json(&out.path().join("report.json"));
+        assert_eq!(report["complete"], true, "{report}");
+        assert_eq!(report["steps"], 4000, "{report}");
+    }
+    std::fs::read(out.path().join("trajectory.csv")).unwrap()
+}
+
 #[test]
 #[file_serial(rt)]
-fn the_example_rust_plant_in_lockstep_equals_the_built_in_plant_byte_for_byte() {
-    let plant = example();
-    let cfg = config("ex1_mann_n4.toml");
-    let (sim, ext) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
-    let simulated = run(
-        &[
-            "simulate",
-            cfg.to_str().unwrap(),
-            "--set",
-            "run.duration_s=4",
-            "--out",
-        ]
-        .into_iter()
-        .chain([sim.path().to_str().unwrap()])
-        .collect::<Vec<_>>(),
-        LIMIT,
+fn the_built_in_the_rust_sdk_and_the_python_sdk_plants_agree_with_simulate_byte_for_byte() {
+    let rust_plant = example();
+    let rust_cmd = rust_plant.to_str().unwrap().to_string();
+    let python_cmd = format!(
+        "cd {} && {} -m mannhil_plant --example 1 --substeps 10",
+        repo().join("plant/python").display(),
+        plant_python().display()
     );
-    assert!(simulated.status.success(), "{:?}", text(&simulated));
-    let mut controller = Command::new(mannhil())
-        .args(["run", cfg.to_str().unwrap(), "--plant", "external"])
-        .args([
-            "--set",
-            "run.clock=lockstep",
-            "--set",
-            "run.duration_s=4",
-            "--out",
-        ])
-        .arg(ext.path())
-        .current_dir(repo())
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("mannhil starts");
-    let stderr = BufReader::new(controller.stderr.take().unwrap());
-    let mut lines = stderr.lines().map_while(Result::ok);
-    let run_id = lines
-        .by_ref()
-        .find_map(|l| {
-            l.split_once("--run-id ")
-                .map(|(_, rest)| rest.split_whitespace().next().unwrap().to_string())
-        })
-        .expect("mannhil run prints the run id");
-    std::thread::spawn(move || lines.for_each(drop));
-    let plant_run = Command::new(&plant)
-        .args([
-            "--run-id",
-            &run_id,
-            "--clock",
-            "lockstep",
-            "--duration-s",
-            "4",
-        ])
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the example plant starts");
-    let plant_out = wait_bounded(plant_run, LIMIT);
-    let done = wait_bounded(controller, LIMIT);
-    assert!(plant_out.status.success(), "{:?}", text(&plant_out));
-    assert!(done.status.success(), "{:?}", text(&done));
-    let report = read_json(&ext.path().join("report.json"));
-    assert_eq!(report["complete"], true, "{report}");
-    assert_eq!(report["steps"], 4000, "{report}");
-    let expected = std::fs::read(sim.path().join("trajectory.csv")).unwrap();
-    let got = std::fs::read(ext.path().join("trajectory.csv")).unwrap();
-    assert!(expected == got, "the trajectories differ");
+    let expected = trajectory(&["simulate"]);
+    let lockstep = ["--set", "run.clock=lockstep"];
+    let builtin = trajectory(&["run", lockstep[0], lockstep[1]]);
+    let rust = trajectory(&["run", lockstep[0], lockstep[1], "--plant-cmd", &rust_cmd]);
+    let python = trajectory(&["run", lockstep[0], lockstep[1], "--plant-cmd", &python_cmd]);
+    assert!(builtin == expected, "the built-in plant's trajectory differs");
+    assert!(rust == expected, "the Rust SDK plant's trajectory differs");
+    assert!(python == expected, "the Python SDK plant's trajectory differs");
 }

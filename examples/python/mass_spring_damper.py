@@ -3,7 +3,7 @@
     m ẍ + c ẋ + k x + k3 x³ = u,    outputs [x (m), ẋ (m/s)], input u (force, N)
 
 integrated by RK4 in 4 sub-steps per control period. The tracking-error
-integral is not an output: the controller keeps it (controller.integral = "controller").
+integral is not an output: the controller keeps it (controller.integrate_error = true).
 """
 
 from mannhil_plant import Outputs, Simulator, serve

@@ -250,7 +250,7 @@ fn initial_weights(config: &ScenarioConfig, n: usize, m: usize) -> Result<Weight
 
 fn command(config: &ScenarioConfig) -> Result<Command, ScenarioError> {
     let c = &config.command;
-    let amplitude = c.amplitude_deg.to_radians();
+    let amplitude = c.amplitude.unwrap_or(c.amplitude_deg.to_radians());
     Ok(match c.kind {
         CommandKind::Step => Command::Step {
             amplitude,

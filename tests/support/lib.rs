@@ -188,3 +188,17 @@ pub fn wait_for_child(parent: u32, role: &str, limit: Duration) -> u32 {
         std::thread::sleep(Duration::from_millis(10));
     }
 }
+
+/// The python of the plant SDK's venv (`scripts/python-plant-env.sh`: made
+/// once, reused while plant/python's requirements stay the same).
+pub fn plant_python() -> &'static Path {
+    static PYTHON: OnceLock<PathBuf> = OnceLock::new();
+    PYTHON.get_or_init(|| {
+        let output = Command::new(repo().join("scripts/python-plant-env.sh"))
+            .stderr(Stdio::inherit())
+            .output()
+            .expect("scripts/python-plant-env.sh runs");
+        assert!(output.status.success(), "scripts/python-plant-env.sh failed");
+        PathBuf::from(String::from_utf8(output.stdout).unwrap().trim())
+    })
+}

@@ -91,8 +91,12 @@ pub enum CommandKind {
 pub struct CommandSection {
     /// `"step"`, `"square"`, `"sine"` or `"csv"`.
     pub kind: CommandKind,
-    /// Height of the step / square / sine, degrees.
+    /// Height of the step / square / sine, degrees (`s` is then in rad, for
+    /// an angle output such as the B747's α).
     pub amplitude_deg: f64,
+    /// Height in the tracked output's own unit (m, rad, …), replacing
+    /// `amplitude_deg` when set.
+    pub amplitude: Option<f64>,
     /// When the step is applied, s.
     pub start_s: f64,
     /// Period of the square wave, s.
@@ -108,6 +112,7 @@ impl Default for CommandSection {
         CommandSection {
             kind: CommandKind::Step,
             amplitude_deg: 3.0,
+            amplitude: None,
             start_s: 0.0,
             period_s: 10.0,
             frequency_hz: 0.1,

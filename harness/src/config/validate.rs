@@ -151,6 +151,7 @@ impl ScenarioConfig {
     fn validate_command(&self) -> Result<(), ConfigError> {
         let c = &self.command;
         finite("command.amplitude_deg", c.amplitude_deg)?;
+        finite("command.amplitude", c.amplitude.unwrap_or(0.0))?;
         non_negative("command.start_s", c.start_s)?;
         positive("command.period_s", c.period_s)?;
         positive("command.frequency_hz", c.frequency_hz)?;

@@ -386,6 +386,7 @@ impl ControllerLoop {
             stalls: self.receiver.stalls,
             clock_read_ns: (clock.p50_ns, clock.p99_ns),
             records_sent: self.stream.as_ref().map(TickStream::sent),
+            plant_offer: Some(self.offer.clone()),
             error,
         }
     }

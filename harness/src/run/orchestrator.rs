@@ -306,9 +306,10 @@ fn print_attach_instructions(request: &RunRequest<'_>, run_id: RunId) {
     );
     eprintln!("  attach:   MANNHIL_RUN_ID={run_id} <your plant>   (or its --run-id {run_id})");
     eprintln!(
-        "  bundled:  python -m mannhil_plant --run-id {run_id} --example {} --substeps {}   (once: pip install ./plant/python)",
+        "  bundled:  python -m mannhil_plant --run-id {run_id} --example {} --substeps {}",
         config.plant.example, config.plant.substeps,
     );
+    eprintln!("            (once: pip install ./plant/python)");
     if config.run.wait == WaitMode::Event {
         eprintln!(
             "  note:     run.wait = \"event\" needs a plant that notifies {}; the SDK plants poll (use --set run.wait=poll)",

@@ -111,6 +111,9 @@ pub struct RunReport {
     pub transport: TransportCounts,
     /// The plant's own counters (ticks, misses, late discards, skipped ticks).
     pub plant: Option<serde_json::Value>,
+    /// What the plant said about itself in the handshake (id, limits, trim,
+    /// extra signals).
+    pub plant_offer: Option<super::offer::PlantOffer>,
     /// What the parent recorded of the controller's tick stream; absent with
     /// `run.record = false`.
     pub recording: Option<RecordingSummary>,
@@ -242,6 +245,7 @@ impl RunReport {
                     "fmu_warnings": p.fmu_warnings,
                 })
             }),
+            plant_offer: c.controller.as_ref().and_then(|r| r.plant_offer.clone()),
             recording: c.recording,
             resources: c.resources,
             measurement: MEASUREMENT_NOTE,

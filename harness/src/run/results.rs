@@ -193,6 +193,9 @@ pub struct ControllerResult {
     /// absent with `run.record = false`.
     #[serde(default)]
     pub records_sent: Option<u64>,
+    /// What the plant said about itself in the handshake.
+    #[serde(default)]
+    pub plant_offer: Option<super::offer::PlantOffer>,
     /// What went wrong, when the ending is not `complete`.
     pub error: Option<String>,
 }
@@ -212,6 +215,7 @@ impl ControllerResult {
             stalls: 0,
             clock_read_ns: (0, 0),
             records_sent: None,
+            plant_offer: None,
             error: Some(error.to_string()),
         }
     }

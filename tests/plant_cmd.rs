@@ -1,0 +1,119 @@
+//! `--plant-cmd`: mannhil starts a plant nobody in the project wrote (the
+//! mass-spring-damper of `examples/python/mass_spring_damper.py`, on the
+//! Python plant SDK), hands it the run id, keeps its output, and reports its
+//! failures; the controller integrates the tracking error itself
+//! (`controller.integrate_error`) and clamps to the plant's declared limits.
+
+use std::time::Duration;
+
+use mannhil_e2e::{config, plant_python, read_json, repo, run, text};
+use serial_test::file_serial;
+
+const LIMIT: Duration = Duration::from_secs(120);
+
+fn msd_cmd() -> String {
+    format!(
+        "{} {}",
+        plant_python().display(),
+        repo().join("examples/python/mass_spring_damper.py").display()
+    )
+}
+
+/// `mannhil run configs/msd_mann.toml` in lockstep with `extra` arguments.
+fn msd_run(extra: &[&str]) -> (std::process::Output, tempfile::TempDir) {
+    let out = tempfile::tempdir().unwrap();
+    let cfg = config("msd_mann.toml");
+    let mut args = vec!["run", cfg.to_str().unwrap(), "--set", "run.clock=lockstep"];
+    args.extend_from_slice(extra);
+    args.extend(["--no-report", "--out", out.path().to_str().unwrap()]);
+    (run(&args, LIMIT), out)
+}
+
+#[test]
+#[file_serial(rt)]
+fn a_third_party_python_plant_tracks_its_step_with_the_controllers_own_integral() {
+    let cmd = msd_cmd();
+    let (output, out) = msd_run(&["--plant-cmd", &cmd]);
+    assert!(output.status.success(), "{:?}", text(&output));
+    let report = read_json(&out.path().join("report.json"));
+    assert_eq!(report["complete"], true, "{report}");
+    assert_eq!(report["steps"], 4000);
+    let offer = &report["plant_offer"];
+    assert_eq!(offer["id"], "msd m=1 c=0.4 k=4 k3=2", "{offer}");
+    assert_eq!(offer["extra_names"][0], "spring_force_n", "{offer}");
+    assert_eq!(offer["limits"][1][0], 20.0, "{offer}");
+    let log = std::fs::read_to_string(out.path().join("plant-cmd.log")).unwrap();
+    assert!(log.contains("complete; 4000 ticks"), "{log}");
+    // The last row: position near the 0.5 m command, e_I (x_0) finite, u within ±20 N.
+    let trajectory = std::fs::read_to_string(out.path().join("trajectory.csv")).unwrap();
+    let header: Vec<&str> = trajectory.lines().next().unwrap().split(',').collect();
+    let last: Vec<f64> = trajectory
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let col = |name: &str| last[header.iter().position(|h| *h == name).unwrap()];
+    eprintln!(
+        "msd after 20 s: x = {} m (s = {}), e_I = {}, u = {} N",
+        col("x_1"),
+        col("s"),
+        col("x_0"),
+        col("u_0")
+    );
+    assert!((col("x_1") - 0.5).abs() < 0.02, "position {}", col("x_1"));
+    assert!(col("x_0").is_finite());
+    assert!(col("u_0").abs() <= 20.0, "u {}", col("u_0"));
+}
+
+#[test]
+#[file_serial(rt)]
+fn a_plant_sending_the_wrong_number_of_outputs_is_refused_naming_n() {
+    let cmd = msd_cmd();
+    // Without the controller's own integral, the design expects x = [e_I, x, v].
+    let (output, out) = msd_run(&[
+        "--set",
+        "controller.integrate_error=false",
+        "--plant-cmd",
+        &cmd,
+    ]);
+    assert_eq!(output.status.code(), Some(1), "{:?}", text(&output));
+    let report = read_json(&out.path().join("report.json"));
+    let errors = report["errors"].to_string();
+    assert!(
+        errors.contains("n mismatch: plant says 2, controller expects 3"),
+        "{errors}"
+    );
+    let log = std::fs::read_to_string(out.path().join("plant-cmd.log")).unwrap();
+    assert!(log.contains("the controller refused the run: n mismatch"), "{log}");
+}
+
+#[test]
+#[file_serial(rt)]
+fn a_plant_command_that_fails_is_reported_with_its_status_and_output() {
+    let (output, out) = msd_run(&[
+        "--set",
+        "run.startup_timeout_s=2",
+        "--plant-cmd",
+        "echo no simulator here >&2; exit 7",
+    ]);
+    assert_eq!(output.status.code(), Some(3), "{:?}", text(&output));
+    let report = read_json(&out.path().join("report.json"));
+    let errors = report["errors"].to_string();
+    assert!(errors.contains("ended with exit status: 7"), "{errors}");
+    assert!(errors.contains("no simulator here"), "{errors}");
+    assert!(errors.contains("no plant offered run"), "{errors}");
+}
+
+#[test]
+fn check_refuses_an_external_plant_it_cannot_start() {
+    let cfg = config("msd_mann.toml");
+    let out = tempfile::tempdir().unwrap();
+    let output = run(
+        &["check", cfg.to_str().unwrap(), "--out", out.path().to_str().unwrap()],
+        LIMIT,
+    );
+    assert_eq!(output.status.code(), Some(2), "{:?}", text(&output));
+    assert!(text(&output).1.contains("--plant-cmd"), "{:?}", text(&output));
+}
