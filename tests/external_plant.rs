@@ -376,7 +376,7 @@ fn a_plant_that_is_not_the_configured_one_is_refused_with_the_field_and_both_val
     .finish(&[]);
     assert!(!run.status.success(), "{}", run.describe());
     assert_eq!(run.plant_status.code(), Some(1), "{}", run.describe());
-    let why = "plant_id mismatch: plant says \"mannhil-b747 example=1 substeps=10\", controller expects \"mannhil-b747 example=2 substeps=10\" (plant.id)";
+    let why = "plant_id mismatch: plant says \"mannhil-b747 example=1 substeps=10\", controller expects \"mannhil-b747 example=2 substeps=10\"";
     assert!(
         run.plant_stderr.contains(&format!("the controller refused the run: {why}")),
         "{}",

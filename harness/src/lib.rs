@@ -10,6 +10,7 @@ pub(crate) mod bench;
 pub(crate) mod check;
 pub mod cli;
 pub(crate) mod closed_loop;
+pub(crate) mod conform;
 pub mod config;
 pub(crate) mod floor;
 pub(crate) mod fmu;

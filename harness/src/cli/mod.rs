@@ -4,6 +4,7 @@
 mod bench;
 mod check;
 mod child;
+mod conform;
 mod exit;
 mod fmu;
 mod input;
@@ -88,6 +89,15 @@ pub enum Command {
         after_help = "Examples:\n  mannhil check configs/check_ex1_mann_1k.toml --junit check.xml --markdown check.md"
     )]
     Check(check::CheckArgs),
+    /// Try a new plant against every clause of the wire protocol: handshake
+    /// (offer, refusal), lockstep (a run, determinism over two runs, waiting
+    /// for a slow control), END from the controller, late and missing
+    /// controls in realtime, the controller vanishing in both clock modes, a
+    /// NaN control. One line per clause; exit 0 when all pass, 1 otherwise.
+    #[command(
+        after_help = "Examples:\n  mannhil conform --plant-cmd target/release/examples/rust_plant\n  mannhil conform --plant-cmd \"$(scripts/python-plant-env.sh) examples/python/mass_spring_damper.py\""
+    )]
+    Conform(conform::ConformArgs),
     /// Write the self-contained HTML page of a run, simulate, bench or check
     /// directory (DIR/report.html), or compare runs side by side.
     ///
@@ -119,6 +129,7 @@ pub fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Check(args) => check::run(args),
+        Command::Conform(args) => conform::run(args),
         Command::Report(args) => report::run(args),
         Command::Fmu(args) => fmu::run(args),
         Command::Plant(args) => child::plant(args),

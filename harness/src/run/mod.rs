@@ -49,7 +49,7 @@ pub use latency::{LatencySet, LatencySummary, PerRow, Row};
 pub use monitor::{DeadlineMonitor, DeadlineSummary, MissCause, MissEvent, PerCause, TickTimes};
 pub use orchestrator::{PlantChoice, RunRequest, orchestrate};
 pub use offer::PlantOffer;
-pub use plant_command::PLANT_LOG;
+pub use plant_command::{PLANT_LOG, spawn_plant_command};
 pub use plant_loop::{BuiltinPlant, ending_of, run_plant};
 pub use recording::RecordingSummary;
 pub use report::{Endings, PlantEnding, RunReport};

@@ -5,8 +5,8 @@
 
 use std::fs::File;
 use std::os::unix::process::CommandExt;
-use std::path::PathBuf;
-use std::process::{Command, ExitStatus, Stdio};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
 
 use anyhow::Context;
 
@@ -44,40 +44,46 @@ impl PlantCommand {
     }
 }
 
+/// Starts `cmd` through `sh -c` in its own process group (killed with the
+/// parent), pinned to `core`, with the run id in `MANNHIL_RUN_ID` and its
+/// stdout and stderr in `log`.
+pub fn spawn_plant_command(cmd: &str, core: usize, run_id: RunId, log: &Path) -> anyhow::Result<Child> {
+    let file = File::create(log).with_context(|| format!("creating {}", log.display()))?;
+    let mut command = Command::new("sh");
+    command
+        .arg("-c")
+        .arg(cmd)
+        .env(RUN_ID_ENV, run_id.to_string())
+        .stdin(Stdio::null())
+        .stdout(file.try_clone().context("duplicating the plant log")?)
+        .stderr(file);
+    // SAFETY: only async-signal-safe calls between fork and exec.
+    unsafe {
+        command.pre_exec(move || {
+            libc::setpgid(0, 0);
+            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            libc::CPU_SET(core, &mut set);
+            if libc::sched_setaffinity(0, size_of::<libc::cpu_set_t>(), &set) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    command
+        .spawn()
+        .with_context(|| format!("starting the plant command `{cmd}` on core {core} (run.plant_core)"))
+}
+
 impl Supervised {
-    /// Starts `cmd` through `sh -c` as the run's plant.
+    /// Starts `cmd` as the run's plant ([`spawn_plant_command`]).
     pub(super) fn plant_command(
         cmd: &str,
         request: &RunRequest<'_>,
         run_id: RunId,
     ) -> anyhow::Result<Supervised> {
         let log = request.out.join(PLANT_LOG);
-        let file = File::create(&log).with_context(|| format!("creating {}", log.display()))?;
-        let core = request.config.run.plant_core;
-        let mut command = Command::new("sh");
-        command
-            .arg("-c")
-            .arg(cmd)
-            .env(RUN_ID_ENV, run_id.to_string())
-            .stdin(Stdio::null())
-            .stdout(file.try_clone().context("duplicating the plant log")?)
-            .stderr(file);
-        // SAFETY: only async-signal-safe calls between fork and exec.
-        unsafe {
-            command.pre_exec(move || {
-                libc::setpgid(0, 0);
-                libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
-                let mut set: libc::cpu_set_t = std::mem::zeroed();
-                libc::CPU_SET(core, &mut set);
-                if libc::sched_setaffinity(0, size_of::<libc::cpu_set_t>(), &set) != 0 {
-                    return Err(std::io::Error::last_os_error());
-                }
-                Ok(())
-            });
-        }
-        let child = command
-            .spawn()
-            .with_context(|| format!("starting the plant command `{cmd}` on core {core} (run.plant_core)"))?;
+        let child = spawn_plant_command(cmd, request.config.run.plant_core, run_id, &log)?;
         Ok(Supervised {
             name: "plant command",
             child,

@@ -155,7 +155,7 @@ pub fn check_hello(hello: &Hello, expected: &Expected) -> Result<(), HelloMismat
             "plant_id",
             expected.plant_id.as_deref().is_none_or(|id| id == hello.plant_id_str()),
             format!("{:?}", hello.plant_id_str()),
-            format!("{:?} (plant.id)", expected.plant_id.as_deref().unwrap_or("")),
+            format!("{:?}", expected.plant_id.as_deref().unwrap_or("")),
         ),
     ];
     match checks.into_iter().find(|(_, ok, _, _)| !ok) {

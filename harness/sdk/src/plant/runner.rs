@@ -148,6 +148,15 @@ impl PlantRunner {
             )));
         }
         let params = RunParams::from_ack(&ack).ok_or_else(|| violation("HelloAck.clock_mode".into()))?;
+        // The controller's control publisher exists before it answers: find
+        // it now, so that its vanishing is noticed however fast it answers.
+        let mut endpoint = endpoint;
+        let found_by = crate::clock::now_ns() + 1_000_000_000;
+        while endpoint.peer_status() == crate::transport::PeerStatus::NotSeen
+            && crate::clock::now_ns() < found_by
+        {
+            std::thread::sleep(Duration::from_millis(1));
+        }
         Ok((endpoint, params))
     }
 }

@@ -14,7 +14,7 @@ use crate::clock::{now_ns, sleep_until_then_spin, thread_cpu_ns};
 use crate::transport::wire::{
     EndCode, FLAG_END, MAX_INPUT, PREV_MISSED, PREV_NONE, PREV_ON_TIME,
 };
-use crate::transport::{PlantEndpoint, SeqTracker, StepHeader, WaitMode};
+use crate::transport::{PeerStatus, PlantEndpoint, SeqTracker, StepHeader, WaitMode};
 
 /// Polls between two peer-liveness checks while waiting.
 const POLLS_PER_PEER_CHECK: u32 = 4096;
@@ -192,6 +192,17 @@ impl<'r> TickLoop<'r> {
         }
     }
 
+    /// Whether the controller is still there. A controller that answered
+    /// once and whose publisher can no longer be found is gone too (its
+    /// ports closed before this plant first looked).
+    fn controller_alive(&mut self) -> bool {
+        match self.endpoint.peer_status() {
+            PeerStatus::Alive => true,
+            PeerStatus::Gone => false,
+            PeerStatus::NotSeen => self.seq.counts().received == 0,
+        }
+    }
+
     fn miss(&mut self) {
         self.c.misses += 1;
         self.c.streak += 1;
@@ -330,7 +341,7 @@ impl TickLoop<'_> {
             }
             polls = polls.wrapping_add(1);
             if now - silent_since >= peer_timeout || polls.is_multiple_of(POLLS_PER_PEER_CHECK) {
-                if !self.endpoint.peer_alive() {
+                if !self.controller_alive() {
                     let e = format!(
                         "the controller process is gone: nothing from it for {} ms after tick {}",
                         (now - silent_since) / 1_000_000,
