@@ -54,12 +54,16 @@ fn main() {
         _ => None,
     };
     let Some(run_id) = run_id else {
-        eprintln!("usage: rust_plant [--run-id HEX]   (or MANNHIL_RUN_ID set by mannhil run --plant-cmd)");
+        eprintln!(
+            "usage: rust_plant [--run-id HEX]   (or MANNHIL_RUN_ID set by mannhil run --plant-cmd)"
+        );
         std::process::exit(2);
     };
     let placeholder = Plant::new(LinearModel::b747(), Uncertainty::zero(), 1, 1e-3);
     let mut plant = B747(placeholder.expect("the B747 model is valid"));
-    let report = PlantRunner::new(run_id).stop_on_signals().run(&mut plant, &mut ());
+    let report = PlantRunner::new(run_id)
+        .stop_on_signals()
+        .run(&mut plant, &mut ());
     eprintln!("{}", report.summary());
     std::process::exit(report.exit_code());
 }

@@ -16,7 +16,9 @@ use std::sync::mpsc::{Receiver, channel};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use mannhil_e2e::{compare_trajectories, config, mannhil, plant_python, read_json, repo, run, text};
+use mannhil_e2e::{
+    compare_trajectories, config, mannhil, plant_python, read_json, repo, run, text,
+};
 use serial_test::file_serial;
 
 /// Bound of one `mannhil run` / plant pair.
@@ -378,13 +380,16 @@ fn a_plant_that_is_not_the_configured_one_is_refused_with_the_field_and_both_val
     assert_eq!(run.plant_status.code(), Some(1), "{}", run.describe());
     let why = "plant_id mismatch: plant says \"mannhil-b747 example=1 substeps=10\", controller expects \"mannhil-b747 example=2 substeps=10\"";
     assert!(
-        run.plant_stderr.contains(&format!("the controller refused the run: {why}")),
+        run.plant_stderr
+            .contains(&format!("the controller refused the run: {why}")),
         "{}",
         run.describe()
     );
     assert_eq!(run.report["complete"], false);
     assert!(
-        run.report["errors"].to_string().contains("plant_id mismatch"),
+        run.report["errors"]
+            .to_string()
+            .contains("plant_id mismatch"),
         "{}",
         run.describe()
     );

@@ -15,7 +15,9 @@ fn msd_cmd() -> String {
     format!(
         "{} {}",
         plant_python().display(),
-        repo().join("examples/python/mass_spring_damper.py").display()
+        repo()
+            .join("examples/python/mass_spring_damper.py")
+            .display()
     )
 }
 
@@ -86,7 +88,10 @@ fn a_plant_sending_the_wrong_number_of_outputs_is_refused_naming_n() {
         "{errors}"
     );
     let log = std::fs::read_to_string(out.path().join("plant-cmd.log")).unwrap();
-    assert!(log.contains("the controller refused the run: n mismatch"), "{log}");
+    assert!(
+        log.contains("the controller refused the run: n mismatch"),
+        "{log}"
+    );
 }
 
 #[test]
@@ -111,9 +116,18 @@ fn check_refuses_an_external_plant_it_cannot_start() {
     let cfg = config("msd_mann.toml");
     let out = tempfile::tempdir().unwrap();
     let output = run(
-        &["check", cfg.to_str().unwrap(), "--out", out.path().to_str().unwrap()],
+        &[
+            "check",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.path().to_str().unwrap(),
+        ],
         LIMIT,
     );
     assert_eq!(output.status.code(), Some(2), "{:?}", text(&output));
-    assert!(text(&output).1.contains("--plant-cmd"), "{:?}", text(&output));
+    assert!(
+        text(&output).1.contains("--plant-cmd"),
+        "{:?}",
+        text(&output)
+    );
 }

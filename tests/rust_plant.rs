@@ -58,7 +58,13 @@ fn the_built_in_the_rust_sdk_and_the_python_sdk_plants_agree_with_simulate_byte_
     let builtin = trajectory(&["run", lockstep[0], lockstep[1]]);
     let rust = trajectory(&["run", lockstep[0], lockstep[1], "--plant-cmd", &rust_cmd]);
     let python = trajectory(&["run", lockstep[0], lockstep[1], "--plant-cmd", &python_cmd]);
-    assert!(builtin == expected, "the built-in plant's trajectory differs");
+    assert!(
+        builtin == expected,
+        "the built-in plant's trajectory differs"
+    );
     assert!(rust == expected, "the Rust SDK plant's trajectory differs");
-    assert!(python == expected, "the Python SDK plant's trajectory differs");
+    assert!(
+        python == expected,
+        "the Python SDK plant's trajectory differs"
+    );
 }

@@ -198,7 +198,10 @@ pub fn plant_python() -> &'static Path {
             .stderr(Stdio::inherit())
             .output()
             .expect("scripts/python-plant-env.sh runs");
-        assert!(output.status.success(), "scripts/python-plant-env.sh failed");
+        assert!(
+            output.status.success(),
+            "scripts/python-plant-env.sh failed"
+        );
         PathBuf::from(String::from_utf8(output.stdout).unwrap().trim())
     })
 }

@@ -78,7 +78,11 @@ fn exchange(mode: WaitMode) {
         let offer = ep.wait_hello(HANDSHAKE).unwrap().expect("hello");
         assert_eq!(offer.run_id, run_id.0);
         assert_eq!(offer.iceoryx2_version_str(), "0.10.0");
-        ep.send_hello_ack(&HelloAck { accepted: 1, ..HelloAck::default() }).unwrap();
+        ep.send_hello_ack(&HelloAck {
+            accepted: 1,
+            ..HelloAck::default()
+        })
+        .unwrap();
         let mut seqs = SeqTracker::new();
         loop {
             let (hdr, state) = ep
@@ -290,7 +294,11 @@ fn dead_peer_is_detected_and_cleaned_up() {
         .any(|l| l.ends_with("READY"));
     assert!(ready, "child did not get ready");
     assert!(ctrl.wait_hello(HANDSHAKE).unwrap().is_some());
-    ctrl.send_hello_ack(&HelloAck { accepted: 1, ..HelloAck::default() }).unwrap();
+    ctrl.send_hello_ack(&HelloAck {
+        accepted: 1,
+        ..HelloAck::default()
+    })
+    .unwrap();
     let until = now_ns() + 5_000_000_000;
     while ctrl.peer_status() != PeerStatus::Alive {
         assert!(now_ns() < until, "child never seen alive");

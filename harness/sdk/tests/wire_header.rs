@@ -9,10 +9,10 @@ use std::process::Command;
 
 use iceoryx2::prelude::ZeroCopySend;
 use mannhil_sdk::transport::wire::{
-    CLOCK_LOCKSTEP, CLOCK_REALTIME, ControlMsg, FLAG_END, Hello, HelloAck, ICEORYX2_VERSION,
-    MAX_INPUT, MAX_STATE, PREV_MISSED, PREV_NONE, PREV_ON_TIME, PROTOCOL_VERSION, StateMsg,
-    StepHeader, CLOCK_ANY, HELLO_HAS_LIMITS, HELLO_HAS_TRIM, MAX_EXTRA, EXTRA_NAME_LEN,
-    PLANT_ID_LEN, END_TEXT_LEN, EndCode,
+    CLOCK_ANY, CLOCK_LOCKSTEP, CLOCK_REALTIME, ControlMsg, END_TEXT_LEN, EXTRA_NAME_LEN, EndCode,
+    FLAG_END, HELLO_HAS_LIMITS, HELLO_HAS_TRIM, Hello, HelloAck, ICEORYX2_VERSION, MAX_EXTRA,
+    MAX_INPUT, MAX_STATE, PLANT_ID_LEN, PREV_MISSED, PREV_NONE, PREV_ON_TIME, PROTOCOL_VERSION,
+    StateMsg, StepHeader,
 };
 
 /// One line per fact, `key value`, from both languages.
@@ -159,7 +159,10 @@ fn rust_constants() -> Facts {
         ("EXTRA_NAME_LEN", EXTRA_NAME_LEN.to_string()),
         ("PLANT_ID_LEN", PLANT_ID_LEN.to_string()),
         ("END_TEXT_LEN", END_TEXT_LEN.to_string()),
-        ("RUN_ID_ENV", mannhil_sdk::transport::services::RUN_ID_ENV.to_string()),
+        (
+            "RUN_ID_ENV",
+            mannhil_sdk::transport::services::RUN_ID_ENV.to_string(),
+        ),
         ("PREV_NONE", PREV_NONE.to_string()),
         ("PREV_ON_TIME", PREV_ON_TIME.to_string()),
         ("PREV_MISSED", PREV_MISSED.to_string()),

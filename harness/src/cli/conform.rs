@@ -44,5 +44,9 @@ pub fn run(args: ConformArgs) -> Result<ExitCode, CliError> {
         verdicts.len(),
         args.out.display()
     );
-    Ok(if failed == 0 { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

@@ -184,7 +184,10 @@ impl ScenarioConfig {
         match p.model {
             PlantModel::Fmu => {
                 let file = p.fmu.as_ref().and_then(|f| f.file_name());
-                format!("mannhil-fmu {}", file.map_or("?".into(), |f| f.to_string_lossy()))
+                format!(
+                    "mannhil-fmu {}",
+                    file.map_or("?".into(), |f| f.to_string_lossy())
+                )
             }
             model => format!(
                 "mannhil-{} example={} substeps={}",
@@ -254,6 +257,16 @@ impl ScenarioConfig {
     }
 }
 
+/// A plant model's name as the config spells it.
+fn serde_plain_name(model: PlantModel) -> &'static str {
+    match model {
+        PlantModel::B747 => "b747",
+        PlantModel::Linear => "linear",
+        PlantModel::External => "external",
+        PlantModel::Fmu => "fmu",
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -283,15 +296,5 @@ mod tests {
             seen += 1;
         }
         assert!(seen > 0);
-    }
-}
-
-/// A plant model's name as the config spells it.
-fn serde_plain_name(model: PlantModel) -> &'static str {
-    match model {
-        PlantModel::B747 => "b747",
-        PlantModel::Linear => "linear",
-        PlantModel::External => "external",
-        PlantModel::Fmu => "fmu",
     }
 }

@@ -87,7 +87,10 @@ impl Clause {
             Clause::Offer => offer(&mut s),
             Clause::Refusal => refusal(&mut s),
             Clause::Lockstep => lockstep(&mut s, LOCKSTEP_STEPS).map(|states| {
-                format!("{} states and END, values finite, seq and tick consecutive", states.len())
+                format!(
+                    "{} states and END, values finite, seq and tick consecutive",
+                    states.len()
+                )
             }),
             Clause::Determinism => {
                 let first = lockstep(&mut s, LOCKSTEP_STEPS)?;
@@ -119,7 +122,8 @@ fn input(k: u64) -> f64 {
 
 fn offer(s: &mut Session) -> Finding {
     let h = s.hello;
-    h.check().map_err(|e| format!("the offer is invalid: {e}"))?;
+    h.check()
+        .map_err(|e| format!("the offer is invalid: {e}"))?;
     s.refuse("conformance: the offer alone is checked")?;
     Ok(format!(
         "n = {}, m = {}, clock {}, rate {}, id {:?}, {} extra signals",
@@ -150,25 +154,36 @@ fn lockstep(s: &mut Session, steps: u64) -> Result<Vec<StateMsg>, String> {
     let (n, m) = (s.hello.n, s.hello.m);
     let mut states = Vec::new();
     loop {
-        let (hdr, msg) = s.state(PATIENCE).ok_or(format!("no state {} within {PATIENCE:?}", states.len()))?;
+        let (hdr, msg) = s
+            .state(PATIENCE)
+            .ok_or(format!("no state {} within {PATIENCE:?}", states.len()))?;
         let k = states.len() as u64;
         if hdr.is_end() {
             let code = EndCode::from_wire(msg.end_code);
             if hdr.tick != steps || code != Some(EndCode::Complete) {
-                return Err(format!("END at tick {} with {code:?}, expected tick {steps}, complete", hdr.tick));
+                return Err(format!(
+                    "END at tick {} with {code:?}, expected tick {steps}, complete",
+                    hdr.tick
+                ));
             }
             break;
         }
         if hdr.seq != k || hdr.tick != k {
-            return Err(format!("state {k} has seq {} and tick {}", hdr.seq, hdr.tick));
+            return Err(format!(
+                "state {k} has seq {} and tick {}",
+                hdr.seq, hdr.tick
+            ));
         }
-        msg.check(n, m, s.hello.n_extra).map_err(|e| format!("state {k}: {e}"))?;
+        msg.check(n, m, s.hello.n_extra)
+            .map_err(|e| format!("state {k}: {e}"))?;
         s.answer(&hdr, input(k), 0.01)?;
         states.push(msg);
     }
     match s.exit(PATIENCE) {
         Some(status) if status.success() => Ok(states),
-        other => Err(format!("after a complete run the plant exited with {other:?}")),
+        other => Err(format!(
+            "after a complete run the plant exited with {other:?}"
+        )),
     }
 }
 
@@ -177,7 +192,11 @@ fn same_bits(a: &[StateMsg], b: &[StateMsg]) -> Finding {
     for (k, (x, y)) in a.iter().zip(b).enumerate() {
         let bits = |m: &StateMsg| m.x[..n].iter().map(|v| v.to_bits()).collect::<Vec<_>>();
         if bits(x) != bits(y) || x.t.to_bits() != y.t.to_bits() {
-            return Err(format!("state {k} differs: {:?} vs {:?}", &x.x[..n], &y.x[..n]));
+            return Err(format!(
+                "state {k} differs: {:?} vs {:?}",
+                &x.x[..n],
+                &y.x[..n]
+            ));
         }
     }
     Ok(format!("{} states bit-identical over two runs", a.len()))
@@ -188,12 +207,18 @@ fn waits(s: &mut Session) -> Finding {
     for k in 0..20u64 {
         let (hdr, msg) = s.state(PATIENCE).ok_or(format!("no state {k}"))?;
         if k == 11 && (msg.prev_status != PREV_ON_TIME || msg.misses != 0) {
-            return Err(format!("after a 300 ms control: prev_status {}, misses {}", msg.prev_status, msg.misses));
+            return Err(format!(
+                "after a 300 ms control: prev_status {}, misses {}",
+                msg.prev_status, msg.misses
+            ));
         }
         if k == 10 {
             std::thread::sleep(Duration::from_millis(300));
             if let Some((h, _)) = s.state(Duration::ZERO) {
-                return Err(format!("state {} came before the control of tick 10", h.tick));
+                return Err(format!(
+                    "state {} came before the control of tick 10",
+                    h.tick
+                ));
             }
         }
         s.answer(&hdr, input(k), 0.0)?;
@@ -209,13 +234,27 @@ fn controller_end(s: &mut Session) -> Finding {
             s.answer(&hdr, input(k), 0.0)?;
         }
     }
-    s.end(EndCode::Diverged, "conformance: the controller ends the run")?;
-    let (hdr, msg) = s.state(Duration::from_secs(2)).ok_or("no END state within 2 s of the controller's END")?;
+    s.end(
+        EndCode::Diverged,
+        "conformance: the controller ends the run",
+    )?;
+    let (hdr, msg) = s
+        .state(Duration::from_secs(2))
+        .ok_or("no END state within 2 s of the controller's END")?;
     if !hdr.is_end() {
-        return Err(format!("after the controller's END the plant sent state {} without FLAG_END", hdr.tick));
+        return Err(format!(
+            "after the controller's END the plant sent state {} without FLAG_END",
+            hdr.tick
+        ));
     }
-    let status = s.exit(Duration::from_secs(2)).ok_or("the plant still runs 2 s after the END")?;
-    Ok(format!("END at tick {} ({}), then {status}", hdr.tick, EndCode::from_wire(msg.end_code).map_or("?", EndCode::name)))
+    let status = s
+        .exit(Duration::from_secs(2))
+        .ok_or("the plant still runs 2 s after the END")?;
+    Ok(format!(
+        "END at tick {} ({}), then {status}",
+        hdr.tick,
+        EndCode::from_wire(msg.end_code).map_or("?", EndCode::name)
+    ))
 }
 
 fn late_control(s: &mut Session) -> Finding {
@@ -227,7 +266,10 @@ fn late_control(s: &mut Session) -> Finding {
         if hdr.is_end() {
             return match (saw_missed, msg.late_discarded) {
                 (true, d) if d >= 1 => Ok(format!("misses {}, late discarded {d}", msg.misses)),
-                _ => Err(format!("a late control: prev_status missed seen {saw_missed}, late_discarded {}", msg.late_discarded)),
+                _ => Err(format!(
+                    "a late control: prev_status missed seen {saw_missed}, late_discarded {}",
+                    msg.late_discarded
+                )),
             };
         }
         saw_missed |= hdr.tick > 20 && msg.prev_status == PREV_MISSED;
@@ -242,12 +284,20 @@ fn missing_controls(s: &mut Session) -> Finding {
     s.accept(Params::realtime(RATE_HZ, 60))?;
     let mut last = 0;
     loop {
-        let (hdr, msg) = s.state(PATIENCE).ok_or(format!("the plant stopped after tick {last}"))?;
+        let (hdr, msg) = s
+            .state(PATIENCE)
+            .ok_or(format!("the plant stopped after tick {last}"))?;
         if hdr.is_end() {
             return if msg.misses >= 20 {
-                Ok(format!("kept ticking through 20 silent ticks, misses {}", msg.misses))
+                Ok(format!(
+                    "kept ticking through 20 silent ticks, misses {}",
+                    msg.misses
+                ))
             } else {
-                Err(format!("20 ticks without a control but misses = {}", msg.misses))
+                Err(format!(
+                    "20 ticks without a control but misses = {}",
+                    msg.misses
+                ))
             };
         }
         last = hdr.tick;
@@ -268,7 +318,9 @@ fn death(s: &mut Session, p: Params) -> Finding {
     match s.exit(limit) {
         Some(status) if !status.success() => Ok(format!("{status} after the controller vanished")),
         Some(status) => Err(format!("exited {status} as if the run had completed")),
-        None => Err(format!("still runs {limit:?} after the controller vanished")),
+        None => Err(format!(
+            "still runs {limit:?} after the controller vanished"
+        )),
     }
 }
 
@@ -279,10 +331,15 @@ fn bad_control(s: &mut Session) -> Finding {
         s.answer(&hdr, if k == 5 { f64::NAN } else { input(k) }, 0.0)?;
     }
     let end = s.state(Duration::from_secs(2));
-    let status = s.exit(Duration::from_secs(2)).ok_or("the plant still runs 2 s after a NaN control")?;
+    let status = s
+        .exit(Duration::from_secs(2))
+        .ok_or("the plant still runs 2 s after a NaN control")?;
     match end {
         Some((hdr, msg)) if hdr.is_end() && msg.end_code == EndCode::ProtocolViolation as u32 => {
-            Ok(format!("END protocol_violation: {:?}, then {status}", msg.end_text_str()))
+            Ok(format!(
+                "END protocol_violation: {:?}, then {status}",
+                msg.end_text_str()
+            ))
         }
         _ if !status.success() => Ok(format!("{status} (no END protocol_violation sent)")),
         _ => Err(format!("accepted a NaN control and exited {status}")),

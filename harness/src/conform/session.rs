@@ -91,14 +91,20 @@ impl Session {
     }
 
     fn endpoint(&mut self) -> &mut ControllerEndpoint {
-        self.endpoint.as_mut().expect("the endpoint is only dropped by vanish")
+        self.endpoint
+            .as_mut()
+            .expect("the endpoint is only dropped by vanish")
     }
 
     /// Accepts the offer into a run of `p`.
     pub fn accept(&mut self, p: Params) -> Result<(), String> {
         let ack = HelloAck {
             accepted: 1,
-            clock_mode: if p.realtime { CLOCK_REALTIME } else { CLOCK_LOCKSTEP },
+            clock_mode: if p.realtime {
+                CLOCK_REALTIME
+            } else {
+                CLOCK_LOCKSTEP
+            },
             rate_hz: p.rate_hz,
             period_ns: p.period_ns(),
             deadline_ns: p.period_ns(),
@@ -108,7 +114,9 @@ impl Session {
             m: self.hello.m,
             ..HelloAck::default()
         };
-        self.endpoint().send_hello_ack(&ack).map_err(|e| e.to_string())
+        self.endpoint()
+            .send_hello_ack(&ack)
+            .map_err(|e| e.to_string())
     }
 
     /// Refuses the offer with `reason`.

@@ -11,8 +11,8 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 use anyhow::Context;
 
 use super::orchestrator::{RunRequest, Supervised};
-use crate::transport::services::RUN_ID_ENV;
 use crate::transport::RunId;
+use crate::transport::services::RUN_ID_ENV;
 
 /// The log of the external plant's stdout and stderr in the run directory.
 pub const PLANT_LOG: &str = "plant-cmd.log";
@@ -47,7 +47,12 @@ impl PlantCommand {
 /// Starts `cmd` through `sh -c` in its own process group (killed with the
 /// parent), pinned to `core`, with the run id in `MANNHIL_RUN_ID` and its
 /// stdout and stderr in `log`.
-pub fn spawn_plant_command(cmd: &str, core: usize, run_id: RunId, log: &Path) -> anyhow::Result<Child> {
+pub fn spawn_plant_command(
+    cmd: &str,
+    core: usize,
+    run_id: RunId,
+    log: &Path,
+) -> anyhow::Result<Child> {
     let file = File::create(log).with_context(|| format!("creating {}", log.display()))?;
     let mut command = Command::new("sh");
     command
@@ -70,9 +75,9 @@ pub fn spawn_plant_command(cmd: &str, core: usize, run_id: RunId, log: &Path) ->
             Ok(())
         });
     }
-    command
-        .spawn()
-        .with_context(|| format!("starting the plant command `{cmd}` on core {core} (run.plant_core)"))
+    command.spawn().with_context(|| {
+        format!("starting the plant command `{cmd}` on core {core} (run.plant_core)")
+    })
 }
 
 impl Supervised {

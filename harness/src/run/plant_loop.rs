@@ -119,9 +119,8 @@ pub fn ending_of(ending: PlantEnding) -> Ending {
         }
         PlantEnding::Aborted => Ending::Aborted,
         PlantEnding::ControllerEnded(EndCode::Diverged) => Ending::Diverged,
-        PlantEnding::ControllerEnded(EndCode::ProtocolViolation) | PlantEnding::ProtocolViolation => {
-            Ending::ProtocolViolation
-        }
+        PlantEnding::ControllerEnded(EndCode::ProtocolViolation)
+        | PlantEnding::ProtocolViolation => Ending::ProtocolViolation,
         PlantEnding::ControllerEnded(_) | PlantEnding::PeerGone => Ending::PeerLost,
         PlantEnding::SimulatorFailed => Ending::PlantFailed,
         PlantEnding::TransportFailed => Ending::TransportFailed,

@@ -106,7 +106,10 @@ mod tests {
 
     #[test]
     fn the_integral_is_the_trapezoid_of_the_tracking_error() {
-        let command = Command::Step { amplitude: 1.0, start: 0.0 };
+        let command = Command::Step {
+            amplitude: 1.0,
+            start: 0.0,
+        };
         let mut view = PlantView::new(command, 3, 1, Some(0.0));
         assert_eq!(view.plant_outputs(), 2);
         let mut x = [0.0; MAX_STATE];
@@ -125,7 +128,10 @@ mod tests {
 
     #[test]
     fn a_lost_state_widens_the_step_not_the_error() {
-        let command = Command::Step { amplitude: 0.0, start: 0.0 };
+        let command = Command::Step {
+            amplitude: 0.0,
+            start: 0.0,
+        };
         let mut view = PlantView::new(command, 2, 1, Some(0.0));
         let mut x = [0.0; MAX_STATE];
         view.resolve(&state(0.0, 1.0), &mut x);

@@ -54,7 +54,9 @@ impl StepObserver for Recorder {
         for (row, ns) in step.times.rows() {
             self.latency.record(row, ns);
         }
-        self.diverged = !self.metrics.observe(msg.t, &msg.x[..n], step.x_ref, step.received.s);
+        self.diverged = !self
+            .metrics
+            .observe(msg.t, &msg.x[..n], step.x_ref, step.received.s);
     }
 
     fn on_round_trip(&mut self, ns: u64) {

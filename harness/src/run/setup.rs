@@ -123,14 +123,25 @@ pub fn check_hello(hello: &Hello, expected: &Expected) -> Result<(), HelloMismat
     };
     if hello.iceoryx2_version_str() != ICEORYX2_VERSION {
         let plant = format!("{:?}", hello.iceoryx2_version_str());
-        return Err(mismatch("iceoryx2_version", plant, format!("{ICEORYX2_VERSION:?}")));
+        return Err(mismatch(
+            "iceoryx2_version",
+            plant,
+            format!("{ICEORYX2_VERSION:?}"),
+        ));
     }
     if hello.protocol_version != PROTOCOL_VERSION {
-        let (plant, ours) = (hello.protocol_version.to_string(), PROTOCOL_VERSION.to_string());
+        let (plant, ours) = (
+            hello.protocol_version.to_string(),
+            PROTOCOL_VERSION.to_string(),
+        );
         return Err(mismatch("protocol_version", plant, ours));
     }
     if let Err(e) = hello.check() {
-        return Err(mismatch(e.field, e.to_string(), "a valid offer".to_string()));
+        return Err(mismatch(
+            e.field,
+            e.to_string(),
+            "a valid offer".to_string(),
+        ));
     }
     let t = &expected.timing;
     let clock = clock_code(t.clock);
@@ -142,18 +153,36 @@ pub fn check_hello(hello: &Hello, expected: &Expected) -> Result<(), HelloMismat
             format!("{:x}", hello.run_id),
             format!("{:x}", expected.run_id.0),
         ),
-        ("n", hello.n == expected.n, hello.n.to_string(), expected.n.to_string()),
-        ("m", hello.m == expected.m, hello.m.to_string(), expected.m.to_string()),
+        (
+            "n",
+            hello.n == expected.n,
+            hello.n.to_string(),
+            expected.n.to_string(),
+        ),
+        (
+            "m",
+            hello.m == expected.m,
+            hello.m.to_string(),
+            expected.m.to_string(),
+        ),
         (
             "clock_mode",
             hello.clock_mode == CLOCK_ANY || hello.clock_mode == clock,
             hello.clock_mode.to_string(),
             clock.to_string(),
         ),
-        ("rate_hz", rate_ok, hello.rate_hz.to_string(), t.rate_hz.to_string()),
+        (
+            "rate_hz",
+            rate_ok,
+            hello.rate_hz.to_string(),
+            t.rate_hz.to_string(),
+        ),
         (
             "plant_id",
-            expected.plant_id.as_deref().is_none_or(|id| id == hello.plant_id_str()),
+            expected
+                .plant_id
+                .as_deref()
+                .is_none_or(|id| id == hello.plant_id_str()),
             format!("{:?}", hello.plant_id_str()),
             format!("{:?}", expected.plant_id.as_deref().unwrap_or("")),
         ),

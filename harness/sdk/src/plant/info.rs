@@ -1,11 +1,11 @@
 //! What a simulator says about itself, what the controller answers, and the
 //! values exchanged each tick.
 
+use crate::transport::RunId;
 use crate::transport::wire::{
     CLOCK_ANY, CLOCK_LOCKSTEP, CLOCK_REALTIME, HELLO_HAS_LIMITS, HELLO_HAS_TRIM, Hello, HelloAck,
     MAX_EXTRA, MAX_INPUT, MAX_STATE, PROTOCOL_VERSION,
 };
-use crate::transport::RunId;
 
 /// A simulator's error: any error, boxed.
 pub type SimError = Box<dyn std::error::Error + Send + Sync>;

@@ -91,7 +91,9 @@ impl PlantRunner {
         match crate::signals::stop_flag() {
             Ok(flag) => self.stop_flag(flag),
             Err(e) => {
-                eprintln!("warning: cannot catch SIGINT/SIGTERM ({e}); Ctrl-C ends the plant without END");
+                eprintln!(
+                    "warning: cannot catch SIGINT/SIGTERM ({e}); Ctrl-C ends the plant without END"
+                );
                 self
             }
         }
@@ -109,7 +111,10 @@ impl PlantRunner {
         TickLoop::new(self, endpoint, params, &info).run(sim, monitor)
     }
 
-    fn connect(&self, info: &PlantInfo) -> Result<(PlantEndpoint, RunParams), (PlantEnding, String)> {
+    fn connect(
+        &self,
+        info: &PlantInfo,
+    ) -> Result<(PlantEndpoint, RunParams), (PlantEnding, String)> {
         let setup = |e: String| (PlantEnding::SetupFailed, e);
         // iceoryx2's notices (e.g. "no config file") are not the plant's output.
         iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
@@ -147,7 +152,8 @@ impl PlantRunner {
                 ack.n, ack.m, info.n, info.m
             )));
         }
-        let params = RunParams::from_ack(&ack).ok_or_else(|| violation("HelloAck.clock_mode".into()))?;
+        let params =
+            RunParams::from_ack(&ack).ok_or_else(|| violation("HelloAck.clock_mode".into()))?;
         // The controller's control publisher exists before it answers: find
         // it now, so that its vanishing is noticed however fast it answers.
         let mut endpoint = endpoint;

@@ -11,9 +11,7 @@ use super::info::{Outputs, PlantInfo, RunParams, Simulator, Step};
 use super::report::{PlantEnding, PlantReport};
 use super::runner::{OnStall, PlantRunner};
 use crate::clock::{now_ns, sleep_until_then_spin, thread_cpu_ns};
-use crate::transport::wire::{
-    EndCode, FLAG_END, MAX_INPUT, PREV_MISSED, PREV_NONE, PREV_ON_TIME,
-};
+use crate::transport::wire::{EndCode, FLAG_END, MAX_INPUT, PREV_MISSED, PREV_NONE, PREV_ON_TIME};
 use crate::transport::{PeerStatus, PlantEndpoint, SeqTracker, StepHeader, WaitMode};
 
 /// Polls between two peer-liveness checks while waiting.
@@ -104,10 +102,18 @@ impl<'r> TickLoop<'r> {
         }
     }
 
-    pub(super) fn run<S: Simulator, M: PlantMonitor>(mut self, sim: &mut S, monitor: &mut M) -> PlantReport {
+    pub(super) fn run<S: Simulator, M: PlantMonitor>(
+        mut self,
+        sim: &mut S,
+        monitor: &mut M,
+    ) -> PlantReport {
         let (ending, error, ticks) = match sim.reset(&self.params, &mut self.out) {
             Ok(()) => self.ticks(sim, monitor),
-            Err(e) => (PlantEnding::SimulatorFailed, Some(format!("reset failed: {e}")), 0),
+            Err(e) => (
+                PlantEnding::SimulatorFailed,
+                Some(format!("reset failed: {e}")),
+                0,
+            ),
         };
         let mut error = error;
         if ending.sends_end() {
@@ -130,16 +136,27 @@ impl<'r> TickLoop<'r> {
         }
     }
 
-    fn ticks<S: Simulator, M: PlantMonitor>(&mut self, sim: &mut S, monitor: &mut M) -> (PlantEnding, Option<String>, u64) {
+    fn ticks<S: Simulator, M: PlantMonitor>(
+        &mut self,
+        sim: &mut S,
+        monitor: &mut M,
+    ) -> (PlantEnding, Option<String>, u64) {
         let p = self.params;
         let start_ns = now_ns() + START_PERIODS * p.period_ns.max(1_000_000);
         let mut tick = 0;
         while tick < p.steps {
             if self.runner.stop.load(Ordering::Relaxed) {
-                return (PlantEnding::Interrupted, Some(crate::signals::interrupted()), tick);
+                return (
+                    PlantEnding::Interrupted,
+                    Some(crate::signals::interrupted()),
+                    tick,
+                );
             }
             let plan = self.wake(tick, start_ns);
-            if p.realtime() && plan.wake_ns >= plan.deadline && self.runner.on_stall == OnStall::Skip {
+            if p.realtime()
+                && plan.wake_ns >= plan.deadline
+                && self.runner.on_stall == OnStall::Skip
+            {
                 self.c.skipped += 1;
                 self.c.catching_up = true;
                 self.miss();
@@ -153,12 +170,19 @@ impl<'r> TickLoop<'r> {
                 }
             }
             if let Err(e) = self.advance(sim, monitor, tick) {
-                return (PlantEnding::SimulatorFailed, Some(format!("advance from tick {tick} failed: {e}")), tick);
+                return (
+                    PlantEnding::SimulatorFailed,
+                    Some(format!("advance from tick {tick} failed: {e}")),
+                    tick,
+                );
             }
             tick += 1;
             let abort = self.runner.abort_after_misses;
             if abort > 0 && self.c.streak >= abort {
-                let e = format!("aborted after {} consecutive misses (run.abort_after_misses)", self.c.streak);
+                let e = format!(
+                    "aborted after {} consecutive misses (run.abort_after_misses)",
+                    self.c.streak
+                );
                 return (PlantEnding::Aborted, Some(e), tick);
             }
         }
@@ -172,7 +196,13 @@ impl<'r> TickLoop<'r> {
         if !p.realtime() {
             let now = now_ns();
             self.c.wake_gap_ns = 0;
-            return TickPlan { tick, tick_ns: now, wake_ns: now, wait_until: u64::MAX, deadline: u64::MAX };
+            return TickPlan {
+                tick,
+                tick_ns: now,
+                wake_ns: now,
+                wait_until: u64::MAX,
+                deadline: u64::MAX,
+            };
         }
         let tick_ns = start_ns + tick * p.period_ns;
         let wake = sleep_until_then_spin(tick_ns, self.runner.spin_ns.unwrap_or(p.period_ns));
@@ -180,7 +210,11 @@ impl<'r> TickLoop<'r> {
         // While catching up after skipped ticks, the pause that made the plant
         // late was seen by an earlier wake-up or step of the catch-up: the
         // next state carries the longest, not the last.
-        self.c.wake_gap_ns = if self.c.catching_up { self.c.wake_gap_ns.max(gap) } else { gap };
+        self.c.wake_gap_ns = if self.c.catching_up {
+            self.c.wake_gap_ns.max(gap)
+        } else {
+            gap
+        };
         self.c.max_gap_ns = self.c.max_gap_ns.max(wake.max_gap_ns);
         let passed = wake.at_ns >= tick_ns + p.deadline_ns;
         TickPlan {
@@ -214,7 +248,12 @@ impl<'r> TickLoop<'r> {
     /// the step's wall time off the CPU is kept as evidence for a late
     /// wake-up (a plant busy with its own step is not stalled, one kept from
     /// its CPU is).
-    fn advance<S: Simulator, M: PlantMonitor>(&mut self, sim: &mut S, monitor: &mut M, tick: u64) -> Result<(), super::SimError> {
+    fn advance<S: Simulator, M: PlantMonitor>(
+        &mut self,
+        sim: &mut S,
+        monitor: &mut M,
+        tick: u64,
+    ) -> Result<(), super::SimError> {
         let m = self.m;
         let mut u = self.held_u;
         if let Some((lo, hi)) = &self.limits {
@@ -225,7 +264,12 @@ impl<'r> TickLoop<'r> {
         let h = self.params.h();
         self.out.t = (tick + 1) as f64 * h;
         self.out.u_applied[..m].copy_from_slice(&u[..m]);
-        let step = Step { u: &u[..m], s: self.held_s, h, tick };
+        let step = Step {
+            u: &u[..m],
+            s: self.held_s,
+            h,
+            tick,
+        };
         let (start, cpu0) = (now_ns(), thread_cpu_ns());
         let result = sim.advance(&step, &mut self.out);
         let (wall, cpu) = (now_ns() - start, thread_cpu_ns() - cpu0);
@@ -234,7 +278,13 @@ impl<'r> TickLoop<'r> {
         result
     }
 
-    fn publish(&mut self, tick: u64, tick_ns: u64, wake_ns: u64, end: Option<(EndCode, &str)>) -> Result<u64, String> {
+    fn publish(
+        &mut self,
+        tick: u64,
+        tick_ns: u64,
+        wake_ns: u64,
+        end: Option<(EndCode, &str)>,
+    ) -> Result<u64, String> {
         let (n, m, out, c) = (self.n, self.m, &self.out, &self.c);
         let controls_lost = self.seq.counts().lost;
         let published = self
@@ -289,7 +339,8 @@ impl TickLoop<'_> {
         let mut last = plan.wake_ns.min(now_ns());
         let mut silent_since = now_ns();
         let mut polls = 0u32;
-        let transport = |e: crate::transport::ReceiveError| (PlantEnding::TransportFailed, e.to_string());
+        let transport =
+            |e: crate::transport::ReceiveError| (PlantEnding::TransportFailed, e.to_string());
         loop {
             let received = match self.endpoint.wait_mode() {
                 WaitMode::Poll => self.endpoint.try_receive_control().map_err(transport)?,
@@ -307,7 +358,10 @@ impl TickLoop<'_> {
                 self.seq.observe(hdr.seq);
                 if hdr.is_end() {
                     let code = EndCode::from_wire(control.end_code).unwrap_or(EndCode::Failed);
-                    return Ok(Exchange::ControllerEnded(code, control.end_text_str().to_owned()));
+                    return Ok(Exchange::ControllerEnded(
+                        code,
+                        control.end_text_str().to_owned(),
+                    ));
                 }
                 if control.state_seq < seq {
                     self.c.late_discarded += 1;

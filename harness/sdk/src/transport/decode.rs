@@ -236,7 +236,12 @@ impl Hello {
             ));
         }
         if !(self.rate_hz.is_finite() && self.rate_hz >= 0.0) {
-            return Err(reject(M, "rate_hz", self.rate_hz, "must be finite and >= 0 (0 = any)"));
+            return Err(reject(
+                M,
+                "rate_hz",
+                self.rate_hz,
+                "must be finite and >= 0 (0 = any)",
+            ));
         }
         utf8(M, "iceoryx2_version", &self.iceoryx2_version)?;
         self.check_operating_point()?;
@@ -247,7 +252,12 @@ impl Hello {
     fn check_operating_point(&self) -> Result<(), WireError> {
         const M: &str = "Hello";
         if self.flags & !(HELLO_HAS_LIMITS | HELLO_HAS_TRIM) != 0 {
-            return Err(reject(M, "flags", self.flags, "only bits 0 (limits) and 1 (trim) are defined"));
+            return Err(reject(
+                M,
+                "flags",
+                self.flags,
+                "only bits 0 (limits) and 1 (trim) are defined",
+            ));
         }
         let m = self.m as usize;
         finite(M, "u_trim", &self.u_trim[..m])?;
@@ -270,12 +280,22 @@ impl Hello {
     fn check_extras(&self) -> Result<(), WireError> {
         const M: &str = "Hello";
         if self.n_extra as usize > MAX_EXTRA {
-            return Err(reject(M, "n_extra", self.n_extra, format!("must be <= {MAX_EXTRA}")));
+            return Err(reject(
+                M,
+                "n_extra",
+                self.n_extra,
+                format!("must be <= {MAX_EXTRA}"),
+            ));
         }
         for i in 0..self.n_extra as usize {
             utf8(M, "extra_names", &self.extra_names[i])?;
             if self.extra_name(i).is_empty() {
-                return Err(reject(M, "extra_names", format!("[{i}] \"\""), "must not be empty"));
+                return Err(reject(
+                    M,
+                    "extra_names",
+                    format!("[{i}] \"\""),
+                    "must not be empty",
+                ));
             }
         }
         Ok(())
@@ -297,7 +317,12 @@ impl HelloAck {
             return Err(reject(M, "clock_mode", self.clock_mode, "must be 0 or 1"));
         }
         if self.period_ns == 0 || self.deadline_ns == 0 {
-            return Err(reject(M, "period_ns", self.period_ns, "must be > 0 (and deadline_ns too)"));
+            return Err(reject(
+                M,
+                "period_ns",
+                self.period_ns,
+                "must be > 0 (and deadline_ns too)",
+            ));
         }
         let (n, m) = dims(M, self.n, self.m)?;
         if n == 0 || m == 0 {

@@ -497,7 +497,10 @@ mod tests {
     fn sizes_and_alignments() {
         assert_eq!((size_of::<StepHeader>(), align_of::<StepHeader>()), (48, 8));
         assert_eq!((size_of::<StateMsg>(), align_of::<StateMsg>()), (432, 8));
-        assert_eq!((size_of::<ControlMsg>(), align_of::<ControlMsg>()), (392, 8));
+        assert_eq!(
+            (size_of::<ControlMsg>(), align_of::<ControlMsg>()),
+            (392, 8)
+        );
         assert_eq!((size_of::<Hello>(), align_of::<Hello>()), (408, 8));
         assert_eq!((size_of::<HelloAck>(), align_of::<HelloAck>()), (184, 8));
     }
