@@ -118,6 +118,9 @@ impl Scenario {
                 value: config.plant.output_index.to_string(),
             });
         }
+        if config.controller.integrate_error {
+            integrator_row(&model, config.plant.output_index)?;
+        }
         let design = design(config, &model, h)?;
         let x0 = match &config.plant.x0 {
             Some(x0) if x0.len() != n => {
@@ -150,6 +153,26 @@ impl Scenario {
             command,
         })
     }
+}
+
+/// With `controller.integrate_error` the controller integrates state 0
+/// itself as `ė_I = x[output_index] − s`: the model's row 0 must say so.
+fn integrator_row(model: &LinearModel, output_index: usize) -> Result<(), ScenarioError> {
+    let (n, m) = (model.n(), model.m());
+    let a_ok = (0..n).all(|j| model.a[(0, j)] == f64::from(u8::from(j == output_index)));
+    let b_ok = (0..m).all(|j| model.b[(0, j)] == 0.0);
+    if output_index >= 1 && a_ok && b_ok && model.b_r[0] == -1.0 {
+        return Ok(());
+    }
+    let row: Vec<f64> = (0..n).map(|j| model.a[(0, j)]).collect();
+    Err(ScenarioError::OutOfRange {
+        key: "controller.integrate_error",
+        requirement: format!(
+            "needs state 0 to be the integrator of state {output_index} (plant.output_index): \
+             a[0] = unit row {output_index}, b[0] = 0, b_r[0] = -1"
+        ),
+        value: format!("true with a[0] = {row:?}, b_r[0] = {}", model.b_r[0]),
+    })
 }
 
 /// The LQR / reference-model design; a failure that only the weights cause
