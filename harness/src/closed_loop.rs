@@ -25,7 +25,7 @@ pub fn run_closed_loop<E: From<StepFailure>>(
         command,
     } = scenario;
     let h = plant.period();
-    let mut metrics = MetricsAccumulator::new(output_index, plant.change_times(), h);
+    let mut metrics = MetricsAccumulator::for_run(output_index, plant.change_times(), command, h);
     let mut x_ref = vec![0.0; controller.n()];
     for _ in 0..steps {
         let t = plant.time();

@@ -91,6 +91,17 @@ impl Command {
         }
     }
 
+    /// When the command changes abruptly, s (at most the first `limit`): a
+    /// step's start, a square's half periods, a schedule's points; none for a sine.
+    pub fn change_times(&self, limit: usize) -> Vec<f64> {
+        match self {
+            Command::Step { start, .. } => vec![*start],
+            Command::Square { period, .. } => (0..limit).map(|k| k as f64 * period / 2.0).collect(),
+            Command::Sine { .. } => Vec::new(),
+            Command::Schedule(points) => points.iter().take(limit).map(|p| p.0).collect(),
+        }
+    }
+
     /// The command at time `t` (s).
     pub fn value(&self, t: f64) -> f64 {
         match self {

@@ -57,6 +57,10 @@ pub struct MetricsAccumulator {
     peak: Option<f64>,
     max_tracking_error: f64,
     windows: [Option<Window>; 2],
+    /// The peak counts only once the output first came within the band
+    /// after `peak_from` (a command change: the overshoot after the rise).
+    peak_after_rise: bool,
+    risen: bool,
     diverged_at: Option<f64>,
     steps: u64,
 }
@@ -80,9 +84,29 @@ impl MetricsAccumulator {
             peak: None,
             max_tracking_error: 0.0,
             windows: [window(0), window(1)],
+            peak_after_rise: false,
+            risen: false,
             diverged_at: None,
             steps: 0,
         }
+    }
+
+    /// Metrics for a run of `uncertainty` changes and `command`: windows at
+    /// the uncertainty's changes, or, when it has none (example 0, an
+    /// external plant), at the command's, with the peak taken after the
+    /// output first reached the band (the overshoot, not the step itself).
+    pub fn for_run(
+        output: usize,
+        uncertainty: &[f64],
+        command: &plant::Command,
+        h: f64,
+    ) -> MetricsAccumulator {
+        if !uncertainty.is_empty() {
+            return MetricsAccumulator::new(output, uncertainty, h);
+        }
+        let mut metrics = MetricsAccumulator::new(output, &command.change_times(2), h);
+        metrics.peak_after_rise = true;
+        metrics
     }
 
     /// Takes the tick at `t`; returns `false` once the run has diverged
@@ -104,7 +128,10 @@ impl MetricsAccumulator {
         let deviation = (x[self.output] - s).abs();
         let tolerance = 0.5 * self.h;
         if t >= self.peak_from - tolerance {
-            self.peak = Some(self.peak.map_or(deviation, |p| p.max(deviation)));
+            self.risen |= !self.peak_after_rise || deviation <= 0.01 * s.abs();
+            if self.risen {
+                self.peak = Some(self.peak.map_or(deviation, |p| p.max(deviation)));
+            }
         }
         for window in self.windows.iter_mut().flatten() {
             if t >= window.start - tolerance && t < window.end - tolerance {

@@ -205,7 +205,7 @@ impl ControllerLoop {
             ),
             recorder: Recorder {
                 latency: LatencySet::new(),
-                metrics: MetricsAccumulator::new(output_index, change_times, h),
+                metrics: MetricsAccumulator::for_run(output_index, change_times, &scenario.command, h),
                 diverged: false,
             },
             stream: None,
