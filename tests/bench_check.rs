@@ -168,8 +168,8 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
     let (stdout, stderr) = text(&output);
     assert_eq!(output.status.code(), Some(0), "{stdout}\n{stderr}");
     for row in [
-        "floor iceoryx2 232 B",
-        "floor udp 232 B",
+        "floor iceoryx2 432 B",
+        "floor udp 432 B",
         "mann N=4 n_s=1 @1k poll",
         "rt/(floor+c)",
     ] {
