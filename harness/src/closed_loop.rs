@@ -23,9 +23,11 @@ pub fn run_closed_loop<E: From<StepFailure>>(
         plant,
         controller,
         command,
+        u_ad_limit,
     } = scenario;
     let h = plant.period();
-    let mut metrics = MetricsAccumulator::for_run(output_index, plant.change_times(), command, h);
+    let mut metrics = MetricsAccumulator::for_run(output_index, plant.change_times(), command, h)
+        .with_u_ad_limit(*u_ad_limit);
     let mut x_ref = vec![0.0; controller.n()];
     for _ in 0..steps {
         let t = plant.time();
@@ -42,7 +44,7 @@ pub fn run_closed_loop<E: From<StepFailure>>(
             u_ad: controller.u_ad(),
             f,
         };
-        let keep_going = metrics.observe(t, row.x, &x_ref, s);
+        let keep_going = metrics.observe(t, row.x, &x_ref, s, row.u_ad);
         if let Err(e) = on_tick(&row) {
             return (metrics.finish(), Err(e));
         }

@@ -91,7 +91,8 @@ pub fn metrics_summary(metrics: &Metrics) -> String {
         metrics.max_tracking_error,
     );
     if let Some(t) = metrics.diverged_at_s {
-        text.push_str(&format!("\n  DIVERGED at t = {t} s"));
+        let why = metrics.diverged_reason.as_deref().unwrap_or("");
+        text.push_str(&format!("\n  DIVERGED at t = {t} s: {why}"));
     }
     text
 }

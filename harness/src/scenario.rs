@@ -86,6 +86,8 @@ pub struct Scenario {
     pub controller: Controller,
     /// The command signal.
     pub command: Command,
+    /// `controller.u_ad_limit`: past it the run counts as diverged.
+    pub u_ad_limit: Option<f64>,
 }
 
 impl Scenario {
@@ -151,6 +153,7 @@ impl Scenario {
             plant,
             controller,
             command,
+            u_ad_limit: config.controller.u_ad_limit,
         })
     }
 }

@@ -96,8 +96,9 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CliError> {
     outcome.map_err(CliError::failed)?;
     if metrics.diverged {
         return Err(CliError::failed(anyhow::anyhow!(
-            "the closed loop diverged at t = {} s",
-            metrics.diverged_at_s.unwrap_or(f64::NAN)
+            "the closed loop diverged at t = {} s: {}",
+            metrics.diverged_at_s.unwrap_or(f64::NAN),
+            metrics.diverged_reason.as_deref().unwrap_or("")
         )));
     }
     Ok(ExitCode::SUCCESS)

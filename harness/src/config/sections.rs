@@ -167,6 +167,9 @@ pub struct ControllerSection {
     /// model) itself from the plant's tracked output; the plant sends the
     /// other states only (docs/protocol.md §4).
     pub integrate_error: bool,
+    /// The run ends as diverged when any `|u_ad|` exceeds this (the adaptive
+    /// term winding up, e.g. against the plant's input limits). Absent: never.
+    pub u_ad_limit: Option<f64>,
 }
 
 impl Default for ControllerSection {
@@ -192,6 +195,7 @@ impl Default for ControllerSection {
             seed: 0,
             init_weights: None,
             integrate_error: false,
+            u_ad_limit: None,
         }
     }
 }

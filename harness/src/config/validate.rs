@@ -187,6 +187,9 @@ impl ScenarioConfig {
                 finite(key, v)?;
             }
         }
+        if let Some(limit) = c.u_ad_limit {
+            positive("controller.u_ad_limit", limit)?;
+        }
         if let (Some(lo), Some(hi)) = (c.u_min, c.u_max)
             && lo >= hi
         {

@@ -15,10 +15,15 @@ pub struct Metrics {
     pub settling_time_2_s: Option<f64>,
     /// `max ‖x − x_ref‖₂` over the run.
     pub max_tracking_error: f64,
-    /// A state became non-finite or `‖x‖ > 1e4`; the run stopped there.
+    /// A state became non-finite or `‖x‖ > 1e4`, or `|u_ad|` passed
+    /// `controller.u_ad_limit`; the run stopped there.
     pub diverged: bool,
     /// When it diverged, s.
     pub diverged_at_s: Option<f64>,
+    /// Why: a non-finite or too large state, or the adaptive term past
+    /// `controller.u_ad_limit` (winding up against the plant's limits).
+    #[serde(default)]
+    pub diverged_reason: Option<String>,
     /// Ticks recorded.
     pub steps: u64,
 }
@@ -61,7 +66,9 @@ pub struct MetricsAccumulator {
     /// after `peak_from` (a command change: the overshoot after the rise).
     peak_after_rise: bool,
     risen: bool,
+    u_ad_limit: f64,
     diverged_at: Option<f64>,
+    diverged_reason: Option<String>,
     steps: u64,
 }
 
@@ -86,7 +93,9 @@ impl MetricsAccumulator {
             windows: [window(0), window(1)],
             peak_after_rise: false,
             risen: false,
+            u_ad_limit: f64::INFINITY,
             diverged_at: None,
+            diverged_reason: None,
             steps: 0,
         }
     }
@@ -109,13 +118,36 @@ impl MetricsAccumulator {
         metrics
     }
 
-    /// Takes the tick at `t`; returns `false` once the run has diverged
-    /// (docs/model.md §3: the run stops there).
-    pub fn observe(&mut self, t: f64, x: &[f64], x_ref: &[f64], s: f64) -> bool {
+    /// Ends the run as diverged once any `|u_ad|` exceeds `limit` (none: never).
+    pub fn with_u_ad_limit(mut self, limit: Option<f64>) -> Self {
+        self.u_ad_limit = limit.unwrap_or(f64::INFINITY);
+        self
+    }
+
+    /// Takes the tick at `t` with the adaptive term `u_ad` computed for it;
+    /// returns `false` once the run has diverged (docs/model.md §3: the run
+    /// stops there).
+    pub fn observe(&mut self, t: f64, x: &[f64], x_ref: &[f64], s: f64, u_ad: &[f64]) -> bool {
         self.steps += 1;
         let norm: f64 = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if !norm.is_finite() || norm > DIVERGENCE_NORM || x_ref.iter().any(|v| !v.is_finite()) {
+        let reason = if !norm.is_finite() || x_ref.iter().any(|v| !v.is_finite()) {
+            Some("a non-finite state".to_string())
+        } else if norm > DIVERGENCE_NORM {
+            Some(format!("‖x‖ = {norm:.3e} > {DIVERGENCE_NORM:e}"))
+        } else {
+            u_ad.iter()
+                .find(|v| v.is_nan() || v.abs() > self.u_ad_limit)
+                .map(|v| {
+                    format!(
+                        "|u_ad| = {:.3e} > {} (controller.u_ad_limit)",
+                        v.abs(),
+                        self.u_ad_limit
+                    )
+                })
+        };
+        if let Some(reason) = reason {
             self.diverged_at = Some(t);
+            self.diverged_reason = Some(reason);
             return false;
         }
         let error: f64 = x
@@ -166,6 +198,7 @@ impl MetricsAccumulator {
             max_tracking_error: self.max_tracking_error,
             diverged: self.diverged_at.is_some(),
             diverged_at_s: self.diverged_at,
+            diverged_reason: self.diverged_reason.clone(),
             steps: self.steps,
         }
     }

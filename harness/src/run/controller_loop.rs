@@ -172,6 +172,8 @@ struct ControllerLoop {
     view: PlantView,
     offer: PlantOffer,
     clamp: InputClamp,
+    /// Controls the plant says it never saw (its latest `controls_lost`).
+    controls_lost: u64,
     accounts: TickAccounts,
     recorder: Recorder,
     stream: Option<TickStream>,
@@ -200,12 +202,19 @@ impl ControllerLoop {
             view: PlantView::new(scenario.command.clone(), n, output_index, None),
             offer: PlantOffer::default(),
             clamp: InputClamp::default(),
+            controls_lost: 0,
             accounts: TickAccounts::new(
                 DeadlineMonitor::new(timing.deadline.0, timing.stall.0).with_miss_log(MISS_BATCH),
             ),
             recorder: Recorder {
                 latency: LatencySet::new(),
-                metrics: MetricsAccumulator::for_run(output_index, change_times, &scenario.command, h),
+                metrics: MetricsAccumulator::for_run(
+                    output_index,
+                    change_times,
+                    &scenario.command,
+                    h,
+                )
+                .with_u_ad_limit(scenario.u_ad_limit),
                 diverged: false,
             },
             stream: None,
@@ -233,6 +242,7 @@ impl ControllerLoop {
             else {
                 return Ok(Ending::Interrupted);
             };
+            self.controls_lost = r.msg.controls_lost;
             if !r.hdr.is_end() {
                 let mut x = [0.0; MAX_STATE];
                 r.s = self.view.resolve(&r.msg, &mut x);
@@ -271,14 +281,17 @@ impl ControllerLoop {
                 received: &r,
                 times: &times,
                 x_ref: &x_ref[..n],
+                u_ad: self.controller.u_ad(),
             });
             self.log_tick(&r, &times, &x_ref[..n]);
             self.previous = times;
             self.steps += 1;
             if self.recorder.diverged {
+                let why = self.recorder.metrics.finish().diverged_reason;
                 let text = format!(
-                    "the closed loop diverged at tick {} (docs/model.md §3)",
-                    r.hdr.tick
+                    "the closed loop diverged at tick {}: {}",
+                    r.hdr.tick,
+                    why.unwrap_or_default()
                 );
                 endpoint.publish_control(|h, c| {
                     h.flags = FLAG_END;
@@ -387,6 +400,7 @@ impl ControllerLoop {
             clock_read_ns: (clock.p50_ns, clock.p99_ns),
             records_sent: self.stream.as_ref().map(TickStream::sent),
             plant_offer: Some(self.offer.clone()),
+            controls_lost_at_plant: Some(self.controls_lost),
             error,
         }
     }

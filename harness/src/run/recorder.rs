@@ -19,6 +19,8 @@ pub struct StepRecord<'a> {
     pub times: &'a StepTimes,
     /// The reference state at the start of the tick.
     pub x_ref: &'a [f64],
+    /// The adaptive term computed for it.
+    pub u_ad: &'a [f64],
 }
 
 /// Watches every step of the controller loop.
@@ -54,9 +56,10 @@ impl StepObserver for Recorder {
         for (row, ns) in step.times.rows() {
             self.latency.record(row, ns);
         }
-        self.diverged = !self
-            .metrics
-            .observe(msg.t, &msg.x[..n], step.x_ref, step.received.s);
+        self.diverged =
+            !self
+                .metrics
+                .observe(msg.t, &msg.x[..n], step.x_ref, step.received.s, step.u_ad);
     }
 
     fn on_round_trip(&mut self, ns: u64) {

@@ -30,8 +30,10 @@ pub struct Processes {
 pub struct TransportCounts {
     /// States as the controller received them.
     pub state_seq: Option<SeqCounts>,
-    /// Controls as the plant received them.
+    /// Controls as the plant received them (the built-in plant's counts).
     pub control_seq: Option<SeqCounts>,
+    /// Controls any plant reported never seeing (`StateMsg.controls_lost`).
+    pub controls_lost: Option<u64>,
 }
 
 /// How the plant's part of the run ended, as `report.json` says it.
@@ -237,6 +239,7 @@ impl RunReport {
             transport: TransportCounts {
                 state_seq: c.controller.as_ref().map(|r| r.state_seq),
                 control_seq: c.plant.as_ref().map(|p| p.control_seq),
+                controls_lost: c.controller.as_ref().and_then(|r| r.controls_lost_at_plant),
             },
             plant: c.plant.as_ref().map(|p| {
                 serde_json::json!({

@@ -196,6 +196,10 @@ pub struct ControllerResult {
     /// What the plant said about itself in the handshake.
     #[serde(default)]
     pub plant_offer: Option<super::offer::PlantOffer>,
+    /// Controls the plant reported never seeing (ring overflows), as its
+    /// last state said.
+    #[serde(default)]
+    pub controls_lost_at_plant: Option<u64>,
     /// What went wrong, when the ending is not `complete`.
     pub error: Option<String>,
 }
@@ -216,6 +220,7 @@ impl ControllerResult {
             clock_read_ns: (0, 0),
             records_sent: None,
             plant_offer: None,
+            controls_lost_at_plant: None,
             error: Some(error.to_string()),
         }
     }
