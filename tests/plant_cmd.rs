@@ -65,6 +65,12 @@ fn a_third_party_python_plant_tracks_its_step_with_the_controllers_own_integral(
         col("u_0")
     );
     assert!((col("x_1") - 0.5).abs() < 0.02, "position {}", col("x_1"));
+    // The plant's extra signal is a column: its spring force k x + k3 x³.
+    let (x, force) = (col("x_1"), col("spring_force_n"));
+    assert!(
+        (force - (4.0 * x + 2.0 * x.powi(3))).abs() < 1e-9,
+        "{force} at x = {x}"
+    );
     assert!(col("x_0").is_finite());
     assert!(col("u_0").abs() <= 20.0, "u {}", col("u_0"));
 }

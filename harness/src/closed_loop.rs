@@ -43,6 +43,7 @@ pub fn run_closed_loop<E: From<StepFailure>>(
             u: controller.u(),
             u_ad: controller.u_ad(),
             f,
+            extra: &[],
         };
         let keep_going = metrics.observe(t, row.x, &x_ref, s, row.u_ad);
         if let Err(e) = on_tick(&row) {

@@ -21,14 +21,19 @@ pub struct TickRow<'a> {
     pub u_ad: &'a [f64],
     /// True uncertainty `f_t(x_k)`.
     pub f: f64,
+    /// The plant's extra signals, after `f_hat` (none for the built-in plant).
+    pub extra: &'a [f64],
 }
 
 /// Writes `trajectory.csv`: header
-/// `t,x_0,…,xref_0,…,s,u_0,…,u_ad_0,…,f,f_hat_0,…` and one row per tick, each
-/// value in its shortest round-trip form (`f_hat = −u_ad`, the NN's estimate of `f`).
+/// `t,x_0,…,xref_0,…,s,u_0,…,u_ad_0,…,f,f_hat_0,…[,<extra names>]` and one
+/// row per tick, each value in its shortest round-trip form (`f_hat = −u_ad`,
+/// the NN's estimate of `f`). The header goes out with the first row (or
+/// flush), so an external plant's extra signals can still be named.
 pub struct TrajectoryWriter<W: Write> {
     out: BufWriter<W>,
     line: String,
+    header: Option<String>,
 }
 
 impl<W: Write> TrajectoryWriter<W> {
@@ -42,16 +47,33 @@ impl<W: Write> TrajectoryWriter<W> {
         header.extend((0..m).map(|i| format!("u_ad_{i}")));
         header.push("f".into());
         header.extend((0..m).map(|i| format!("f_hat_{i}")));
-        let mut out = BufWriter::with_capacity(1 << 16, out);
-        writeln!(out, "{}", header.join(","))?;
         Ok(TrajectoryWriter {
-            out,
+            out: BufWriter::with_capacity(1 << 16, out),
             line: String::with_capacity(512),
+            header: Some(header.join(",")),
         })
+    }
+
+    /// Names extra columns after `f_hat`; only before the first row.
+    pub fn add_columns(&mut self, names: &[String]) {
+        if let Some(header) = self.header.as_mut() {
+            names.iter().for_each(|n| {
+                header.push(',');
+                header.push_str(n);
+            });
+        }
+    }
+
+    fn write_header(&mut self) -> io::Result<()> {
+        match self.header.take() {
+            Some(header) => writeln!(self.out, "{header}"),
+            None => Ok(()),
+        }
     }
 
     /// Appends one tick.
     pub fn write(&mut self, row: &TickRow<'_>) -> io::Result<()> {
+        self.write_header()?;
         let line = &mut self.line;
         line.clear();
         let mut push = |v: f64| {
@@ -68,12 +90,14 @@ impl<W: Write> TrajectoryWriter<W> {
         row.u_ad.iter().for_each(|&v| push(v));
         push(row.f);
         row.u_ad.iter().for_each(|&v| push(-v));
+        row.extra.iter().for_each(|&v| push(v));
         line.push('\n');
         self.out.write_all(line.as_bytes())
     }
 
     /// Flushes what is buffered (call on Ctrl-C and at the end).
     pub fn flush(&mut self) -> io::Result<()> {
+        self.write_header()?;
         self.out.flush()
     }
 }

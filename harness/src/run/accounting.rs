@@ -167,6 +167,7 @@ mod tests {
             class: seq_tracker.observe(seq),
             s: 0.0,
             states_lost: 0,
+            n_extra: 0,
         };
         a.settle(&r, own_gap)
     }

@@ -54,10 +54,18 @@ pub fn spawn_plant_command(
     log: &Path,
 ) -> anyhow::Result<Child> {
     let file = File::create(log).with_context(|| format!("creating {}", log.display()))?;
+    // A simple command replaces the shell (so its pid is the plant's: the
+    // RSS in resources.csv is the plant's own); a compound one runs under it.
+    let simple = !cmd.contains(|c: char| ";&|<>()$`\n".contains(c));
+    let script = if simple {
+        format!("exec {cmd}")
+    } else {
+        cmd.to_owned()
+    };
     let mut command = Command::new("sh");
     command
         .arg("-c")
-        .arg(cmd)
+        .arg(&script)
         .env(RUN_ID_ENV, run_id.to_string())
         .stdin(Stdio::null())
         .stdout(file.try_clone().context("duplicating the plant log")?)

@@ -38,6 +38,8 @@ pub struct Received {
     pub s: f64,
     /// States lost in the ring so far (gaps in `seq`).
     pub states_lost: u64,
+    /// Valid entries of `msg.extra` (the handshake's).
+    pub n_extra: usize,
 }
 
 /// Receives the states of one run.
@@ -232,6 +234,7 @@ impl StateReceiver {
             class,
             s: 0.0,
             states_lost: self.seq.counts().lost,
+            n_extra: self.n_extra,
         })
     }
 

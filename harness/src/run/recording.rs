@@ -23,7 +23,8 @@ use super::tick_record::{
     STREAM_BUFFER, TickService, TickSubscriber, create_node, open_ticks_service,
 };
 use crate::config::ScenarioConfig;
-use crate::transport::RunId;
+use crate::transport::wire::MAX_EXTRA;
+use crate::transport::{HelloObserver, RunId};
 
 /// How long the drain thread sleeps between drains.
 pub const DRAIN_PERIOD: Duration = Duration::from_millis(10);
@@ -96,7 +97,7 @@ impl Recording {
                     }
                 };
                 let _ = ready_tx.send(Ok(()));
-                drain(&opened.2, files, &flag)
+                drain(&opened.2, opened.3.as_ref(), files, &flag)
             })
             .context("starting the recording thread")?;
         ready_rx
@@ -126,6 +127,7 @@ type Opened = (
     iceoryx2::node::Node<iceoryx2::prelude::ipc::Service>,
     TickService,
     TickSubscriber,
+    Option<HelloObserver>,
 );
 
 fn open_subscriber(run_id: RunId) -> anyhow::Result<Opened> {
@@ -136,12 +138,19 @@ fn open_subscriber(run_id: RunId) -> anyhow::Result<Opened> {
         .buffer_size(STREAM_BUFFER)
         .create()
         .context("creating the subscriber of the recording stream")?;
-    Ok((node, service, subscriber))
+    // Without the offer the trajectory just has no extra columns.
+    let hello = HelloObserver::open(&node, run_id).ok();
+    Ok((node, service, subscriber, hello))
 }
 
 /// Drains until `stop`, then once more; a write error stops the writing, not
 /// the draining (in lockstep the controller waits for room).
-fn drain(subscriber: &TickSubscriber, files: RunFiles, stop: &AtomicBool) -> RecordingSummary {
+fn drain(
+    subscriber: &TickSubscriber,
+    mut hello: Option<&HelloObserver>,
+    files: RunFiles,
+    stop: &AtomicBool,
+) -> RecordingSummary {
     let mut summary = RecordingSummary {
         file: MCAP_FILE.into(),
         ..RecordingSummary::default()
@@ -151,6 +160,17 @@ fn drain(subscriber: &TickSubscriber, files: RunFiles, stop: &AtomicBool) -> Rec
     let mut last_flush = Instant::now();
     loop {
         let stopping = stop.load(Ordering::Relaxed);
+        // The offer precedes every step: name the plant's extra signals
+        // before the first row goes out.
+        if let Some(Ok(Some(offer))) = hello.map(HelloObserver::try_receive) {
+            let names: Vec<String> = (0..(offer.n_extra as usize).min(MAX_EXTRA))
+                .map(|i| offer.extra_name(i).to_owned())
+                .collect();
+            if let Some(f) = files.as_mut() {
+                f.name_extras(&names);
+            }
+            hello = None;
+        }
         while let Ok(Some(sample)) = subscriber.receive() {
             let rec = *sample.payload();
             drop(sample);

@@ -80,6 +80,12 @@ impl RunFiles {
         })
     }
 
+    /// Names the plant's extra signals (columns of `trajectory.csv` after
+    /// `f_hat`); only before the first step.
+    pub fn name_extras(&mut self, names: &[String]) {
+        self.trajectory.add_columns(names);
+    }
+
     /// Writes what `rec` holds.
     pub fn take(&mut self, rec: &TickRecord) -> anyhow::Result<()> {
         if let Some(p) = self.pending.as_mut()
@@ -102,6 +108,7 @@ impl RunFiles {
                     u: &rec.u[..m],
                     u_ad: &rec.u_ad[..m],
                     f: rec.f,
+                    extra: &rec.extra[..(rec.n_extra as usize).min(rec.extra.len())],
                 };
                 self.trajectory.write(&row)?;
                 self.mcap.trajectory(log_time, rec)?;

@@ -23,7 +23,7 @@ use super::tick_log::TickTiming;
 use crate::config::ClockMode;
 use crate::transport::RunId;
 use crate::transport::services::SERVICE_PREFIX;
-use crate::transport::wire::{MAX_INPUT, MAX_STATE};
+use crate::transport::wire::{MAX_EXTRA, MAX_INPUT, MAX_STATE};
 
 /// Records the parent's subscriber holds: 1.6 s at 10 kHz, against a drain
 /// every 10 ms (docs/files.md); about 8 MB of shared memory.
@@ -83,6 +83,10 @@ pub struct TickRecord {
     pub timing: TickTiming,
     /// Miss: lateness, wake lateness, state delivery, compute, max gap (ns).
     pub miss: [u64; 5],
+    /// Step: valid entries of `extra`.
+    pub n_extra: u64,
+    /// Step: the plant's extra signals (named in its offer).
+    pub extra: [f64; MAX_EXTRA],
 }
 
 impl TickRecord {

@@ -102,6 +102,8 @@ impl TickStream {
             rec.x_ref[..n].copy_from_slice(v.x_ref);
             rec.u[..m].copy_from_slice(v.u);
             rec.u_ad[..m].copy_from_slice(v.u_ad);
+            rec.n_extra = r.n_extra as u64;
+            rec.extra = r.msg.extra;
         });
     }
 
@@ -195,6 +197,7 @@ mod tests {
             class: SeqClass::InOrder,
             s: 0.0,
             states_lost: 0,
+            n_extra: 0,
         };
         let timing = TickTiming::default();
         let (x_ref, u) = ([0.5; 3], [0.25]);

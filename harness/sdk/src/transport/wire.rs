@@ -346,7 +346,7 @@ pub struct Hello {
     /// What the plant is, e.g. `"mannhil-b747 example=1 substeps=10"`,
     /// compared with the config's `plant.id` when that is set; NUL padded.
     pub plant_id: [u8; PLANT_ID_LEN],
-    /// Names of the extra signals (columns of `trajectory.csv`), NUL padded.
+    /// Names of the extra signals (their columns in `trajectory.csv`), NUL padded.
     pub extra_names: [[u8; EXTRA_NAME_LEN]; MAX_EXTRA],
 }
 
