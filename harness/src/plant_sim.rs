@@ -35,6 +35,7 @@ impl PlantSim {
     ) -> Result<PlantSim, plant::PlantError> {
         let times = match (&config.plant.model, &config.plant.mapping) {
             (PlantModel::Fmu, Some(m)) => m.change_times_s.clone(),
+            (PlantModel::External, _) => config.plant.change_times_s.clone().unwrap_or_default(),
             _ => Vec::new(),
         };
         let changes: Vec<Change> = times

@@ -136,7 +136,9 @@ impl Scenario {
             None => vec![0.0; n],
         };
         let plant = match config.plant.model {
-            PlantModel::Fmu if controller_side => PlantSim::stand_in(config, model)?,
+            PlantModel::Fmu | PlantModel::External if controller_side => {
+                PlantSim::stand_in(config, model)?
+            }
             PlantModel::Fmu => PlantSim::fmu(config, model)?,
             _ => {
                 let mut plant = Plant::new(model, uncertainty, config.plant.substeps, h)?;

@@ -47,6 +47,9 @@ pub struct PlantSection {
     /// What the plant must say it is in its offer (`Hello.plant_id`); an
     /// external plant with another id is refused. Absent: any id.
     pub id: Option<String>,
+    /// When an external plant's dynamics change abruptly, s (its own
+    /// uncertainty events): the metrics' windows start there.
+    pub change_times_s: Option<Vec<f64>>,
     /// The external plant's command line: `mannhil run` and `mannhil check`
     /// start it themselves (as `--plant-cmd` does); implies `model = "external"`.
     pub cmd: Option<String>,
@@ -66,6 +69,7 @@ impl Default for PlantSection {
             fmu: None,
             mapping: None,
             id: None,
+            change_times_s: None,
             cmd: None,
         }
     }

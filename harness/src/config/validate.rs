@@ -55,6 +55,9 @@ impl ScenarioConfig {
 
     fn validate_plant(&self) -> Result<(), ConfigError> {
         let p = &self.plant;
+        for &t in p.change_times_s.iter().flatten() {
+            non_negative("plant.change_times_s", t)?;
+        }
         if p.example > 4 {
             return Err(range(
                 "plant.example",

@@ -176,6 +176,13 @@ impl MetricsAccumulator {
         true
     }
 
+    /// Records that the run diverged at `t` for `reason` found elsewhere
+    /// (an external plant that left its envelope ends the run itself).
+    pub fn mark_diverged(&mut self, t: f64, reason: String) {
+        self.diverged_at.get_or_insert(t);
+        self.diverged_reason.get_or_insert(reason);
+    }
+
     /// The metrics of everything observed so far.
     pub fn finish(&self) -> Metrics {
         let settle = |i: usize| {

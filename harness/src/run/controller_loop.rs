@@ -264,7 +264,17 @@ impl ControllerLoop {
                     stream.misses(&mut self.accounts, usize::MAX);
                     stream.settled(self.accounts.misses());
                 }
-                return plant_end(&r, self.timing.steps);
+                let end = plant_end(&r, self.timing.steps);
+                if let Err(LoopError::PlantEnded {
+                    code: EndCode::Diverged,
+                    text,
+                    ..
+                }) = &end
+                {
+                    let why = format!("the plant: {text}");
+                    self.recorder.metrics.mark_diverged(r.msg.t, why);
+                }
+                return end;
             }
             let times = timed_step(
                 &mut self.controller,

@@ -12,6 +12,7 @@ The package is
 """
 
 from .sdk import Outputs, RunParams, Simulator, plant_arguments, run, serve
+from .simulator import Diverged
 
-__all__ = ["Outputs", "RunParams", "Simulator", "plant_arguments", "run", "serve"]
+__all__ = ["Diverged", "Outputs", "RunParams", "Simulator", "plant_arguments", "run", "serve"]
 __version__ = "0.2.0"

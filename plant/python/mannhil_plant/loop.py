@@ -16,7 +16,7 @@ import traceback
 from . import wire
 from .endpoint import Endpoint, PlantError, now_ns, sleep_until_then_spin
 from .faults import inject
-from .simulator import Outputs, RunParams, Simulator
+from .simulator import Diverged, Outputs, RunParams, Simulator
 
 #: After this long without a control (across ticks) the plant checks thoroughly
 #: that the controller lives (its node is not dead), ns.
@@ -143,6 +143,8 @@ class TickLoop:
         """Calls a simulator method; an exception becomes a ``failed`` END with its message."""
         try:
             return method(*args)
+        except Diverged as e:
+            raise PlantError(wire.END_DIVERGED, str(e)) from e
         except Exception as e:
             traceback.print_exc()
             raise PlantError(wire.END_FAILED, f"{type(e).__name__}: {e}") from e

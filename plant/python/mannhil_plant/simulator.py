@@ -9,6 +9,11 @@ from dataclasses import dataclass
 from typing import Optional, Sequence, Tuple, Union
 
 
+class Diverged(Exception):
+    """Raised by ``advance`` when the plant left its envelope (e.g. an
+    aircraft departing): the run ends with END ``diverged`` and this message."""
+
+
 @dataclass
 class Outputs:
     """What :meth:`Simulator.reset` or :meth:`Simulator.advance` may return.

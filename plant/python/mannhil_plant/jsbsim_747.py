@@ -1,0 +1,221 @@
+"""The paper's aircraft in a real flight-dynamics engine: JSBSim's Boeing 747
+as a mannhil plant, on the plant SDK (``pip install './plant/python[jsbsim]'``).
+
+    python -m mannhil_plant.jsbsim_747 [--mach 0.8] [--altitude-ft 19685] [--autothrottle]
+
+It loads JSBSim's ``B747`` (or ``--aircraft``), trims it in level flight at
+the Mach number and altitude given, and then, each control period, sets the
+elevator to ``trim + u`` (``u`` in rad, positive trailing edge down = nose
+down, the sign of the paper's ``B``) within the elevator's real travel, and
+steps JSBSim ``--substeps`` times. It sends the short-period state as
+deviations from trim, ``[α − α_trim (rad), q (rad/s)]``; the controller keeps
+the tracking-error integral itself (``controller.integrate_error = true``,
+``configs/jsbsim_747_mann.toml``). Airspeed, altitude, pitch, load factor and
+throttle are extra signals (``trajectory.csv`` columns). With
+``--autothrottle`` a PI loop on calibrated airspeed holds the trim speed, so a
+sustained α command is a steady condition; without it the aircraft trades
+speed for height (phugoid) as a real one would.
+
+With ``--events`` the aircraft gets the paper's two abrupt changes as a
+centre-of-gravity shift: at 5 s the fuel tanks move 600 in aft (the CG about
+15 in, a nose-up pitching moment), at 25 s 1200 in (about 30 in);
+``plant.change_times_s = [5.0, 25.0]`` puts the metrics' windows there.
+
+Leaving the envelope (``|α| > 15°``, load factor outside [−1, 2.5] g, or
+calibrated airspeed below 150 kt) ends the run as ``diverged`` with the reason.
+"""
+
+import argparse
+import contextlib
+import math
+import os
+import sys
+
+import jsbsim
+
+from .sdk import Outputs, RunParams, Simulator, plant_arguments, serve
+from .simulator import Diverged
+
+#: The elevator's travel in JSBSim's B747: command −1 → −0.35 rad, +1 → +0.175 rad.
+ELEVATOR_DOWN_RAD, ELEVATOR_UP_RAD = 0.175, -0.35
+#: ``--events``: (time s, how far aft the fuel tanks move, in), as the paper's 5 s / 25 s changes.
+EVENTS = ((5.0, 600.0), (25.0, 1200.0))
+#: The envelope: |α|, load factor, calibrated airspeed.
+ALPHA_MAX_DEG, NZ_RANGE, VC_MIN_KT = 15.0, (-1.0, 2.5), 150.0
+
+
+@contextlib.contextmanager
+def banner_to_stderr():
+    """JSBSim's C++ banner goes to stdout; send it to stderr instead."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def elevator_norm(position_rad: float) -> float:
+    """The normalised elevator command that gives ``position_rad`` (piecewise linear map)."""
+    return position_rad / (ELEVATOR_DOWN_RAD if position_rad >= 0 else -ELEVATOR_UP_RAD)
+
+
+class Jsbsim747(Simulator):
+    """JSBSim's B747 trimmed at a Mach number and altitude, short-period outputs."""
+
+    n_outputs, n_inputs = 2, 1
+    extra_names = ("vc_kt", "altitude_ft", "theta_deg", "nz_g", "throttle")
+
+    def __init__(self, args: argparse.Namespace) -> None:
+        self.args = args
+        self.plant_id = (f"jsbsim-{args.aircraft} mach={args.mach} h={args.altitude_ft:g}ft"
+                         f" autothrottle={int(args.autothrottle)} events={int(args.events)}")
+        self.fdm = None
+        self.trim_fdm(substep_dt=1e-3)  # the limits depend on the trim elevator
+
+    def trim_fdm(self, substep_dt: float) -> None:
+        """Loads the aircraft, trims it level, and stores the trim point."""
+        a = self.args
+        with banner_to_stderr():
+            fdm = jsbsim.FGFDMExec(None)
+            fdm.set_debug_level(0)
+            fdm.load_model(a.aircraft)
+        fdm.set_dt(substep_dt)
+        fdm["ic/h-sl-ft"], fdm["ic/mach"], fdm["ic/gamma-deg"] = a.altitude_ft, a.mach, 0.0
+        fdm.run_ic()
+        fdm["propulsion/set-running"] = -1
+        fdm.run()
+        fdm["simulation/do_simple_trim"] = 1
+        self.fdm = fdm
+        self.alpha_trim = fdm["aero/alpha-rad"]
+        self.elevator_trim = fdm["fcs/elevator-pos-rad"]
+        self.trim_norm = elevator_norm(self.elevator_trim) - fdm["fcs/elevator-cmd-norm"]
+        self.throttle_trim = fdm["fcs/throttle-cmd-norm[0]"]
+        self.vc_trim = fdm["velocities/vc-kts"]
+        self.u_min = (ELEVATOR_UP_RAD - self.elevator_trim,)
+        self.u_max = (ELEVATOR_DOWN_RAD - self.elevator_trim,)
+        self.u_trim = (self.elevator_trim,)
+        self.throttle_integral = 0.0
+        self.tank_x = [fdm[f"propulsion/tank[{i}]/x-position"] for i in range(self.tanks())]
+        self.t = 0.0
+
+    def tanks(self) -> int:
+        """How many tanks the aircraft has."""
+        nodes, count = self.fdm.get_property_manager(), 0
+        while nodes.hasNode(f"propulsion/tank[{count}]/x-position"):
+            count += 1
+        return count
+
+    def shift_fuel(self) -> None:
+        """Applies the ``--events`` due at the current time."""
+        for at, aft_in in EVENTS:
+            if self.t - 0.5 * self.h < at <= self.t + 0.5 * self.h:
+                for i, x in enumerate(self.tank_x):
+                    self.fdm[f"propulsion/tank[{i}]/x-position"] = x + aft_in
+
+    def reset(self, run: RunParams) -> Outputs:
+        """Trims afresh with JSBSim stepping ``h / substeps``."""
+        self.trim_fdm(run.period_s / self.args.substeps)
+        self.h = run.period_s
+        return self.outputs(self.elevator_trim)
+
+    def advance(self, u, h: float) -> Outputs:
+        """One control period: elevator at trim + u, JSBSim stepped ``substeps`` times."""
+        fdm = self.fdm
+        fdm["fcs/elevator-cmd-norm"] = elevator_norm(self.elevator_trim + u[0]) - self.trim_norm
+        if self.args.autothrottle:
+            self.hold_speed(h)
+        if self.args.events:
+            self.shift_fuel()
+        for _ in range(self.args.substeps):
+            fdm.run()
+        self.t += h
+        self.check_envelope()
+        return self.outputs(fdm["fcs/elevator-pos-rad"])
+
+    def hold_speed(self, h: float) -> None:
+        """A PI autothrottle on calibrated airspeed around the trim throttle."""
+        error = self.vc_trim - self.fdm["velocities/vc-kts"]
+        self.throttle_integral += error * h
+        throttle = self.throttle_trim + 0.05 * error + 0.01 * self.throttle_integral
+        for e in range(4):
+            self.fdm[f"fcs/throttle-cmd-norm[{e}]"] = min(1.0, max(0.0, throttle))
+
+    def check_envelope(self) -> None:
+        """Raises :class:`Diverged` once the aircraft has left its envelope."""
+        fdm = self.fdm
+        alpha, nz, vc = fdm["aero/alpha-deg"], fdm["accelerations/Nz"], fdm["velocities/vc-kts"]
+        if abs(alpha) > ALPHA_MAX_DEG:
+            raise Diverged(f"alpha {alpha:.1f} deg is past ±{ALPHA_MAX_DEG:g} deg")
+        if not NZ_RANGE[0] <= nz <= NZ_RANGE[1]:
+            raise Diverged(f"load factor {nz:.2f} g is outside {NZ_RANGE}")
+        if vc < VC_MIN_KT:
+            raise Diverged(f"calibrated airspeed {vc:.0f} kt is below {VC_MIN_KT:g} kt")
+
+    def outputs(self, elevator_rad: float) -> Outputs:
+        """The short-period deviations, the elevator applied, and the extra signals."""
+        fdm = self.fdm
+        x = [fdm["aero/alpha-rad"] - self.alpha_trim, fdm["velocities/q-rad_sec"]]
+        extra = [fdm["velocities/vc-kts"], fdm["position/h-sl-ft"], fdm["attitude/theta-deg"],
+                 fdm["accelerations/Nz"], fdm["fcs/throttle-cmd-norm[0]"]]
+        return Outputs(x, u_applied=[elevator_rad - self.elevator_trim], extra=extra)
+
+
+def linearize(sim: Jsbsim747) -> str:
+    """JSBSim's own linearisation at the trim point, reduced to the
+    controller's state ``[e_I, α, q]`` (the integrator row prepended) and to
+    the elevator in rad (the command's slope on the trim side of the travel),
+    as the ``[plant]`` keys ``a``, ``b``, ``b_r`` to paste."""
+    lin = jsbsim.FGLinearization(sim.fdm)
+    names = list(lin.x_names)
+    a_full, b_full = lin.system_matrix, lin.input_matrix
+    i, j = names.index("Alpha"), names.index("Q")
+    de = list(lin.u_names).index("DeCmd")
+    slope = ELEVATOR_DOWN_RAD if sim.elevator_trim >= 0 else -ELEVATOR_UP_RAD
+    a = [[0.0, 1.0, 0.0]] + [[0.0, a_full[r][i], a_full[r][j]] for r in (i, j)]
+    b = [[0.0]] + [[b_full[r][de] / slope] for r in (i, j)]
+    rows = lambda m: "[" + ", ".join("[" + ", ".join(f"{v:.6g}" for v in row) + "]" for row in m) + "]"
+    return (f"# JSBSim {sim.args.aircraft} linearised at Mach {sim.args.mach}, "
+            f"{sim.args.altitude_ft:g} ft (alpha_trim {math.degrees(sim.alpha_trim):.3f} deg, "
+            f"elevator_trim {sim.elevator_trim:.4f} rad); x = [e_I, alpha, q], u = elevator (rad)\n"
+            f"a = {rows(a)}\nb = {rows(b)}\nb_r = [-1.0, 0.0, 0.0]\n")
+
+
+def main() -> None:
+    """``python -m mannhil_plant.jsbsim_747``."""
+    parser = plant_arguments(__doc__, prog="python -m mannhil_plant.jsbsim_747")
+    parser.add_argument("--aircraft", default="B747", help="a JSBSim aircraft (default B747)")
+    parser.add_argument("--mach", type=float, default=0.8, help="trim Mach number (default 0.8)")
+    parser.add_argument("--altitude-ft", type=float, default=19685.0,
+                        help="trim altitude, ft (default 19685 = 6000 m, the paper's)")
+    parser.add_argument("--substeps", type=int, default=1,
+                        help="JSBSim steps per control period (default 1)")
+    parser.add_argument("--autothrottle", action="store_true",
+                        help="hold the trim airspeed with a PI autothrottle")
+    parser.add_argument("--events", action="store_true",
+                        help="shift the CG aft at 5 s and 25 s (the paper's two abrupt changes)")
+    parser.add_argument("--linearize", action="store_true",
+                        help="print the nominal a, b, b_r at the trim point as TOML and exit")
+    args = parser.parse_args()
+    sim = Jsbsim747(args)
+    if args.linearize:
+        print(linearize(sim), end="")
+        return
+    serve(sim, parser=_Parsed(args))
+
+
+class _Parsed:
+    """Hands :func:`serve` the arguments already parsed."""
+
+    def __init__(self, args: argparse.Namespace) -> None:
+        self.args = args
+
+    def parse_args(self, _argv):
+        """The parsed arguments."""
+        return self.args
+
+
+if __name__ == "__main__":
+    main()

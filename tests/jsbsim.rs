@@ -1,0 +1,128 @@
+//! The paper's aircraft in a real flight-dynamics engine: JSBSim's nonlinear
+//! Boeing 747 (`mannhil_plant.jsbsim_747`, on the Python plant SDK) flown by
+//! the MANN controller through `mannhil run --plant-cmd`, in lockstep so the
+//! outcome is the controller's and the aircraft's, not the host's. The
+//! uncertainty is the plant's own: the CG shifts aft at 5 s (`--events`).
+
+use std::time::Duration;
+
+use mannhil_e2e::{config, plant_python, read_json, run, text};
+use serial_test::file_serial;
+
+const LIMIT: Duration = Duration::from_secs(300);
+
+/// A lockstep run of `configs/jsbsim_747_mann.toml` with `sets` and the plant's `flags`.
+fn fly(sets: &[&str], flags: &str) -> (std::process::Output, tempfile::TempDir) {
+    let out = tempfile::tempdir().unwrap();
+    let cfg = config("jsbsim_747_mann.toml");
+    let cmd = format!(
+        "{} -m mannhil_plant.jsbsim_747 {flags}",
+        plant_python().display()
+    );
+    let mut args = vec!["run", cfg.to_str().unwrap(), "--set", "run.clock=lockstep"];
+    for set in sets {
+        args.extend(["--set", set]);
+    }
+    args.extend([
+        "--plant-cmd",
+        &cmd,
+        "--no-report",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    (run(&args, LIMIT), out)
+}
+
+/// The last row of `trajectory.csv` by column name.
+fn last_row(dir: &std::path::Path) -> impl Fn(&str) -> f64 {
+    let text = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let header: Vec<String> = text
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(String::from)
+        .collect();
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    move |name: &str| {
+        last[header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name}"))]
+    }
+}
+
+#[test]
+#[file_serial(rt)]
+fn the_mann_controller_holds_a_3_degree_alpha_step_on_jsbsims_747_with_the_autothrottle() {
+    let (output, out) = fly(
+        &["run.duration_s=15", "command.amplitude_deg=3"],
+        "--autothrottle --events",
+    );
+    assert!(output.status.success(), "{:?}", text(&output));
+    let report = read_json(&out.path().join("report.json"));
+    assert_eq!(report["complete"], true, "{report}");
+    assert_eq!(
+        report["plant_offer"]["id"],
+        "jsbsim-B747 mach=0.8 h=19685ft autothrottle=1 events=1"
+    );
+    let limits = &report["plant_offer"]["limits"];
+    assert!(
+        (limits[0][0].as_f64().unwrap() + 0.318).abs() < 0.01,
+        "{limits}"
+    );
+    let col = last_row(out.path());
+    let (alpha, s) = (col("x_1").to_degrees(), col("s").to_degrees());
+    eprintln!(
+        "JSBSim 747, MANN, 15 s: alpha - trim {alpha:.3} deg for s = {s:.3} deg, {:.0} kt, {:.0} ft, nz {:.3} g, u {:.4} rad, throttle {:.2}",
+        col("vc_kt"),
+        col("altitude_ft"),
+        col("nz_g"),
+        col("u_0"),
+        col("throttle")
+    );
+    assert!(
+        (alpha - s).abs() < 0.2,
+        "alpha {alpha} deg against s {s} deg"
+    );
+    // 3° above trim at Mach 0.8 is a 1.5 g pull-up: the aircraft climbs and,
+    // even at full thrust, slows; the autothrottle opens up and it keeps flying.
+    assert!(
+        col("throttle") > 0.9,
+        "the autothrottle opens: {}",
+        col("throttle")
+    );
+    assert!(col("vc_kt") > 250.0, "still flying: {} kt", col("vc_kt"));
+    let metrics = read_json(&out.path().join("metrics.json"));
+    assert_eq!(metrics["diverged"], false, "{metrics}");
+}
+
+#[test]
+#[file_serial(rt)]
+fn a_departure_ends_the_run_as_diverged_with_the_reason() {
+    // 12 deg above trim at fixed thrust: the aircraft bleeds its speed.
+    let id = "plant.id=\"jsbsim-B747 mach=0.8 h=19685ft autothrottle=0 events=0\"";
+    let (output, out) = fly(&["run.duration_s=60", "command.amplitude_deg=12", id], "");
+    assert_eq!(output.status.code(), Some(1), "{:?}", text(&output));
+    let report = read_json(&out.path().join("report.json"));
+    let errors = report["errors"].to_string();
+    eprintln!("JSBSim 747, 12 deg step, fixed thrust: {errors}");
+    assert_eq!(report["ending"]["controller"], "diverged", "{report}");
+    let metrics = read_json(&out.path().join("metrics.json"));
+    assert_eq!(metrics["diverged"], true, "{metrics}");
+    let why = metrics["diverged_reason"].as_str().unwrap();
+    assert!(why.starts_with("the plant: "), "{why}");
+    assert!(
+        errors.contains("airspeed")
+            || errors.contains("alpha")
+            || errors.contains("load factor")
+            || errors.contains("u_ad"),
+        "{errors}"
+    );
+}
