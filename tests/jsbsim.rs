@@ -106,13 +106,13 @@ fn the_mann_controller_holds_a_3_degree_alpha_step_on_jsbsims_747_with_the_autot
 #[test]
 #[file_serial(rt)]
 fn a_departure_ends_the_run_as_diverged_with_the_reason() {
-    // 12 deg above trim at fixed thrust: the aircraft bleeds its speed.
+    // 8 deg above trim at fixed thrust: far past what the aircraft can hold.
     let id = "plant.id=\"jsbsim-B747 mach=0.8 h=19685ft autothrottle=0 events=0\"";
-    let (output, out) = fly(&["run.duration_s=60", "command.amplitude_deg=12", id], "");
+    let (output, out) = fly(&["run.duration_s=50", "command.amplitude_deg=8", id], "");
     assert_eq!(output.status.code(), Some(1), "{:?}", text(&output));
     let report = read_json(&out.path().join("report.json"));
     let errors = report["errors"].to_string();
-    eprintln!("JSBSim 747, 12 deg step, fixed thrust: {errors}");
+    eprintln!("JSBSim 747, 8 deg step, fixed thrust: {errors}");
     assert_eq!(report["ending"]["controller"], "diverged", "{report}");
     let metrics = read_json(&out.path().join("metrics.json"));
     assert_eq!(metrics["diverged"], true, "{metrics}");
@@ -124,5 +124,80 @@ fn a_departure_ends_the_run_as_diverged_with_the_reason() {
             || errors.contains("load factor")
             || errors.contains("u_ad"),
         "{errors}"
+    );
+}
+
+/// The trajectory of a 50 s lockstep run of `configs/jsbsim_747_<kind>.toml`.
+fn fifty_seconds(kind: &str) -> (Vec<u8>, serde_json::Value) {
+    let out = tempfile::tempdir().unwrap();
+    let cfg = config(&format!("jsbsim_747_{kind}.toml"));
+    let cmd = format!(
+        "{} -m mannhil_plant.jsbsim_747 --autothrottle --events",
+        plant_python().display()
+    );
+    let args = [
+        "run",
+        cfg.to_str().unwrap(),
+        "--set",
+        "run.clock=lockstep",
+        "--plant-cmd",
+        &cmd,
+        "--no-report",
+        "--out",
+        out.path().to_str().unwrap(),
+    ];
+    let output = run(&args, LIMIT);
+    assert!(output.status.success(), "{kind}: {:?}", text(&output));
+    let metrics = read_json(&out.path().join("metrics.json"));
+    let trajectory = std::fs::read(out.path().join("trajectory.csv")).unwrap();
+    (trajectory, metrics)
+}
+
+#[test]
+#[file_serial(rt)]
+fn fifty_second_lockstep_runs_of_both_configs_are_stable_and_repeat_bit_for_bit() {
+    let (mann, metrics) = fifty_seconds("mann");
+    assert_eq!(metrics["diverged"], false, "MANN: {metrics}");
+    assert_eq!(metrics["steps"], 50_000, "MANN: {metrics}");
+    let (again, _) = fifty_seconds("mann");
+    assert!(mann == again, "two lockstep runs of the MANN config differ");
+    let (_, nn) = fifty_seconds("nn");
+    assert_eq!(nn["diverged"], false, "NN: {nn}");
+    eprintln!(
+        "JSBSim 747, 50 s, 1 deg step, CG shifts: peak after 5 s MANN {} deg, NN {} deg",
+        metrics["peak_deviation_deg"], nn["peak_deviation_deg"]
+    );
+}
+
+#[test]
+#[file_serial(rt)]
+fn a_realtime_run_at_1khz_completes() {
+    let out = tempfile::tempdir().unwrap();
+    let cfg = config("jsbsim_747_mann.toml");
+    let cmd = format!(
+        "{} -m mannhil_plant.jsbsim_747 --autothrottle --events",
+        plant_python().display()
+    );
+    let args = [
+        "run",
+        cfg.to_str().unwrap(),
+        "--set",
+        "run.duration_s=5",
+        "--plant-cmd",
+        &cmd,
+        "--no-report",
+        "--out",
+        out.path().to_str().unwrap(),
+    ];
+    let output = run(&args, LIMIT);
+    assert!(output.status.success(), "{:?}", text(&output));
+    let report = read_json(&out.path().join("report.json"));
+    assert_eq!(report["complete"], true, "{report}");
+    let d = &report["deadline"];
+    let ticks = d["met"].as_u64().unwrap() + d["misses"].as_u64().unwrap();
+    assert_eq!(ticks, 5000, "every tick met or missed: {d}");
+    eprintln!(
+        "JSBSim 747 realtime 1 kHz 5 s: {} misses, round trip p50 {} ns",
+        d["misses"], report["latency_ns"]["round_trip"]["p50"]
     );
 }

@@ -21,8 +21,10 @@ centre-of-gravity shift: at 5 s the fuel tanks move 600 in aft (the CG about
 15 in, a nose-up pitching moment), at 25 s 1200 in (about 30 in);
 ``plant.change_times_s = [5.0, 25.0]`` puts the metrics' windows there.
 
-Leaving the envelope (``|α| > 15°``, load factor outside [−1, 2.5] g, or
-calibrated airspeed below 150 kt) ends the run as ``diverged`` with the reason.
+Leaving the envelope (by default ``|α| > 15°``, load factor outside
+[−1, 2.5] g, or calibrated airspeed below 150 kt; ``--alpha-max-deg``,
+``--nz-min``, ``--nz-max``, ``--vc-min-kt``) ends the run as ``diverged`` with
+the reason.
 """
 
 import argparse
@@ -40,8 +42,6 @@ from .simulator import Diverged
 ELEVATOR_DOWN_RAD, ELEVATOR_UP_RAD = 0.175, -0.35
 #: ``--events``: (time s, how far aft the fuel tanks move, in), as the paper's 5 s / 25 s changes.
 EVENTS = ((5.0, 600.0), (25.0, 1200.0))
-#: The envelope: |α|, load factor, calibrated airspeed.
-ALPHA_MAX_DEG, NZ_RANGE, VC_MIN_KT = 15.0, (-1.0, 2.5), 150.0
 
 
 @contextlib.contextmanager
@@ -145,14 +145,14 @@ class Jsbsim747(Simulator):
 
     def check_envelope(self) -> None:
         """Raises :class:`Diverged` once the aircraft has left its envelope."""
-        fdm = self.fdm
+        fdm, a = self.fdm, self.args
         alpha, nz, vc = fdm["aero/alpha-deg"], fdm["accelerations/Nz"], fdm["velocities/vc-kts"]
-        if abs(alpha) > ALPHA_MAX_DEG:
-            raise Diverged(f"alpha {alpha:.1f} deg is past ±{ALPHA_MAX_DEG:g} deg")
-        if not NZ_RANGE[0] <= nz <= NZ_RANGE[1]:
-            raise Diverged(f"load factor {nz:.2f} g is outside {NZ_RANGE}")
-        if vc < VC_MIN_KT:
-            raise Diverged(f"calibrated airspeed {vc:.0f} kt is below {VC_MIN_KT:g} kt")
+        if abs(alpha) > a.alpha_max_deg:
+            raise Diverged(f"alpha {alpha:.1f} deg is past ±{a.alpha_max_deg:g} deg (--alpha-max-deg)")
+        if not a.nz_min <= nz <= a.nz_max:
+            raise Diverged(f"load factor {nz:.2f} g is outside [{a.nz_min:g}, {a.nz_max:g}] g (--nz-min/--nz-max)")
+        if vc < a.vc_min_kt:
+            raise Diverged(f"calibrated airspeed {vc:.0f} kt is below {a.vc_min_kt:g} kt (--vc-min-kt)")
 
     def outputs(self, elevator_rad: float) -> Outputs:
         """The short-period deviations, the elevator applied, and the extra signals."""
@@ -196,6 +196,11 @@ def main() -> None:
                         help="hold the trim airspeed with a PI autothrottle")
     parser.add_argument("--events", action="store_true",
                         help="shift the CG aft at 5 s and 25 s (the paper's two abrupt changes)")
+    parser.add_argument("--alpha-max-deg", type=float, default=15.0, help="envelope: |alpha| (default 15)")
+    parser.add_argument("--nz-min", type=float, default=-1.0, help="envelope: load factor, g (default -1)")
+    parser.add_argument("--nz-max", type=float, default=2.5, help="envelope: load factor, g (default 2.5)")
+    parser.add_argument("--vc-min-kt", type=float, default=150.0,
+                        help="envelope: calibrated airspeed, kt (default 150)")
     parser.add_argument("--linearize", action="store_true",
                         help="print the nominal a, b, b_r at the trim point as TOML and exit")
     args = parser.parse_args()
