@@ -6,20 +6,25 @@
 
 use std::time::Duration;
 
-use mannhil_e2e::{config, plant_python, read_json, run, text};
+use mannhil_e2e::{config, last_row, plant_python, read_json, run, text};
 use serial_test::file_serial;
 
 const LIMIT: Duration = Duration::from_secs(300);
 
 /// A lockstep run of `configs/jsbsim_747_mann.toml` with `sets` and the plant's `flags`.
 fn fly(sets: &[&str], flags: &str) -> (std::process::Output, tempfile::TempDir) {
+    fly_config("mann", &[&["run.clock=lockstep"], sets].concat(), flags)
+}
+
+/// A run of `configs/jsbsim_747_<kind>.toml` with `sets` and the plant's `flags`.
+fn fly_config(kind: &str, sets: &[&str], flags: &str) -> (std::process::Output, tempfile::TempDir) {
     let out = tempfile::tempdir().unwrap();
-    let cfg = config("jsbsim_747_mann.toml");
+    let cfg = config(&format!("jsbsim_747_{kind}.toml"));
     let cmd = format!(
         "{} -m mannhil_plant.jsbsim_747 {flags}",
         plant_python().display()
     );
-    let mut args = vec!["run", cfg.to_str().unwrap(), "--set", "run.clock=lockstep"];
+    let mut args = vec!["run", cfg.to_str().unwrap()];
     for set in sets {
         args.extend(["--set", set]);
     }
@@ -31,31 +36,6 @@ fn fly(sets: &[&str], flags: &str) -> (std::process::Output, tempfile::TempDir) 
         out.path().to_str().unwrap(),
     ]);
     (run(&args, LIMIT), out)
-}
-
-/// The last row of `trajectory.csv` by column name.
-fn last_row(dir: &std::path::Path) -> impl Fn(&str) -> f64 {
-    let text = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
-    let header: Vec<String> = text
-        .lines()
-        .next()
-        .unwrap()
-        .split(',')
-        .map(String::from)
-        .collect();
-    let last: Vec<f64> = text
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
-    move |name: &str| {
-        last[header
-            .iter()
-            .position(|h| h == name)
-            .unwrap_or_else(|| panic!("no column {name}"))]
-    }
 }
 
 #[test]
@@ -72,9 +52,10 @@ fn the_mann_controller_holds_a_3_degree_alpha_step_on_jsbsims_747_with_the_autot
         report["plant_offer"]["id"],
         "jsbsim-B747 mach=0.8 h=19685ft autothrottle=1 events=1"
     );
+    // The elevator travels to -0.35 rad; trimmed near -0.032 rad, that leaves -0.318.
     let limits = &report["plant_offer"]["limits"];
     assert!(
-        (limits[0][0].as_f64().unwrap() + 0.318).abs() < 0.01,
+        (limits[0][0].as_f64().unwrap() - (-0.35 + 0.032)).abs() < 0.01,
         "{limits}"
     );
     let col = last_row(out.path());
@@ -127,26 +108,9 @@ fn a_departure_ends_the_run_as_diverged_with_the_reason() {
     );
 }
 
-/// The trajectory of a 50 s lockstep run of `configs/jsbsim_747_<kind>.toml`.
+/// The trajectory and metrics of a 50 s lockstep run of `configs/jsbsim_747_<kind>.toml`.
 fn fifty_seconds(kind: &str) -> (Vec<u8>, serde_json::Value) {
-    let out = tempfile::tempdir().unwrap();
-    let cfg = config(&format!("jsbsim_747_{kind}.toml"));
-    let cmd = format!(
-        "{} -m mannhil_plant.jsbsim_747 --autothrottle --events",
-        plant_python().display()
-    );
-    let args = [
-        "run",
-        cfg.to_str().unwrap(),
-        "--set",
-        "run.clock=lockstep",
-        "--plant-cmd",
-        &cmd,
-        "--no-report",
-        "--out",
-        out.path().to_str().unwrap(),
-    ];
-    let output = run(&args, LIMIT);
+    let (output, out) = fly_config(kind, &["run.clock=lockstep"], "--autothrottle --events");
     assert!(output.status.success(), "{kind}: {:?}", text(&output));
     let metrics = read_json(&out.path().join("metrics.json"));
     let trajectory = std::fs::read(out.path().join("trajectory.csv")).unwrap();
@@ -172,24 +136,7 @@ fn fifty_second_lockstep_runs_of_both_configs_are_stable_and_repeat_bit_for_bit(
 #[test]
 #[file_serial(rt)]
 fn a_realtime_run_at_1khz_completes() {
-    let out = tempfile::tempdir().unwrap();
-    let cfg = config("jsbsim_747_mann.toml");
-    let cmd = format!(
-        "{} -m mannhil_plant.jsbsim_747 --autothrottle --events",
-        plant_python().display()
-    );
-    let args = [
-        "run",
-        cfg.to_str().unwrap(),
-        "--set",
-        "run.duration_s=5",
-        "--plant-cmd",
-        &cmd,
-        "--no-report",
-        "--out",
-        out.path().to_str().unwrap(),
-    ];
-    let output = run(&args, LIMIT);
+    let (output, out) = fly_config("mann", &["run.duration_s=5"], "--autothrottle --events");
     assert!(output.status.success(), "{:?}", text(&output));
     let report = read_json(&out.path().join("report.json"));
     assert_eq!(report["complete"], true, "{report}");

@@ -6,7 +6,7 @@
 
 use std::time::Duration;
 
-use mannhil_e2e::{config, plant_python, read_json, repo, run, text};
+use mannhil_e2e::{config, last_row, plant_python, read_json, repo, run, text};
 use serial_test::file_serial;
 
 const LIMIT: Duration = Duration::from_secs(120);
@@ -47,16 +47,7 @@ fn a_third_party_python_plant_tracks_its_step_with_the_controllers_own_integral(
     let log = std::fs::read_to_string(out.path().join("plant-cmd.log")).unwrap();
     assert!(log.contains("complete; 4000 ticks"), "{log}");
     // The last row: position near the 0.5 m command, e_I (x_0) finite, u within ±20 N.
-    let trajectory = std::fs::read_to_string(out.path().join("trajectory.csv")).unwrap();
-    let header: Vec<&str> = trajectory.lines().next().unwrap().split(',').collect();
-    let last: Vec<f64> = trajectory
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
-    let col = |name: &str| last[header.iter().position(|h| *h == name).unwrap()];
+    let col = last_row(out.path());
     eprintln!(
         "msd after 20 s: x = {} m (s = {}), e_I = {}, u = {} N",
         col("x_1"),

@@ -205,3 +205,26 @@ pub fn plant_python() -> &'static Path {
         PathBuf::from(String::from_utf8(output.stdout).unwrap().trim())
     })
 }
+
+/// The last row of `dir/trajectory.csv`, looked up by column name.
+pub fn last_row(dir: &Path) -> impl Fn(&str) -> f64 {
+    let text = std::fs::read_to_string(dir.join("trajectory.csv")).expect("trajectory.csv");
+    let header: Vec<String> = text
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(String::from)
+        .collect();
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    move |name: &str| {
+        let i = header.iter().position(|h| h == name);
+        last[i.unwrap_or_else(|| panic!("trajectory.csv has no column {name}"))]
+    }
+}
