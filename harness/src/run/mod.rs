@@ -14,6 +14,7 @@
 mod accounting;
 mod controller_loop;
 mod directory;
+mod ends;
 mod error;
 mod latency;
 #[cfg(test)]

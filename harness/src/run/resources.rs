@@ -179,7 +179,13 @@ mod tests {
             "one row: the second call was not due\n{text}"
         );
         let s = log.finish();
-        assert!(s.parent.first_kb > 0 && s.controller.first_kb == s.parent.first_kb);
+        // Both columns read this process, one read after the other: the
+        // same resident set, give or take what the first read allocated.
+        let (parent, controller) = (s.parent.first_kb, s.controller.first_kb);
+        assert!(
+            parent > 0 && parent.abs_diff(controller) <= 1024,
+            "{parent} vs {controller} kB"
+        );
         assert!(s.plant.is_none());
         assert!(rss_kb(u32::MAX).is_none(), "no such process");
     }

@@ -31,6 +31,7 @@
 //! std::process::exit(report.exit_code());
 //! ```
 
+mod exchange;
 mod info;
 mod report;
 mod runner;

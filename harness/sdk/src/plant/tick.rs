@@ -11,64 +11,64 @@ use super::info::{Outputs, PlantInfo, RunParams, Simulator, Step};
 use super::report::{PlantEnding, PlantReport};
 use super::runner::{OnStall, PlantRunner};
 use crate::clock::{now_ns, sleep_until_then_spin, thread_cpu_ns};
-use crate::transport::wire::{EndCode, FLAG_END, MAX_INPUT, PREV_MISSED, PREV_NONE, PREV_ON_TIME};
-use crate::transport::{PeerStatus, PlantEndpoint, SeqTracker, StepHeader, WaitMode};
+use crate::transport::wire::{EndCode, FLAG_END, MAX_INPUT, PREV_MISSED, PREV_NONE};
+use crate::transport::{PeerStatus, PlantEndpoint, SeqTracker, StepHeader};
 
 /// Polls between two peer-liveness checks while waiting.
-const POLLS_PER_PEER_CHECK: u32 = 4096;
+pub(super) const POLLS_PER_PEER_CHECK: u32 = 4096;
 /// The first tick is scheduled this many periods (at least 1 ms each) after
 /// the loop starts, so that both sides are spinning when it comes.
 const START_PERIODS: u64 = 2;
 
 /// The evidence and counters the states carry (docs/protocol.md §4).
 #[derive(Default)]
-struct Counters {
-    misses: u64,
-    late_discarded: u64,
-    skipped: u64,
-    streak: u64,
-    max_gap_ns: u64,
-    prev_status: u32,
-    prev_receive_ns: u64,
-    tick_gap_ns: u64,
-    wake_gap_ns: u64,
-    busy_off_cpu_ns: u64,
+pub(super) struct Counters {
+    pub(super) misses: u64,
+    pub(super) late_discarded: u64,
+    pub(super) skipped: u64,
+    pub(super) streak: u64,
+    pub(super) max_gap_ns: u64,
+    pub(super) prev_status: u32,
+    pub(super) prev_receive_ns: u64,
+    pub(super) tick_gap_ns: u64,
+    pub(super) wake_gap_ns: u64,
+    pub(super) busy_off_cpu_ns: u64,
     /// Ticks were skipped since the last state went out.
-    catching_up: bool,
+    pub(super) catching_up: bool,
     /// A control came in the last wait.
-    control_came: bool,
+    pub(super) control_came: bool,
 }
 
 /// One tick's schedule: when it was due, when the plant woke, and until when
 /// it waits for the control and still counts it as on time.
 #[derive(Clone, Copy)]
-struct TickPlan {
-    tick: u64,
-    tick_ns: u64,
-    wake_ns: u64,
-    wait_until: u64,
-    deadline: u64,
+pub(super) struct TickPlan {
+    pub(super) tick: u64,
+    pub(super) tick_ns: u64,
+    pub(super) wake_ns: u64,
+    pub(super) wait_until: u64,
+    pub(super) deadline: u64,
 }
 
 /// How one exchange ended the tick.
-enum Exchange {
+pub(super) enum Exchange {
     Continue,
     ControllerEnded(EndCode, String),
 }
 
 /// The running loop of one plant.
 pub(super) struct TickLoop<'r> {
-    runner: &'r PlantRunner,
-    endpoint: PlantEndpoint,
-    params: RunParams,
-    n: usize,
-    m: usize,
-    limits: Option<([f64; MAX_INPUT], [f64; MAX_INPUT])>,
-    out: Outputs,
-    seq: SeqTracker,
-    held_u: [f64; MAX_INPUT],
-    held_s: f64,
-    c: Counters,
+    pub(super) runner: &'r PlantRunner,
+    pub(super) endpoint: PlantEndpoint,
+    pub(super) params: RunParams,
+    pub(super) n: usize,
+    pub(super) m: usize,
+    pub(super) limits: Option<([f64; MAX_INPUT], [f64; MAX_INPUT])>,
+    pub(super) out: Outputs,
+    pub(super) seq: SeqTracker,
+    pub(super) held_u: [f64; MAX_INPUT],
+    pub(super) held_s: f64,
+    pub(super) c: Counters,
 }
 
 impl<'r> TickLoop<'r> {
@@ -229,7 +229,7 @@ impl<'r> TickLoop<'r> {
     /// Whether the controller is still there. A controller that answered
     /// once and whose publisher can no longer be found is gone too (its
     /// ports closed before this plant first looked).
-    fn controller_alive(&mut self) -> bool {
+    pub(super) fn controller_alive(&mut self) -> bool {
         match self.endpoint.peer_status() {
             PeerStatus::Alive => true,
             PeerStatus::Gone => false,
@@ -237,7 +237,7 @@ impl<'r> TickLoop<'r> {
         }
     }
 
-    fn miss(&mut self) {
+    pub(super) fn miss(&mut self) {
         self.c.misses += 1;
         self.c.streak += 1;
         self.c.prev_status = PREV_MISSED;
@@ -278,7 +278,7 @@ impl<'r> TickLoop<'r> {
         result
     }
 
-    fn publish(
+    pub(super) fn publish(
         &mut self,
         tick: u64,
         tick_ns: u64,
@@ -314,103 +314,5 @@ impl<'r> TickLoop<'r> {
             })
             .map_err(|e| e.to_string())?;
         Ok(published.seq)
-    }
-}
-
-impl TickLoop<'_> {
-    /// Publishes the state of the planned tick and waits for its control
-    /// until `wait_until`; it counts as on time if it came by `deadline`.
-    fn exchange(&mut self, plan: TickPlan) -> Result<Exchange, (PlantEnding, String)> {
-        let seq = self
-            .publish(plan.tick, plan.tick_ns, plan.wake_ns, None)
-            .map_err(|e| (PlantEnding::TransportFailed, e))?;
-        // The state just sent reported the pauses of the waits since the last
-        // control came: after ticks without one (the controller away, its
-        // states perhaps lost in the ring) those of all of them.
-        if self.c.control_came {
-            self.c.tick_gap_ns = 0;
-        }
-        self.c.control_came = false;
-        self.c.catching_up = false;
-        let peer_timeout = self.params.peer_timeout_ns;
-        // The wait is timed from the wake-up, so a pause while publishing
-        // counts: the publish is a copy of a few hundred bytes into shared
-        // memory, two orders of magnitude below a stall.
-        let mut last = plan.wake_ns.min(now_ns());
-        let mut silent_since = now_ns();
-        let mut polls = 0u32;
-        let transport =
-            |e: crate::transport::ReceiveError| (PlantEnding::TransportFailed, e.to_string());
-        loop {
-            let received = match self.endpoint.wait_mode() {
-                WaitMode::Poll => self.endpoint.try_receive_control().map_err(transport)?,
-                WaitMode::Event => self
-                    .endpoint
-                    .wait_control(plan.wait_until.min(last + peer_timeout))
-                    .map_err(transport)?,
-            };
-            let now = now_ns();
-            let gap = now - last;
-            last = now;
-            self.c.tick_gap_ns = self.c.tick_gap_ns.max(gap);
-            self.c.max_gap_ns = self.c.max_gap_ns.max(gap);
-            if let Some((hdr, control)) = received {
-                self.seq.observe(hdr.seq);
-                if hdr.is_end() {
-                    let code = EndCode::from_wire(control.end_code).unwrap_or(EndCode::Failed);
-                    return Ok(Exchange::ControllerEnded(
-                        code,
-                        control.end_text_str().to_owned(),
-                    ));
-                }
-                if control.state_seq < seq {
-                    self.c.late_discarded += 1;
-                    continue;
-                }
-                if control.state_seq > seq {
-                    let e = format!(
-                        "control.state_seq = {} answers a state never sent (the last was seq {seq})",
-                        control.state_seq
-                    );
-                    return Err((PlantEnding::ProtocolViolation, e));
-                }
-                if let Err(e) = control.check(control.n, self.m as u32) {
-                    return Err((PlantEnding::ProtocolViolation, e.to_string()));
-                }
-                self.held_u[..self.m].copy_from_slice(&control.u[..self.m]);
-                self.held_s = control.s;
-                self.c.control_came = true;
-                if now <= plan.deadline {
-                    self.c.streak = 0;
-                    self.c.prev_status = PREV_ON_TIME;
-                    self.c.prev_receive_ns = now;
-                } else {
-                    self.miss();
-                }
-                return Ok(Exchange::Continue);
-            }
-            if now >= plan.wait_until {
-                self.miss();
-                return Ok(Exchange::Continue);
-            }
-            polls = polls.wrapping_add(1);
-            if now - silent_since >= peer_timeout || polls.is_multiple_of(POLLS_PER_PEER_CHECK) {
-                if !self.controller_alive() {
-                    let e = format!(
-                        "the controller process is gone: nothing from it for {} ms after tick {}",
-                        (now - silent_since) / 1_000_000,
-                        plan.tick
-                    );
-                    return Err((PlantEnding::PeerGone, e));
-                }
-                if now - silent_since >= peer_timeout {
-                    silent_since = now;
-                }
-            }
-            if self.runner.stop.load(Ordering::Relaxed) {
-                return Err((PlantEnding::Interrupted, crate::signals::interrupted()));
-            }
-            core::hint::spin_loop();
-        }
     }
 }

@@ -2,7 +2,9 @@
 
 use iceoryx2::prelude::ZeroCopySend;
 
-use super::{EXTRA_NAME_LEN, ICEORYX2_VERSION, MAX_EXTRA, MAX_INPUT, PLANT_ID_LEN, get_str, put_str};
+use super::{
+    EXTRA_NAME_LEN, ICEORYX2_VERSION, MAX_EXTRA, MAX_INPUT, PLANT_ID_LEN, get_str, put_str,
+};
 
 /// Handshake offer, plant → controller (408 bytes): what the plant is and
 /// what it needs. The run's parameters come back in the [`HelloAck`].
@@ -120,7 +122,6 @@ impl HelloAck {
         get_str(&self.reason)
     }
 }
-
 
 impl Hello {
     /// The iceoryx2 version field as text.
