@@ -97,7 +97,7 @@ typedef struct mannhil_state {
     uint32_t prev_status;               /* MANNHIL_PREV_* */
     uint32_t wake_gap_us;               /* longest time not running while waking, us */
     uint32_t end_code;                  /* MANNHIL_END_* on an END state, else 0 */
-    uint32_t reserved;                  /* 0 */
+    uint32_t prev_step_ns;              /* the plant's own step of the previous tick, ns; 0 = not measured */
     uint8_t end_text[MANNHIL_END_TEXT_LEN]; /* why, on an END state; UTF-8, NUL padded */
 } mannhil_state_t;
 

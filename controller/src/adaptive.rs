@@ -13,6 +13,14 @@ use crate::weights::Weights;
 /// tick" holds in the order `memory_write` then `nn_update` (and in the other).
 /// No method allocates.
 pub trait AdaptiveControl {
+    /// docs/model.md §2.9 (not in the paper): before the next `observe`, the
+    /// input the plant actually applied over the last period (after every
+    /// limit) moves the reference model by `Γ_u (u_applied − u_cmd)`, so the
+    /// saturation deficit is not learnt. A no-op unless
+    /// `ControllerParams::hedge` is set.
+    ///
+    /// Panics if `u_applied` does not have length [`m`](AdaptiveControl::m).
+    fn hedge(&mut self, u_applied: &[f64]);
     /// docs/model.md §2 steps 1–2: stores `x_k`, `s_k`; `e = x_k − x_ref`, `p = V̂ᵀ x + b̂_v`, `a = σ(p)`.
     ///
     /// Panics if `x` does not have length [`n`](AdaptiveControl::n).

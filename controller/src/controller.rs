@@ -48,6 +48,10 @@ macro_rules! dispatch {
 }
 
 impl AdaptiveControl for Controller {
+    fn hedge(&mut self, u_applied: &[f64]) {
+        dispatch!(self, c => c.hedge(u_applied))
+    }
+
     fn observe(&mut self, x: &[f64], s: f64) {
         dispatch!(self, c => c.observe(x, s))
     }

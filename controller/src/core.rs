@@ -18,6 +18,8 @@ pub(crate) struct NnCore {
     k_rows: Vec<f64>,
     /// `Φ` row-major (`n × n`), for the same reason.
     phi_rows: Vec<f64>,
+    /// `Γ_u` row-major (`n × m`), when the reference model is hedged.
+    gamma_u_rows: Option<Vec<f64>>,
     pub(crate) weights: Weights,
     gamma_w: f64,
     gamma_v: f64,
@@ -55,6 +57,8 @@ pub(crate) struct NnCore {
     pub(crate) u_ad: Vec<f64>,
     /// `u` (clamped).
     pub(crate) u: Vec<f64>,
+    /// `u_cmd = u_bl + u_ad + v`, before the clamp (what hedging compares the applied input with).
+    u_cmd: Vec<f64>,
     /// `q_μ = eᵀ P B`.
     q: Vec<f64>,
     /// Scratch for `Φ x_ref + Γ s`, swapped with `x_ref` afterwards.
@@ -85,6 +89,9 @@ impl NnCore {
         Ok(NnCore {
             k_rows: design.k.transpose().as_slice().to_vec(),
             phi_rows: design.phi.transpose().as_slice().to_vec(),
+            gamma_u_rows: params
+                .hedge
+                .then(|| design.gamma_u.transpose().as_slice().to_vec()),
             design,
             weights,
             gamma_w: params.gamma_w,
@@ -109,9 +116,28 @@ impl NnCore {
             g: vec![0.0; nh],
             u_ad: vec![0.0; m],
             u: vec![0.0; m],
+            u_cmd: vec![0.0; m],
             q: vec![0.0; m],
             tmp: vec![0.0; n],
         })
+    }
+
+    /// docs/model.md §2.9, pseudo-control hedging (not in the paper): the
+    /// reference model of the last period takes the input the plant actually
+    /// applied, `x_ref += Γ_u (u_applied − u_cmd)`, the exact zero-order hold
+    /// of `ẋ_ref = A_ref x_ref + B_r s + B (u_applied − u_cmd)`. A no-op
+    /// unless hedging is on.
+    pub(crate) fn hedge(&mut self, u_applied: &[f64]) {
+        let Some(gamma_u) = &self.gamma_u_rows else {
+            return;
+        };
+        let m = self.u_cmd.len();
+        assert_eq!(u_applied.len(), m, "hedge: input has the wrong length");
+        for (x_ref, row) in self.x_ref.iter_mut().zip(gamma_u.chunks_exact(m)) {
+            for ((g, applied), cmd) in row.iter().zip(u_applied).zip(&self.u_cmd) {
+                *x_ref += g * (applied - cmd);
+            }
+        }
     }
 
     /// docs/model.md §2 steps 1–2.
@@ -160,13 +186,15 @@ impl NnCore {
             -self.k_z * (self.weights.w.norm() + self.weights.v.norm() + self.z_m) * self.e_norm
         };
         // docs/model.md §2.5–2.6: u_bl = −K x_k, u = clamp(u_bl + u_ad + v) (paper eq. claw).
-        for ((u, u_ad), k) in self
+        for (((u, u_cmd), u_ad), k) in self
             .u
             .iter_mut()
+            .zip(self.u_cmd.iter_mut())
             .zip(&self.u_ad)
             .zip(self.k_rows.chunks_exact(n))
         {
-            *u = (-dot(k, &self.x) + u_ad + v).clamp(self.u_lo, self.u_hi);
+            *u_cmd = -dot(k, &self.x) + u_ad + v;
+            *u = u_cmd.clamp(self.u_lo, self.u_hi);
         }
         // docs/model.md §2.7: q_μ = eᵀ P B (paper §MRAC).
         for (q, col) in self
@@ -251,6 +279,10 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// The [`AdaptiveControl`](crate::AdaptiveControl) accessors of a controller holding an `NnCore` in `self.core`.
 macro_rules! delegate_accessors {
     () => {
+        fn hedge(&mut self, u_applied: &[f64]) {
+            self.core.hedge(u_applied);
+        }
+
         fn u(&self) -> &[f64] {
             &self.core.u
         }

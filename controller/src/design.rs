@@ -59,6 +59,10 @@ pub struct Design {
     pub phi: DMatrix<f64>,
     /// `Γ = ∫₀ʰ e^{A_ref τ} dτ B_r` (length `n`), the exact zero-order-hold command input.
     pub gamma: DVector<f64>,
+    /// `Γ_u = ∫₀ʰ e^{A_ref τ} dτ B` (`n × m`), the zero-order hold of an input
+    /// held over one period: how the hedged reference model takes the
+    /// saturation deficit (docs/model.md §2.9).
+    pub gamma_u: DMatrix<f64>,
     /// Control period `h` in seconds.
     pub h: f64,
 }
@@ -106,6 +110,7 @@ impl Design {
         let e = aug.exp();
         let phi = e.view((0, 0), (n, n)).into_owned();
         let gamma = DVector::from_iterator(n, e.view((0, n), (n, 1)).iter().copied());
+        let gamma_u = zoh_input(&a_ref, b, h);
         Ok(Design {
             k,
             a_ref,
@@ -113,6 +118,7 @@ impl Design {
             pb,
             phi,
             gamma,
+            gamma_u,
             h,
         })
     }
@@ -141,6 +147,15 @@ pub fn b747_plant() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let b = DMatrix::from_column_slice(3, 1, &[0.0, -0.02, -1.16]);
     let b_r = DMatrix::from_column_slice(3, 1, &[-1.0, 0.0, 0.0]);
     (a, b, b_r)
+}
+
+/// `∫₀ʰ e^{A τ} dτ B`: the top-right block of `exp(h [[A, B], [0, 0]])`.
+fn zoh_input(a: &DMatrix<f64>, b: &DMatrix<f64>, h: f64) -> DMatrix<f64> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut aug = DMatrix::<f64>::zeros(n + m, n + m);
+    aug.view_mut((0, 0), (n, n)).copy_from(&(a * h));
+    aug.view_mut((0, n), (n, m)).copy_from(&(b * h));
+    aug.exp().view((0, n), (n, m)).into_owned()
 }
 
 /// Fails unless `mat` is `rows × cols`.

@@ -53,11 +53,15 @@ pub struct ControllerParams {
     pub u_min: Option<f64>,
     /// Upper clamp of every control component, if any.
     pub u_max: Option<f64>,
+    /// Hedge the reference model with the input the plant actually applied
+    /// (docs/model.md §2.9; not in the paper): the adaptive law then does not
+    /// learn a saturation deficit, so it does not wind up.
+    pub hedge: bool,
 }
 
 impl Default for ControllerParams {
     /// The paper's MANN: `N = 4`, `n_s = 1`, `c_w = 3/4`, `w_q = 1`, `σ̂` regressor,
-    /// `γ_w = γ_v = 10`, `κ = k_z = Z_m = 0`, no clamp.
+    /// `γ_w = γ_v = 10`, `κ = k_z = Z_m = 0`, no clamp, no hedging.
     fn default() -> Self {
         ControllerParams {
             kind: ControllerKind::Mann,
@@ -73,6 +77,7 @@ impl Default for ControllerParams {
             z_m: 0.0,
             u_min: None,
             u_max: None,
+            hedge: false,
         }
     }
 }

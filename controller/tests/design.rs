@@ -126,6 +126,22 @@ fn zoh_matches_fine_integration() {
 }
 
 #[test]
+fn hedging_input_hold_solves_its_identity() {
+    // Γ_u = ∫₀ʰ e^{A_ref τ} dτ B satisfies A_ref Γ_u = (Φ − I) B (A_ref is
+    // Hurwitz, so invertible), at the paper's h and at a coarse one.
+    for h in [0.001, 0.05] {
+        let d = Design::b747(1.0, 1.0, h).expect("paper design");
+        let (_, b, _) = b747_plant();
+        assert_eq!(d.gamma_u.shape(), (3, 1));
+        let lhs = &d.a_ref * &d.gamma_u;
+        let rhs = (&d.phi - DMatrix::identity(3, 3)) * &b;
+        assert!(max_abs(&(lhs - &rhs)) < 1e-14, "h = {h}");
+        // To first order it is h B.
+        assert!(max_abs(&(&d.gamma_u - &b * h)) < h * h * 2.0, "h = {h}");
+    }
+}
+
+#[test]
 fn rejects_non_stabilisable() {
     // Unstable mode at +1 that B cannot reach.
     let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0]);

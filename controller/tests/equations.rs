@@ -17,6 +17,7 @@ fn scalar_design() -> Design {
         pb: one(0.5),
         phi: one(0.9),
         gamma: DVector::from_element(1, 0.1),
+        gamma_u: one(0.1),
         h: 0.1,
     }
 }
@@ -81,6 +82,33 @@ fn hand_checked_scalar_mann_tick() {
     close(w.b_v[0], 0.025, "b̂_v");
     // x_ref ← Φ x_ref + Γ s = 0.45 + 0.1.
     close(c.x_ref()[0], 0.55, "x_ref");
+}
+
+#[test]
+fn hand_checked_hedging() {
+    // The tick above, clamped to u ≤ −5 would not bind (u = −4.75); clamp at
+    // u_min = −1 instead: u_cmd = −4.75, u = −1.
+    let hedged = |hedge| ControllerParams {
+        u_min: Some(-1.0),
+        hedge,
+        ..scalar_params(ControllerKind::Mann)
+    };
+    let mut c = Controller::new(&hedged(true), scalar_design(), scalar_weights(), &[0.5]).unwrap();
+    assert_eq!(c.step(&[1.0], 1.0), &[-1.0]);
+    close(c.x_ref()[0], 0.55, "x_ref before the hedge");
+    // The plant applied the clamped −1: x_ref += Γ_u (u_applied − u_cmd) = 0.1 · 3.75.
+    c.hedge(&[-1.0]);
+    close(c.x_ref()[0], 0.55 + 0.375, "x_ref hedged");
+    // A plant that applied all of u_cmd leaves nothing to hedge.
+    let mut c = Controller::new(&hedged(true), scalar_design(), scalar_weights(), &[0.5]).unwrap();
+    c.step(&[1.0], 1.0);
+    c.hedge(&[-4.75]);
+    close(c.x_ref()[0], 0.55, "x_ref, no deficit");
+    // Hedging off: a no-op whatever the plant applied.
+    let mut c = Controller::new(&hedged(false), scalar_design(), scalar_weights(), &[0.5]).unwrap();
+    c.step(&[1.0], 1.0);
+    c.hedge(&[-1.0]);
+    close(c.x_ref()[0], 0.55, "x_ref, hedging off");
 }
 
 #[test]

@@ -29,12 +29,17 @@ pub fn run_closed_loop<E: From<StepFailure>>(
     let mut metrics = MetricsAccumulator::for_run(output_index, plant.change_times(), command, h)
         .with_u_ad_limit(*u_ad_limit);
     let mut x_ref = vec![0.0; controller.n()];
+    let mut applied = vec![0.0; controller.m()];
     for _ in 0..steps {
         let t = plant.time();
         let s = command.value(t);
         let f = plant.uncertainty_now();
+        // docs/model.md §2.9: what the plant applied over the last period is
+        // the controller's own clamped u (zero before the first tick).
+        controller.hedge(&applied);
         x_ref.copy_from_slice(controller.x_ref());
         controller.step(plant.state(), s);
+        applied.copy_from_slice(controller.u());
         let row = TickRow {
             t,
             x: plant.state(),

@@ -11,11 +11,15 @@ use crate::record::Metrics;
 
 /// `runs/<command>-<config file stem>`.
 pub fn default_dir(command: &str, config: &Path) -> PathBuf {
-    let stem = config
+    PathBuf::from("runs").join(format!("{command}-{}", config_stem(config)))
+}
+
+/// A config file's name without its extension (`scenario` when it has none).
+pub fn config_stem(config: &Path) -> String {
+    config
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "scenario".into());
-    PathBuf::from("runs").join(format!("{command}-{stem}"))
+        .unwrap_or_else(|| "scenario".into())
 }
 
 /// Writes `value` as pretty JSON to `path`.

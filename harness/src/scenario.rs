@@ -253,6 +253,7 @@ pub fn controller_params(config: &ScenarioConfig) -> ControllerParams {
         z_m: c.z_m,
         u_min: c.u_min,
         u_max: c.u_max,
+        hedge: c.hedge,
     }
 }
 

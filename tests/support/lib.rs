@@ -3,6 +3,7 @@
 //! and running the binary with a bounded time.
 
 pub mod fmu;
+pub mod netns;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

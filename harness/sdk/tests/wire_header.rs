@@ -75,7 +75,7 @@ layouts! {
     StateMsg => "mannhil_state_t" {
         t, n, m, x, f, u_applied, extra, wake_ns, prev_control_receive_ns, max_gap_ns,
         misses, late_discarded, controls_lost, prev_status, wake_gap_us, end_code,
-        reserved, end_text,
+        prev_step_ns, end_text,
     }
     ControlMsg => "mannhil_control_t" {
         state_seq, state_publish_ns, state_receive_ns, control_publish_ns,

@@ -26,5 +26,7 @@ pub use hlog::read_tagged;
 pub use matrix::{Size, matrix, parse_kind, parse_rate, parse_size, parse_wait};
 pub use plot::{plot_percentiles, plot_scaling};
 pub use scaling::{ScalingGrid, fit_scaling, run_scaling};
-pub use sweep::{FLOOR_MAX_AGE_S, FloorGroup, SweepError, SweepPlan, plan_runs, run_sweep};
+pub use sweep::{
+    BenchPlant, FLOOR_MAX_AGE_S, FloorGroup, SweepError, SweepPlan, plan_runs, run_sweep,
+};
 pub use table::{format_table, write_csv};

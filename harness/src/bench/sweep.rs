@@ -3,7 +3,7 @@
 //! than [`FLOOR_MAX_AGE_S`]), so every row's ratio uses a floor from minutes ago at most.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -50,49 +50,94 @@ pub enum SweepError {
     Interrupted,
 }
 
-/// One matrix point with its validated config.
+/// One plant the sweep runs every point on: a base config and the overrides
+/// that belong to it (e.g. the `plant.cmd` of an external plant).
+#[derive(Debug, Clone)]
+pub struct BenchPlant {
+    /// What the table calls it: `builtin`, or the external config's name.
+    pub label: String,
+    /// Its base config file.
+    pub base: PathBuf,
+    /// Overrides before the user's and the point's.
+    pub overrides: Vec<String>,
+}
+
+/// One matrix point on one plant, with its validated config.
 #[derive(Debug, Clone)]
 pub struct PlannedRun {
     /// The point.
     pub scenario: BenchScenario,
+    /// The plant's label ([`BenchPlant::label`]).
+    pub plant: String,
+    /// The base config the run (and its children) read.
+    pub base: PathBuf,
     /// The overrides the run (and its children) apply to the base config.
     pub overrides: Vec<String>,
     /// The resulting config.
     pub config: ScenarioConfig,
 }
 
-/// Builds and validates the config of every point: the base config, the
-/// user's `--set` overrides, then the point's own.
+impl PlannedRun {
+    /// The table's label: the point's, after the plant's when it is not the built-in one.
+    pub fn label(&self) -> String {
+        match self.plant.as_str() {
+            "builtin" => self.scenario.label(),
+            plant => format!("{plant} {}", self.scenario.label()),
+        }
+    }
+
+    /// The run directory's name.
+    pub fn slug(&self) -> String {
+        match self.plant.as_str() {
+            "builtin" => self.scenario.slug(),
+            plant => format!("{plant}_{}", self.scenario.slug()),
+        }
+    }
+}
+
+/// Builds and validates the config of every point on every plant (the
+/// plants of one point next to each other, so they share its floor): the
+/// base config, the plant's overrides, the user's `--set` overrides, then
+/// the point's own.
 pub fn plan_runs(
-    base: &Path,
+    plants: &[BenchPlant],
     user_overrides: &[String],
     scenarios: &[BenchScenario],
     duration_s: f64,
 ) -> Result<Vec<PlannedRun>, SweepError> {
-    scenarios
-        .iter()
-        .map(|&scenario| {
-            let mut overrides = user_overrides.to_vec();
+    let mut runs = Vec::with_capacity(plants.len() * scenarios.len());
+    for &scenario in scenarios {
+        for plant in plants {
+            let mut overrides = plant.overrides.clone();
+            overrides.extend_from_slice(user_overrides);
             overrides.extend(scenario.overrides(duration_s));
-            let config =
-                ScenarioConfig::load(base, &overrides).map_err(|source| SweepError::Config {
-                    scenario: scenario.label(),
+            let config = ScenarioConfig::load(&plant.base, &overrides).map_err(|source| {
+                SweepError::Config {
+                    scenario: format!("{} {}", plant.label, scenario.label()),
                     source,
-                })?;
-            Ok(PlannedRun {
+                }
+            })?;
+            runs.push(PlannedRun {
                 scenario,
+                plant: plant.label.clone(),
+                base: plant.base.clone(),
                 overrides,
                 config,
-            })
-        })
-        .collect()
+            });
+        }
+    }
+    Ok(runs)
 }
 
 /// One harness row of the table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepRow {
-    /// The label, e.g. `mann N=4 n_s=1 @1k poll`.
+    /// The label, e.g. `mann N=4 n_s=1 @1k poll` (after the plant's name
+    /// when it is not the built-in plant).
     pub scenario: String,
+    /// The plant: `builtin`, or the external plant's config name.
+    #[serde(default = "builtin_plant")]
+    pub plant: String,
     /// `mann` or `nn`.
     pub controller: String,
     /// Loop rate, Hz.
@@ -116,6 +161,10 @@ pub struct SweepRow {
     pub round_trip: LatencySummary,
     /// Compute, ns.
     pub compute: LatencySummary,
+    /// The plant's own step, ns (the built-in RK4, an FMU's, or what an
+    /// external plant reports).
+    #[serde(default = "no_plant_step")]
+    pub plant_step: LatencySummary,
     /// Median of each MANN part, ns.
     pub parts_p50: BTreeMap<String, u64>,
     /// Deadline misses in all.
@@ -132,6 +181,14 @@ pub struct SweepRow {
     pub overhead_p50: f64,
     /// `round_trip.p99 / (paced floor p99 + compute.p99)`.
     pub overhead_p99: f64,
+}
+
+fn no_plant_step() -> LatencySummary {
+    LatencySummary::EMPTY
+}
+
+fn builtin_plant() -> String {
+    "builtin".into()
 }
 
 impl SweepRow {
@@ -151,7 +208,9 @@ impl SweepRow {
         let ratio = |rt: u64, fl: u64, c: u64| rt as f64 / (fl + c).max(1) as f64;
         let d = report.deadline.as_ref();
         SweepRow {
-            scenario: s.label(),
+            scenario: planned.label(),
+            plant: planned.plant.clone(),
+            plant_step: row(Row::PlantStep),
             controller: kind_name(s.kind).into(),
             rate_hz: s.rate_hz,
             n_hidden: s.size.n_hidden,
@@ -192,9 +251,7 @@ pub struct FloorGroup {
 /// What the sweep runs and how.
 #[derive(Debug, Clone)]
 pub struct SweepPlan {
-    /// The base config file (the children re-read it).
-    pub base: PathBuf,
-    /// Every point, grouped by rate.
+    /// Every point on every plant, grouped by rate.
     pub runs: Vec<PlannedRun>,
     /// Round trips per floor measurement.
     pub floor_iterations: usize,
@@ -224,7 +281,7 @@ pub fn run_sweep(
             let run = &planned.config.run;
             let spin = RunTiming::resolve(run)
                 .map_err(|e| SweepError::Run {
-                    scenario: planned.scenario.label(),
+                    scenario: planned.label(),
                     source: e.into(),
                 })?
                 .spin
@@ -242,18 +299,19 @@ pub fn run_sweep(
                 rows: Vec::new(),
             });
         }
-        let label = planned.scenario.label();
+        let label = planned.label();
         progress(&label, done);
         let group = groups.last_mut().expect("a floor group was just ensured");
         let floor_age_s = started.elapsed().as_secs_f64() - group.floor.measured_at_s;
-        let dir = plan.out.join(planned.scenario.slug());
+        let dir = plan.out.join(planned.slug());
         let report = run_in_dir(&RunRequest {
-            config_path: &plan.base,
+            config_path: &planned.base,
             overrides: &planned.overrides,
             config: &planned.config,
             out: &dir,
-            plant: PlantChoice::Builtin,
+            plant: PlantChoice::of(&planned.config),
             stop: stop.clone(),
+            run_id: None,
         })
         .map_err(|source| SweepError::Run {
             scenario: label,

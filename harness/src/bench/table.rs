@@ -9,9 +9,10 @@ use super::sweep::{FloorGroup, PARTS, SweepRow};
 use crate::run::{MissCause, Row};
 
 /// The CSV header: one line per table row, floors included (`kind` tells them apart).
-const CSV_HEADER: [&str; 24] = [
+const CSV_HEADER: [&str; 27] = [
     "kind",
     "scenario",
+    "plant",
     "rate_hz",
     "N",
     "n_s",
@@ -28,6 +29,8 @@ const CSV_HEADER: [&str; 24] = [
     "forward_p50",
     "mem_write_p50",
     "nn_grad_p50",
+    "plant_step_p50",
+    "plant_step_p99",
     "misses",
     "unexplained",
     "host_stall",
@@ -52,13 +55,14 @@ fn floor_line(s: &mut String, f: &FloorRow) {
     let r = &f.round_trip;
     let _ = writeln!(
         s,
-        "{:<36} {:>8} {:>8} {:>8} {:>8} | {:^35} | {:^35} | {:^34} | {:>8} | {:^13}",
+        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:^35} | {:^35} | {:^17} | {:^34} | {:>8} | {:^13}",
         floor_label(f),
         r.p50,
         r.p99,
         r.p999,
         r.max,
         format!("{} round trips", f.iterations),
+        "",
         "",
         "",
         "",
@@ -71,7 +75,7 @@ fn run_line(s: &mut String, r: &SweepRow) {
     let part = |p: Row| r.parts_p50.get(p.name()).copied().unwrap_or(0);
     let _ = writeln!(
         s,
-        "{:<36} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8.0} | {:>6.2} {:>6.2}{}",
+        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8.0} | {:>6.2} {:>6.2}{}",
         r.scenario,
         r.round_trip.p50,
         r.round_trip.p99,
@@ -85,6 +89,8 @@ fn run_line(s: &mut String, r: &SweepRow) {
         part(PARTS[1]),
         part(PARTS[2]),
         part(PARTS[3]),
+        r.plant_step.p50,
+        r.plant_step.p99,
         cause(MissCause::PlantWokeLate),
         cause(MissCause::StateLate),
         cause(MissCause::ComputeOverrun),
@@ -113,18 +119,19 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<36} {:^35} | {:^35} | {:^35} | {:^34} | {:>8} | {:^13}",
+        "{:<44} {:^35} | {:^35} | {:^35} | {:^17} | {:^34} | {:>8} | {:^13}",
         "",
         "round trip (ns)",
         "compute (ns)",
         "MANN parts p50 (ns)",
+        "plant step (ns)",
         "misses by cause",
         "",
         "rt/(floor+c)"
     );
     let _ = writeln!(
         s,
-        "{:<36} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8} | {:>6} {:>6}",
+        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8} | {:>6} {:>6}",
         "scenario",
         "p50",
         "p99",
@@ -138,6 +145,8 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
         "forward",
         "write",
         "nn_grad",
+        "p50",
+        "p99",
         "wake",
         "state",
         "comp",
@@ -167,6 +176,7 @@ fn floor_record(f: &FloorRow, rate_hz: f64) -> Vec<String> {
             format!("floor_{}_paced", f.transport)
         },
         floor_label(f),
+        String::new(),
         rate_hz.to_string(),
         String::new(),
         String::new(),
@@ -184,6 +194,7 @@ fn run_record(r: &SweepRow) -> Vec<String> {
     let mut v = vec![
         "harness".to_string(),
         r.scenario.clone(),
+        r.plant.clone(),
         r.rate_hz.to_string(),
         r.n_hidden.to_string(),
         r.n_s.to_string(),
@@ -193,6 +204,7 @@ fn run_record(r: &SweepRow) -> Vec<String> {
         v.extend([q.p50, q.p99, q.p999, q.max].map(|x| x.to_string()));
     }
     v.extend(PARTS.map(|p| r.parts_p50.get(p.name()).copied().unwrap_or(0).to_string()));
+    v.extend([r.plant_step.p50, r.plant_step.p99].map(|x| x.to_string()));
     v.extend([r.misses, r.unexplained, r.host_stall].map(|x| x.to_string()));
     v.extend([r.steps_per_s, r.overhead_p50, r.overhead_p99].map(|x| x.to_string()));
     v

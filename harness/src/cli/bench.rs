@@ -16,15 +16,16 @@ use super::CliError;
 use super::input::{Use, check_scenario, writable_file};
 use super::outdir::OutDir;
 use crate::bench::{
-    Baseline, FLOOR_MAX_AGE_S, FloorGroup, ScalingGrid, Size, SweepError, SweepPlan, compare,
-    fit_scaling, format_comparison, format_table, matrix, parse_kind, parse_rate, parse_size,
-    parse_wait, plan_runs, plot_percentiles, plot_scaling, read_tagged, run_scaling, run_sweep,
-    state_payload_bytes, write_csv,
+    Baseline, BenchPlant, FLOOR_MAX_AGE_S, FloorGroup, ScalingGrid, Size, SweepError, SweepPlan,
+    compare, fit_scaling, format_comparison, format_table, matrix, parse_kind, parse_rate,
+    parse_size, parse_wait, plan_runs, plot_percentiles, plot_scaling, read_tagged, run_scaling,
+    run_sweep, state_payload_bytes, write_csv,
 };
 use crate::config::HostLimits;
 use crate::config::WaitMode;
 use crate::host::HostFingerprint;
 use crate::output::{progress_bar, write_json};
+use crate::run::PlantChoice;
 
 fn positive(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
@@ -63,6 +64,16 @@ pub struct BenchArgs {
     /// Override a base-config key, e.g. --set run.realtime_priority=true (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
+    /// Also run every point on an external plant: this config's scenario,
+    /// started by --plant-cmd, each run next to the built-in plant's under
+    /// the same floor (the plant-step column compares the two plants' own
+    /// step), e.g. --plant-config configs/jsbsim_747_mann.toml
+    /// --plant-cmd "$PY -m mannhil_plant.jsbsim_747 --autothrottle --events".
+    #[arg(long, value_name = "CONFIG", requires = "plant_cmd")]
+    pub plant_config: Option<PathBuf>,
+    /// The command that starts --plant-config's plant (its plant.cmd).
+    #[arg(long, value_name = "CMD", requires = "plant_config")]
+    pub plant_cmd: Option<String>,
     /// Output directory: one run directory per point, the table, the plots.
     #[arg(long, default_value = "runs/bench")]
     pub out: PathBuf,
@@ -97,6 +108,23 @@ fn harness(context: &str) -> impl FnOnce(anyhow::Error) -> CliError + '_ {
     move |e| CliError::harness(e.context(context.to_string()))
 }
 
+/// The built-in plant of --config, and --plant-config's plant when given.
+fn bench_plants(args: &BenchArgs) -> Vec<BenchPlant> {
+    let mut plants = vec![BenchPlant {
+        label: "builtin".into(),
+        base: args.config.clone(),
+        overrides: Vec::new(),
+    }];
+    if let (Some(config), Some(cmd)) = (&args.plant_config, &args.plant_cmd) {
+        plants.push(BenchPlant {
+            label: crate::output::config_stem(config),
+            base: config.clone(),
+            overrides: super::run::plant_overrides(&[], None, Some(cmd)),
+        });
+    }
+    plants
+}
+
 fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> {
     let q = args.quick;
     let rates = args.rates.clone().unwrap_or_else(|| {
@@ -122,17 +150,17 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
         .floor_iterations
         .unwrap_or(if q { 20_000 } else { 100_000 }) as usize;
     let points = matrix(&rates, &sizes, &waits, &kinds);
-    let runs =
-        plan_runs(&args.config, &args.overrides, &points, duration_s).map_err(CliError::input)?;
+    let runs = plan_runs(&bench_plants(args), &args.overrides, &points, duration_s)
+        .map_err(CliError::input)?;
     let host = HostLimits::read();
     for run in &runs {
-        check_scenario(&run.config, Use::Realtime { external: false }, &host)
-            .with_context(|| format!("bench point {}", run.scenario.label()))
+        let external = PlantChoice::of(&run.config) != PlantChoice::Builtin;
+        check_scenario(&run.config, Use::Realtime { external }, &host)
+            .with_context(|| format!("bench point {}", run.label()))
             .map_err(CliError::input)?;
     }
     let _claimed = create_out(&args.out)?;
     let plan = SweepPlan {
-        base: args.config.clone(),
         runs,
         floor_iterations,
         out: args.out.clone(),
@@ -184,6 +212,8 @@ fn write_sweep(
         &json!({
             "kind": "sweep",
             "base_config": args.config,
+            "plant_config": args.plant_config,
+            "plant_cmd": args.plant_cmd,
             "duration_s": duration_s,
             "floor_payload_bytes": state_payload_bytes(),
             "floor_max_age_s": FLOOR_MAX_AGE_S,

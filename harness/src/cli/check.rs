@@ -67,7 +67,7 @@ fn plan(
         let config = ScenarioConfig::load(path, overrides)
             .with_context(|| format!("in {}", path.display()))
             .map_err(CliError::input)?;
-        let external = PlantChoice::of(&config) == PlantChoice::External;
+        let external = PlantChoice::of(&config) != PlantChoice::Builtin;
         if external && config.plant.cmd.is_none() {
             return Err(CliError::input(anyhow::anyhow!(
                 "in {}: plant.model = \"external\" without plant.cmd: mannhil check starts its plants itself; give the command with --plant-cmd or plant.cmd",
@@ -109,6 +109,7 @@ fn check_one(
         out: &dir,
         plant: PlantChoice::of(&p.config),
         stop: stop.clone(),
+        run_id: None,
     }) {
         Ok(report) => {
             let gates = evaluate(&p.config.budget, &report);

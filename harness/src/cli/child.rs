@@ -77,7 +77,8 @@ fn prepare(args: &ChildArgs) -> Result<(ScenarioConfig, Arc<AtomicBool>), CliErr
 /// `mannhil plant`: the built-in plant process.
 pub fn plant(args: ChildArgs) -> Result<ExitCode, CliError> {
     let (config, stop) = prepare(&args)?;
-    let result = run_plant(&config, args.run_id, stop);
+    let transport = crate::run::local_plant_transport(&config);
+    let result = run_plant(&config, args.run_id, transport, stop);
     write_json(&args.out.join("plant.json"), &result).map_err(CliError::harness)?;
     Ok(exit_for(result.ending))
 }

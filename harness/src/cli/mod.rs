@@ -10,6 +10,7 @@ mod fmu;
 mod input;
 mod outdir;
 mod paper;
+mod plant_node;
 mod report;
 mod run;
 mod simulate;
@@ -112,6 +113,15 @@ pub enum Command {
         after_help = "Examples:\n  mannhil fmu inspect model.fmu\n  mannhil fmu linearize model.fmu --config configs/fmu_b747_mann.toml"
     )]
     Fmu(fmu::FmuArgs),
+    /// Run a config's built-in plant on this host for a controller on
+    /// another one, over Zenoh (run.transport = "zenoh").
+    ///
+    /// The controller side is `mannhil run CONFIG --plant remote --run-id HEX`
+    /// with `[run.zenoh]` endpoints that meet this node's. Writes plant.json.
+    #[command(
+        after_help = "Examples:\n  # host A (10.0.0.1): the plant, listening\n  mannhil plant-node configs/ex1_mann_n4.toml --set run.transport=zenoh --run-id 2a --listen tcp/10.0.0.1:7447\n  # host B: the controller, connecting\n  mannhil run configs/ex1_mann_n4.toml --set run.transport=zenoh --set 'run.zenoh.connect=[\"tcp/10.0.0.1:7447\"]' --plant remote --run-id 2a"
+    )]
+    PlantNode(plant_node::PlantNodeArgs),
     /// The plant process of a run (started by `mannhil run`).
     #[command(hide = true)]
     Plant(child::ChildArgs),
@@ -132,6 +142,7 @@ pub fn main() -> ExitCode {
         Command::Conform(args) => conform::run(args),
         Command::Report(args) => report::run(args),
         Command::Fmu(args) => fmu::run(args),
+        Command::PlantNode(args) => plant_node::run(args),
         Command::Plant(args) => child::plant(args),
         Command::Controller(args) => child::controller(args),
     };

@@ -19,6 +19,9 @@ pub enum PlantArg {
     Builtin,
     /// An external simulator speaking docs/protocol.md attaches instead.
     External,
+    /// The built-in plant runs as `mannhil plant-node` on another host
+    /// (exactly `--set plant.remote=true`; see --run-id).
+    Remote,
 }
 
 /// Arguments of `mannhil run`.
@@ -45,6 +48,10 @@ pub struct RunArgs {
     /// Do not write report.html.
     #[arg(long)]
     pub no_report: bool,
+    /// The run id (hex) to use instead of a fresh one: the one a
+    /// `mannhil plant-node` on another host was started with.
+    #[arg(long, value_name = "HEX")]
+    pub run_id: Option<crate::transport::RunId>,
 }
 
 /// Runs the subcommand.
@@ -53,7 +60,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
     let config = ScenarioConfig::load(&args.config, &overrides).map_err(CliError::input)?;
     RunTiming::resolve(&config.run).map_err(CliError::input)?;
     let plant = PlantChoice::of(&config);
-    let external = plant == PlantChoice::External;
+    let external = plant != PlantChoice::Builtin;
     check_scenario(&config, Use::Realtime { external }, &HostLimits::read())
         .map_err(CliError::input)?;
     let out = args
@@ -71,6 +78,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
         out: &out,
         plant,
         stop: stop.clone(),
+        run_id: args.run_id,
     })
     .inspect_err(|_| crate::html::finish_with_report(&out, args.no_report))
     .map_err(CliError::harness)?;
@@ -97,6 +105,7 @@ pub fn plant_overrides(sets: &[String], plant: Option<PlantArg>, cmd: Option<&st
     let mut all = sets.to_vec();
     match plant {
         Some(PlantArg::External) => all.push("plant.model=\"external\"".into()),
+        Some(PlantArg::Remote) => all.push("plant.remote=true".into()),
         Some(PlantArg::Builtin) | None => {}
     }
     if let Some(cmd) = cmd {

@@ -18,7 +18,7 @@ pub use limits::{HostLimits, MAX_TIME_S, human_bytes, show_f64};
 pub use overrides::apply_override;
 pub use sections::{
     ClockMode, CommandKind, CommandSection, ControllerSection, PlantModel, PlantSection,
-    RunSection, StallPolicy, WaitMode,
+    RunSection, StallPolicy, TransportKind, WaitMode,
 };
 
 /// The first line of every `config.toml` mannhil writes into an output

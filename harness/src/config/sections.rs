@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use controller::{ControllerKind, ControllerParams, WRegressor};
+use mannhil_sdk::transport::zenoh::ZenohSettings;
 use serde::{Deserialize, Serialize};
 
 /// Which plant closes the loop.
@@ -53,6 +54,10 @@ pub struct PlantSection {
     /// The external plant's command line: `mannhil run` and `mannhil check`
     /// start it themselves (as `--plant-cmd` does); implies `model = "external"`.
     pub cmd: Option<String>,
+    /// The plant runs as `mannhil plant-node` (on another host, over
+    /// `run.transport = "zenoh"`): `mannhil run` starts no plant and waits
+    /// for that one.
+    pub remote: bool,
 }
 
 impl Default for PlantSection {
@@ -71,6 +76,7 @@ impl Default for PlantSection {
             id: None,
             change_times_s: None,
             cmd: None,
+            remote: false,
         }
     }
 }
@@ -174,6 +180,10 @@ pub struct ControllerSection {
     /// The run ends as diverged when any `|u_ad|` exceeds this (the adaptive
     /// term winding up, e.g. against the plant's input limits). Absent: never.
     pub u_ad_limit: Option<f64>,
+    /// Hedge the reference model with the input the plant applied
+    /// (docs/model.md §2.9), so that input limits do not wind the adaptive
+    /// law up.
+    pub hedge: bool,
 }
 
 impl Default for ControllerSection {
@@ -200,6 +210,7 @@ impl Default for ControllerSection {
             init_weights: None,
             integrate_error: false,
             u_ad_limit: None,
+            hedge: p.hedge,
         }
     }
 }
@@ -278,6 +289,21 @@ pub struct RunSection {
     /// Stream every tick to the parent, which writes `recording.mcap`,
     /// `trajectory.csv`, `ticks.csv` and `misses.csv` while the run runs.
     pub record: bool,
+    /// `"iceoryx2"` (shared memory, one host) or `"zenoh"` (between hosts).
+    pub transport: TransportKind,
+    /// `[run.zenoh]`: the controller's Zenoh session (`transport = "zenoh"`).
+    pub zenoh: ZenohSettings,
+}
+
+/// Which transport carries the run's messages (`run.transport`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TransportKind {
+    /// iceoryx2 zero-copy shared memory (default).
+    #[default]
+    Iceoryx2,
+    /// Zenoh, with the `[run.zenoh]` settings.
+    Zenoh,
 }
 
 impl Default for RunSection {
@@ -301,6 +327,8 @@ impl Default for RunSection {
             peer_timeout_ms: 200.0,
             record_signals: true,
             record: true,
+            transport: TransportKind::Iceoryx2,
+            zenoh: ZenohSettings::default(),
         }
     }
 }

@@ -233,6 +233,9 @@ impl ScenarioConfig {
         positive("run.stall_us", r.stall_us)?;
         positive("run.startup_timeout_s", r.startup_timeout_s)?;
         positive("run.peer_timeout_ms", r.peer_timeout_ms)?;
+        if let Err((key, value, why)) = r.zenoh.check() {
+            return Err(range(&format!("run.zenoh.{key}"), &why, value));
+        }
         self.validate_run_times()
     }
 

@@ -9,7 +9,9 @@ use std::time::{Duration, Instant};
 use crate::clock::now_ns;
 use crate::run::spawn_plant_command;
 use crate::transport::wire::{CLOCK_LOCKSTEP, CLOCK_REALTIME, EndCode, FLAG_END, Hello, HelloAck};
-use crate::transport::{ControllerEndpoint, RunId, StateMsg, StepHeader, cleanup_dead_nodes};
+use crate::transport::{
+    ControllerEndpoint, RunId, StateMsg, StepHeader, Transport, cleanup_dead_nodes,
+};
 
 /// How long a plant may take to offer its run.
 const OFFER_TIMEOUT: Duration = Duration::from_secs(15);
@@ -76,7 +78,8 @@ impl Session {
             .open_or_create()
             .map_err(|e| format!("opening the controller's services: {e}"))?;
         let log = dir.join(format!("{name}.log"));
-        let plant = spawn_plant_command(cmd, core, run_id, &log).map_err(|e| format!("{e:#}"))?;
+        let plant = spawn_plant_command(cmd, core, (run_id, &Transport::Iceoryx2), &log)
+            .map_err(|e| format!("{e:#}"))?;
         let mut session = Session {
             plant,
             endpoint: Some(endpoint),

@@ -2,6 +2,7 @@
 //! including those the controller never saw, from what each state message
 //! reports about the previous tick.
 
+use super::clock_offset::{Exchange, OffsetEstimator};
 use super::monitor::{DeadlineMonitor, DeadlineSummary, MissCause, TickTimes};
 use super::receiver::Received;
 use crate::transport::SeqClass;
@@ -13,6 +14,8 @@ pub struct TickAccounts {
     pending: Option<TickTimes>,
     plant_misses: u64,
     late_discarded: u64,
+    /// The controller's clock against the plant's, from every complete exchange.
+    pub offset: OffsetEstimator,
 }
 
 impl TickAccounts {
@@ -23,7 +26,14 @@ impl TickAccounts {
             pending: None,
             plant_misses: 0,
             late_discarded: 0,
+            offset: OffsetEstimator::new(0),
         }
+    }
+
+    /// With the clock-offset windows of a run of `steps` reserved.
+    pub fn with_steps(mut self, steps: u64) -> TickAccounts {
+        self.offset = OffsetEstimator::new(steps);
+        self
     }
 
     /// At most `max` of the misses settled and not yet taken, in settling
@@ -81,6 +91,12 @@ impl TickAccounts {
                         msg.prev_control_receive_ns
                             .saturating_sub(prev.state_published_ns),
                     );
+                    self.offset.add(Exchange {
+                        t0: prev.state_published_ns,
+                        t1: prev.state_received_ns,
+                        t2: prev.control_published_ns,
+                        t3: msg.prev_control_receive_ns,
+                    });
                 }
             }
             first_unseen = prev.tick + 1;

@@ -29,7 +29,7 @@ use super::tick_log::{TickTiming, sat32};
 use super::tick_stream::{MISS_BATCH, MISSES_PER_STEP, StepValues, TickStream};
 use super::timing::RunTiming;
 use crate::clock::{ClockCost, calibrate_clock_cost};
-use crate::config::ScenarioConfig;
+use crate::config::{ScenarioConfig, TransportKind};
 use crate::output::write_json;
 use crate::record::MetricsAccumulator;
 use crate::scenario::Scenario;
@@ -79,10 +79,13 @@ fn start(
     let scenario = Scenario::build_for_controller(config).map_err(LoopError::setup)?;
     let view = plant_view(config, &scenario);
     let m = scenario.plant.model().m();
+    let transport = super::controller_transport(config);
+    let name: &'static str = transport.name();
     let endpoint = ControllerEndpoint::builder(run_id)
         .wait(setup.wait_mode)
+        .transport(transport)
         .open_or_create()
-        .context("opening the controller's iceoryx2 services")
+        .with_context(|| format!("opening the controller's {name} services"))
         .map_err(LoopError::Setup)?;
     let hello = endpoint
         .wait_hello(timing.startup_timeout.duration())?
@@ -122,6 +125,8 @@ fn start(
     run.clamp = run.offer.clamp();
     run.view = view;
     run.stream = stream;
+    run.transport = name;
+    run.one_clock = config.run.transport == TransportKind::Iceoryx2;
     Ok((endpoint, run))
 }
 
@@ -154,6 +159,11 @@ struct ControllerLoop {
     overruns: u64,
     first_ns: u64,
     last_ns: u64,
+    /// `iceoryx2` or `zenoh`.
+    transport: &'static str,
+    /// Both processes read one clock (iceoryx2: one host), so one-way
+    /// latencies are exact; else they are corrected by the offset estimate.
+    one_clock: bool,
 }
 
 impl ControllerLoop {
@@ -176,7 +186,8 @@ impl ControllerLoop {
             controls_lost: 0,
             accounts: TickAccounts::new(
                 DeadlineMonitor::new(timing.deadline.0, timing.stall.0).with_miss_log(MISS_BATCH),
-            ),
+            )
+            .with_steps(timing.steps),
             recorder: Recorder {
                 latency: LatencySet::new(),
                 metrics: MetricsAccumulator::for_run(
@@ -195,6 +206,8 @@ impl ControllerLoop {
             overruns: 0,
             first_ns: 0,
             last_ns: 0,
+            transport: "iceoryx2",
+            one_clock: true,
         }
     }
 
@@ -263,6 +276,11 @@ impl ControllerLoop {
                 times: &times,
                 x_ref: &x_ref[..n],
                 u_ad: self.controller.u_ad(),
+                clock_offset_ns: if self.one_clock {
+                    Some(0.0)
+                } else {
+                    self.accounts.offset.current_ns()
+                },
             });
             self.log_tick(&r, &times, &x_ref[..n]);
             self.previous = times;
@@ -382,6 +400,8 @@ impl ControllerLoop {
             records_sent: self.stream.as_ref().map(TickStream::sent),
             plant_offer: Some(self.offer.clone()),
             controls_lost_at_plant: Some(self.controls_lost),
+            clock_offset: self.accounts.offset.summary(),
+            transport: Some(self.transport.into()),
             error,
         }
     }

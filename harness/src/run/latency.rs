@@ -56,7 +56,8 @@ pub enum Row {
     /// Plant publishes `x_k` → the plant has received `u_k`.
     RoundTrip,
     /// The plant's integration of one period, timed in the plant process:
-    /// the built-in RK4, or an FMU's set inputs + `doStep` + get state.
+    /// the built-in RK4, an FMU's set inputs + `doStep` + get state, or an
+    /// external plant's own step as it reports it (`StateMsg::prev_step_ns`).
     PlantStep,
 }
 

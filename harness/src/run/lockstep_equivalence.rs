@@ -11,7 +11,7 @@ use super::{Ending, run_controller, run_plant};
 use crate::closed_loop::run_closed_loop;
 use crate::config::{ClockMode, ScenarioConfig};
 use crate::scenario::Scenario;
-use crate::transport::RunId;
+use crate::transport::{RunId, Transport};
 
 #[test]
 #[serial_test::file_serial(rt)]
@@ -25,7 +25,7 @@ fn the_two_loops_in_lockstep_compute_what_simulate_computes() {
     let dir = tempfile::tempdir().unwrap();
     let stop = Arc::new(AtomicBool::new(false));
     let (plant, controller) = std::thread::scope(|s| {
-        let plant = s.spawn(|| run_plant(&config, run_id, stop.clone()));
+        let plant = s.spawn(|| run_plant(&config, run_id, Transport::Iceoryx2, stop.clone()));
         let controller = s.spawn(|| run_controller(&config, run_id, dir.path(), &stop, false));
         (plant.join().unwrap(), controller.join().unwrap())
     });

@@ -12,6 +12,7 @@
 //! ([`RunReport`]).
 
 mod accounting;
+mod clock_offset;
 mod controller_loop;
 mod directory;
 mod ends;
@@ -42,7 +43,9 @@ mod tick_log;
 mod tick_record;
 mod tick_stream;
 mod timing;
+mod transports;
 
+pub use clock_offset::{ClockOffsetSummary, OffsetWindow};
 pub use controller_loop::run_controller;
 pub use directory::{OUTPUTS, run_in_dir};
 pub use error::{LoopError, Peer};
@@ -60,3 +63,4 @@ pub use setup::{Expected, HelloMismatch, check_hello};
 pub use signals::SignalRecorder;
 pub use tick_log::TickTiming;
 pub use timing::{Nanos, RunTiming, TimingError};
+pub use transports::{DEFAULT_ZENOH_LISTEN, controller_transport, local_plant_transport};

@@ -27,11 +27,16 @@ pub enum PlantChoice {
     Builtin,
     /// An external simulator attaches through the wire protocol.
     External,
+    /// The built-in plant runs as `mannhil plant-node` elsewhere (`plant.remote`).
+    Remote,
 }
 
 impl PlantChoice {
-    /// The plant `config` asks for (`plant.model = "external"`, or a `plant.cmd`).
+    /// The plant `config` asks for (`plant.remote`, `plant.model = "external"`, or a `plant.cmd`).
     pub fn of(config: &ScenarioConfig) -> PlantChoice {
+        if config.plant.remote {
+            return PlantChoice::Remote;
+        }
         match (config.plant.model, &config.plant.cmd) {
             (crate::config::PlantModel::External, _) | (_, Some(_)) => PlantChoice::External,
             _ => PlantChoice::Builtin,
@@ -53,6 +58,9 @@ pub struct RunRequest<'a> {
     pub plant: PlantChoice,
     /// Set by a stop signal (SIGINT, SIGTERM, SIGHUP).
     pub stop: Arc<AtomicBool>,
+    /// The run id (`--run-id`, the one a `mannhil plant-node` was given);
+    /// `None`: a fresh one.
+    pub run_id: Option<RunId>,
 }
 
 pub(super) struct Supervised {
@@ -171,7 +179,7 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
     // The parent's own node (the recording) would otherwise note on stdout
     // that iceoryx2 found no config file.
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
-    let run_id = RunId::generate();
+    let run_id = request.run_id.unwrap_or_else(RunId::generate);
     let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let recording = request
         .config
@@ -189,6 +197,7 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
             children.push(Supervised::plant_command(cmd, request, run_id)?)
         }
         (PlantChoice::External, None) => print_attach_instructions(request, run_id),
+        (PlantChoice::Remote, _) => print_node_instructions(request, run_id),
     }
     let limit = time_limit(request.config);
     let grace =
@@ -255,7 +264,7 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
         rate_hz: request.config.run.rate_hz,
         wall_time_s,
         plant,
-        external_plant: request.plant == PlantChoice::External,
+        external_plant: request.plant != PlantChoice::Builtin,
         controller,
         recording,
         resources: resources.map(ResourceLog::finish),
@@ -293,6 +302,32 @@ fn read_result<T: serde::de::DeserializeOwned>(
 /// Tells the user how to attach a plant started by hand to this run: the
 /// run id (all a plant on the SDK needs; the rest comes in the handshake),
 /// the services, and the bundled Python plant's command line.
+fn print_node_instructions(request: &RunRequest<'_>, run_id: RunId) {
+    let config = request.config;
+    let transport = super::controller_transport(config);
+    eprintln!(
+        "waiting up to {} s for `mannhil plant-node` on run {run_id} over {}",
+        config.run.startup_timeout_s,
+        transport.name()
+    );
+    if let crate::transport::Transport::Zenoh(z) = &transport {
+        eprintln!(
+            "  controller: listen {:?}, connect {:?}",
+            z.listen, z.connect
+        );
+        let meet = if z.listen.is_empty() {
+            format!("--listen {}", z.connect.join(" --listen "))
+        } else {
+            format!("--connect {}", z.listen.join(" --connect "))
+        };
+        eprintln!(
+            "  on the plant's host: mannhil plant-node <this config> --run-id {run_id} {meet}"
+        );
+    } else {
+        eprintln!("  on this host: mannhil plant-node <this config> --run-id {run_id}");
+    }
+}
+
 fn print_attach_instructions(request: &RunRequest<'_>, run_id: RunId) {
     let config = request.config;
     let names = ServiceNames::new(run_id);

@@ -1,6 +1,7 @@
 //! `--plant-cmd` / `plant.cmd`: the external plant started by `mannhil run`
 //! itself — in its own process group, pinned to `run.plant_core`, handed the
-//! run id in `MANNHIL_RUN_ID`, its output in `plant-cmd.log` of the run directory,
+//! run id in `MANNHIL_RUN_ID` and its transport in `MANNHIL_TRANSPORT` (with
+//! `MANNHIL_ZENOH_*` over Zenoh), its output in `plant-cmd.log` of the run directory,
 //! killed with its group when the run fails or is stopped.
 
 use std::fs::File;
@@ -11,8 +12,8 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 use anyhow::Context;
 
 use super::orchestrator::{RunRequest, Supervised};
-use crate::transport::RunId;
 use crate::transport::services::RUN_ID_ENV;
+use crate::transport::{RunId, Transport};
 
 /// The log of the external plant's stdout and stderr in the run directory.
 pub const PLANT_LOG: &str = "plant-cmd.log";
@@ -50,7 +51,7 @@ impl PlantCommand {
 pub fn spawn_plant_command(
     cmd: &str,
     core: usize,
-    run_id: RunId,
+    (run_id, transport): (RunId, &Transport),
     log: &Path,
 ) -> anyhow::Result<Child> {
     let file = File::create(log).with_context(|| format!("creating {}", log.display()))?;
@@ -67,6 +68,7 @@ pub fn spawn_plant_command(
         .arg("-c")
         .arg(&script)
         .env(RUN_ID_ENV, run_id.to_string())
+        .envs(transport.to_env())
         .stdin(Stdio::null())
         .stdout(file.try_clone().context("duplicating the plant log")?)
         .stderr(file);
@@ -96,7 +98,9 @@ impl Supervised {
         run_id: RunId,
     ) -> anyhow::Result<Supervised> {
         let log = request.out.join(PLANT_LOG);
-        let child = spawn_plant_command(cmd, request.config.run.plant_core, run_id, &log)?;
+        let transport = super::local_plant_transport(request.config);
+        let core = request.config.run.plant_core;
+        let child = spawn_plant_command(cmd, core, (run_id, &transport), &log)?;
         Ok(Supervised {
             name: "plant command",
             child,

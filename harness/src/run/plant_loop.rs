@@ -18,8 +18,8 @@ use super::setup::enter_child;
 use crate::config::{ScenarioConfig, StallPolicy};
 use crate::plant_sim::PlantSim;
 use crate::scenario::Scenario;
-use crate::transport::RunId;
 use crate::transport::wire::EndCode;
+use crate::transport::{RunId, Transport};
 
 /// The configured plant (the built-in RK4 model or an FMU) as a simulator.
 pub struct BuiltinPlant {
@@ -75,10 +75,15 @@ impl PlantMonitor for StepTimes {
 /// Runs the plant side of run `run_id` until the last tick, a signal
 /// (`stop`), an abort, or the controller's end. Always returns what
 /// `plant.json` holds; a failure is its `ending` and `error`.
-pub fn run_plant(config: &ScenarioConfig, run_id: RunId, stop: Arc<AtomicBool>) -> PlantResult {
+pub fn run_plant(
+    config: &ScenarioConfig,
+    run_id: RunId,
+    transport: Transport,
+    stop: Arc<AtomicBool>,
+) -> PlantResult {
     let core = config.run.plant_core;
     let mut process = ProcessInfo::current(core, &Default::default());
-    let mut result = match start(config, run_id, stop, &mut process) {
+    let mut result = match start(config, run_id, transport, stop, &mut process) {
         Ok(result) => result,
         Err(e) => PlantResult::failed(e),
     };
@@ -90,6 +95,7 @@ pub fn run_plant(config: &ScenarioConfig, run_id: RunId, stop: Arc<AtomicBool>) 
 fn start(
     config: &ScenarioConfig,
     run_id: RunId,
+    transport: Transport,
     stop: Arc<AtomicBool>,
     process: &mut ProcessInfo,
 ) -> Result<PlantResult, LoopError> {
@@ -97,6 +103,7 @@ fn start(
     let mut plant = BuiltinPlant::new(config).map_err(LoopError::setup)?;
     let runner = PlantRunner::new(run_id)
         .wait(setup.wait_mode)
+        .transport(transport)
         .spin_ns(timing.spin.0)
         .on_stall(match timing.on_stall {
             StallPolicy::Skip => OnStall::Skip,

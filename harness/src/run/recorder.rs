@@ -21,6 +21,10 @@ pub struct StepRecord<'a> {
     pub x_ref: &'a [f64],
     /// The adaptive term computed for it.
     pub u_ad: &'a [f64],
+    /// What the controller's clock is ahead of the plant's, ns: `Some(0)` on
+    /// one host (one clock), the running estimate across hosts (`None`
+    /// until the first is made: the one-way row is not recorded then).
+    pub clock_offset_ns: Option<f64>,
 }
 
 /// Watches every step of the controller loop.
@@ -49,12 +53,20 @@ impl StepObserver for Recorder {
             Row::WakeJitter,
             msg.wake_ns.saturating_sub(hdr.tick_time_ns),
         );
-        self.latency.record(
-            Row::StateOneWay,
-            step.received.received_ns.saturating_sub(hdr.publish_ns),
-        );
+        if let Some(offset) = step.clock_offset_ns {
+            let raw = step.received.received_ns as f64 - hdr.publish_ns as f64;
+            self.latency
+                .record(Row::StateOneWay, (raw - offset).max(0.0) as u64);
+        }
         for (row, ns) in step.times.rows() {
             self.latency.record(row, ns);
+        }
+        // The plant's own step of the previous tick, as it measured it (an
+        // external plant's only `plant_step`; the built-in plant's own
+        // histogram replaces it in the report).
+        if msg.prev_step_ns > 0 {
+            self.latency
+                .record(Row::PlantStep, u64::from(msg.prev_step_ns));
         }
         self.diverged =
             !self

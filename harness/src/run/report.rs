@@ -34,6 +34,12 @@ pub struct TransportCounts {
     pub control_seq: Option<SeqCounts>,
     /// Controls any plant reported never seeing (`StateMsg.controls_lost`).
     pub controls_lost: Option<u64>,
+    /// `iceoryx2` or `zenoh`.
+    pub kind: Option<String>,
+    /// The controller's clock against the plant's (NTP-style, from the
+    /// step exchanges); with Zenoh across hosts the one-way rows are the
+    /// raw differences minus this offset, hence estimates.
+    pub clock_offset: Option<super::ClockOffsetSummary>,
 }
 
 /// How the plant's part of the run ended, as `report.json` says it.
@@ -240,6 +246,8 @@ impl RunReport {
                 state_seq: c.controller.as_ref().map(|r| r.state_seq),
                 control_seq: c.plant.as_ref().map(|p| p.control_seq),
                 controls_lost: c.controller.as_ref().and_then(|r| r.controls_lost_at_plant),
+                kind: c.controller.as_ref().and_then(|r| r.transport.clone()),
+                clock_offset: c.controller.as_ref().and_then(|r| r.clock_offset.clone()),
             },
             plant: c.plant.as_ref().map(|p| {
                 serde_json::json!({

@@ -200,6 +200,13 @@ pub struct ControllerResult {
     /// last state said.
     #[serde(default)]
     pub controls_lost_at_plant: Option<u64>,
+    /// The controller's clock against the plant's (docs/timing.md): on one
+    /// host near zero; across hosts what the one-way rows are corrected by.
+    #[serde(default)]
+    pub clock_offset: Option<super::ClockOffsetSummary>,
+    /// `iceoryx2` or `zenoh`.
+    #[serde(default)]
+    pub transport: Option<String>,
     /// What went wrong, when the ending is not `complete`.
     pub error: Option<String>,
 }
@@ -221,6 +228,8 @@ impl ControllerResult {
             records_sent: None,
             plant_offer: None,
             controls_lost_at_plant: None,
+            clock_offset: None,
+            transport: None,
             error: Some(error.to_string()),
         }
     }

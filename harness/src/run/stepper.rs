@@ -76,8 +76,9 @@ pub fn timed_step(
     x_ref: &mut [f64; MAX_STATE],
 ) -> Result<StepTimes, LoopError> {
     let (n, m) = (controller.n(), controller.m());
-    x_ref[..n].copy_from_slice(controller.x_ref());
     let t0 = now_ns();
+    controller.hedge(&r.msg.u_applied[..m]);
+    x_ref[..n].copy_from_slice(controller.x_ref());
     controller.observe(&r.msg.x[..n], r.s);
     let t1 = now_ns();
     controller.memory_read();

@@ -86,6 +86,7 @@ class TickLoop:
         self.extra = self.zeros_extra
         self.misses = self.late_discarded = self.skipped = self.controls_lost = 0
         self.max_gap_ns = self.tick_gap_ns = self.wake_gap_ns = self.busy_off_cpu_ns = 0
+        self.step_ns = 0
         self.prev_status, self.prev_receive_ns = wire.PREV_NONE, 0
         self.catching_up = self.control_came = False
         self.next_control_seq = 0
@@ -169,6 +170,7 @@ class TickLoop:
         wall, cpu = _now(_MONO) - wall0, _cpu() - cpu0
         # A plant busy with its own step is not stalled; one kept from its CPU is.
         self.busy_off_cpu_ns = max(wall - cpu, 0)
+        self.step_ns = wall
         self.take(out, self.held_u)
 
     def miss(self) -> None:
@@ -206,6 +208,7 @@ class TickLoop:
         msg.controls_lost = self.controls_lost
         msg.prev_status = self.prev_status
         msg.wake_gap_us = min(self.wake_gap_ns // 1000, 0xFFFF_FFFF)
+        msg.prev_step_ns = min(self.step_ns, 0xFFFF_FFFF)
         if flags & wire.FLAG_END:
             msg.end_code = code
             wire.put_str(msg.end_text, text)

@@ -112,7 +112,7 @@ class StateMsg(ctypes.Structure):
         ("prev_status", ctypes.c_uint32),
         ("wake_gap_us", ctypes.c_uint32),
         ("end_code", ctypes.c_uint32),
-        ("reserved", ctypes.c_uint32),
+        ("prev_step_ns", ctypes.c_uint32),
         ("end_text", ctypes.c_uint8 * END_TEXT_LEN),
     ]
 

@@ -18,7 +18,7 @@ class Layout(unittest.TestCase):
         expected = {
             wire.StateMsg: {"t": 0, "n": 8, "x": 16, "f": 144, "u_applied": 176, "extra": 208,
                             "wake_ns": 272, "controls_lost": 312, "prev_status": 320,
-                            "wake_gap_us": 324, "end_code": 328, "reserved": 332, "end_text": 336},
+                            "wake_gap_us": 324, "end_code": 328, "prev_step_ns": 332, "end_text": 336},
             wire.ControlMsg: {"m": 72, "n": 76, "s": 80, "u": 88, "u_ad": 120, "x_ref": 152,
                               "states_lost": 280, "end_code": 288, "end_text": 296},
             wire.Hello: {"rate_hz": 16, "run_id": 24, "iceoryx2_version": 32, "flags": 48,

@@ -83,6 +83,16 @@ impl TickLoop<'_> {
                 return Ok(Exchange::Continue);
             }
             if now >= plan.wait_until {
+                // No control this tick: a controller that is gone (its
+                // process ended, or over Zenoh its link's lease ran out)
+                // ends the run rather than leaving the plant ticking alone.
+                if !self.controller_alive() {
+                    let e = format!(
+                        "the controller is gone: no control for tick {} and it is no longer seen",
+                        plan.tick
+                    );
+                    return Err((PlantEnding::PeerGone, e));
+                }
                 self.miss();
                 return Ok(Exchange::Continue);
             }

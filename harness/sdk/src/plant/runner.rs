@@ -9,7 +9,7 @@ use super::PlantMonitor;
 use super::info::{PlantInfo, RunParams, Simulator};
 use super::report::{PlantEnding, PlantReport};
 use super::tick::TickLoop;
-use crate::transport::{PlantEndpoint, RunId, WaitMode, cleanup_dead_nodes};
+use crate::transport::{PlantEndpoint, RunId, Transport, WaitMode, cleanup_dead_nodes};
 
 /// What the plant does with a tick it wakes for after its deadline passed
 /// (it stalled through the whole deadline).
@@ -33,11 +33,14 @@ pub struct PlantRunner {
     pub(super) abort_after_misses: u64,
     pub(super) startup_timeout: Duration,
     pub(super) stop: Arc<AtomicBool>,
+    /// `None`: the one the environment names.
+    pub(super) transport: Option<Transport>,
 }
 
 impl PlantRunner {
     /// A runner for run `run_id`: poll wait, spin through the whole period,
-    /// skip stalled ticks, never abort on misses, 10 s to find the controller.
+    /// skip stalled ticks, never abort on misses, 10 s to find the controller,
+    /// over the transport the environment names (iceoryx2 if none).
     pub fn new(run_id: RunId) -> PlantRunner {
         PlantRunner {
             run_id,
@@ -47,7 +50,15 @@ impl PlantRunner {
             abort_after_misses: 0,
             startup_timeout: Duration::from_secs(10),
             stop: Arc::new(AtomicBool::new(false)),
+            transport: None,
         }
+    }
+
+    /// The transport to the controller (default: the one the environment
+    /// names, [`Transport::from_env`], else iceoryx2).
+    pub fn transport(mut self, transport: Transport) -> Self {
+        self.transport = Some(transport);
+        self
     }
 
     /// How the plant waits for controls.
@@ -118,11 +129,27 @@ impl PlantRunner {
         let setup = |e: String| (PlantEnding::SetupFailed, e);
         // iceoryx2's notices (e.g. "no config file") are not the plant's output.
         iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
-        cleanup_dead_nodes().map_err(|e| setup(format!("cleaning up dead iceoryx2 nodes: {e}")))?;
+        let transport = match &self.transport {
+            Some(t) => t.clone(),
+            None => match Transport::from_env() {
+                None => Transport::Iceoryx2,
+                Some(found) => found.map_err(setup)?,
+            },
+        };
+        if transport == Transport::Iceoryx2 {
+            cleanup_dead_nodes()
+                .map_err(|e| setup(format!("cleaning up dead iceoryx2 nodes: {e}")))?;
+        }
         let endpoint = PlantEndpoint::builder(self.run_id)
             .wait(self.wait)
+            .transport(transport.clone())
             .open_or_create()
-            .map_err(|e| setup(format!("opening the plant's iceoryx2 services: {e}")))?;
+            .map_err(|e| {
+                setup(format!(
+                    "opening the plant's {} services: {e}",
+                    transport.name()
+                ))
+            })?;
         let hello = info.hello(self.run_id);
         if let Err(e) = hello.check() {
             return Err(setup(format!("the plant's own offer is invalid: {e}")));

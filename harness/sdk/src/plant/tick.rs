@@ -33,6 +33,8 @@ pub(super) struct Counters {
     pub(super) tick_gap_ns: u64,
     pub(super) wake_gap_ns: u64,
     pub(super) busy_off_cpu_ns: u64,
+    /// The wall time of the last step, ns (sent as `prev_step_ns`).
+    pub(super) step_ns: u64,
     /// Ticks were skipped since the last state went out.
     pub(super) catching_up: bool,
     /// A control came in the last wait.
@@ -274,6 +276,7 @@ impl<'r> TickLoop<'r> {
         let result = sim.advance(&step, &mut self.out);
         let (wall, cpu) = (now_ns() - start, thread_cpu_ns() - cpu0);
         self.c.busy_off_cpu_ns = wall.saturating_sub(cpu);
+        self.c.step_ns = wall;
         monitor.plant_step(wall);
         result
     }
@@ -307,6 +310,7 @@ impl<'r> TickLoop<'r> {
                 msg.late_discarded = c.late_discarded;
                 msg.controls_lost = controls_lost;
                 msg.wake_gap_us = u32::try_from(c.wake_gap_ns / 1_000).unwrap_or(u32::MAX);
+                msg.prev_step_ns = u32::try_from(c.step_ns).unwrap_or(u32::MAX);
                 if let Some((code, text)) = end {
                     hdr.flags = FLAG_END;
                     msg.set_end(code, text);

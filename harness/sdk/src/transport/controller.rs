@@ -3,10 +3,10 @@
 
 use core::time::Duration;
 
+use super::any::{AnyHandshake, AnyLink, Transport};
 use super::endpoint::{Side, open_side};
 use super::error::{OpenError, ReceiveError, SendError};
-use super::handshake::Handshake;
-use super::link::{Link, Published, WaitMode};
+use super::link::{Published, WaitMode};
 use super::peer::PeerStatus;
 use super::services::RunId;
 use super::wire::{ControlMsg, Hello, HelloAck, StateMsg, StepHeader};
@@ -16,6 +16,7 @@ use super::wire::{ControlMsg, Hello, HelloAck, StateMsg, StepHeader};
 pub struct ControllerEndpointBuilder {
     run_id: RunId,
     mode: WaitMode,
+    transport: Transport,
 }
 
 impl ControllerEndpointBuilder {
@@ -25,12 +26,24 @@ impl ControllerEndpointBuilder {
         self
     }
 
-    /// Creates the node and opens (or creates) all services of the run.
+    /// The transport (default [`Transport::Iceoryx2`]).
+    pub fn transport(mut self, transport: Transport) -> Self {
+        self.transport = transport;
+        self
+    }
+
+    /// Creates the node (or Zenoh session) and opens (or creates) all services of the run.
     pub fn open_or_create(self) -> Result<ControllerEndpoint, OpenError> {
-        let (hello, link) = open_side(Side::Controller, self.run_id, self.mode)?;
+        let (hello, link) = open_side(Side::Controller, self.run_id, self.mode, &self.transport)?;
+        // Zenoh's I/O threads share the core: its waits always block.
+        let mode = match self.transport {
+            Transport::Iceoryx2 => self.mode,
+            #[cfg(feature = "zenoh")]
+            Transport::Zenoh(_) => WaitMode::Event,
+        };
         Ok(ControllerEndpoint {
             run_id: self.run_id,
-            mode: self.mode,
+            mode,
             hello,
             link,
         })
@@ -42,8 +55,8 @@ impl ControllerEndpointBuilder {
 pub struct ControllerEndpoint {
     run_id: RunId,
     mode: WaitMode,
-    hello: Handshake<HelloAck, Hello>,
-    link: Link<ControlMsg, StateMsg>,
+    hello: AnyHandshake<HelloAck, Hello>,
+    link: AnyLink<ControlMsg, StateMsg>,
 }
 
 impl ControllerEndpoint {
@@ -52,6 +65,7 @@ impl ControllerEndpoint {
         ControllerEndpointBuilder {
             run_id,
             mode: WaitMode::Poll,
+            transport: Transport::Iceoryx2,
         }
     }
 

@@ -86,11 +86,27 @@ pub enum OpenError {
         #[source]
         source: ListenerCreateError,
     },
+    /// The Zenoh session, a publisher or a subscriber could not be opened.
+    #[error("zenoh: {what}: {message}")]
+    Zenoh {
+        /// What was being opened, e.g. `opening the session`.
+        what: String,
+        /// Zenoh's error, in words.
+        message: String,
+    },
 }
 
 /// Failure to publish a message.
 #[derive(Debug, thiserror::Error)]
 pub enum SendError {
+    /// Zenoh refused the message.
+    #[error("sending on {service} over zenoh failed: {message}")]
+    Zenoh {
+        /// The service's leaf name.
+        service: &'static str,
+        /// Zenoh's error, in words.
+        message: String,
+    },
     /// No sample could be loaned from the publisher's data segment.
     #[error("loaning a sample on {service} failed: {source}")]
     Loan {
@@ -159,6 +175,24 @@ pub enum ReceiveError {
         got: u32,
         /// [`PROTOCOL_VERSION`](super::wire::PROTOCOL_VERSION).
         expected: u32,
+    },
+    /// A network message that is not a header and a message of the service's
+    /// type (its length, or a field of it, is wrong).
+    #[error("message on {service}: {source}")]
+    Malformed {
+        /// The service's leaf name.
+        service: &'static str,
+        /// What is wrong with it.
+        #[source]
+        source: super::decode::WireError,
+    },
+    /// Zenoh's receive failed (its session closed).
+    #[error("receiving on {service} over zenoh failed: {message}")]
+    Zenoh {
+        /// The service's leaf name.
+        service: &'static str,
+        /// Zenoh's error, in words.
+        message: String,
     },
 }
 

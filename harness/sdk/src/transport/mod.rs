@@ -1,4 +1,6 @@
-//! The iceoryx2 zero-copy transport between the plant and the controller.
+//! The transports between the plant and the controller: iceoryx2 zero-copy
+//! shared memory on one host (default), or Zenoh between hosts ([`zenoh`],
+//! feature `zenoh`), chosen by [`Transport`].
 //!
 //! Both processes open the services of one run under `mannhil/<run_id>/`
 //! ([`services`]); the plant publishes [`StateMsg`]s and the controller answers
@@ -13,6 +15,7 @@
 //! Samples are loaned and written in place; a receive copies the small
 //! struct out. Nothing allocates per step.
 
+mod any;
 mod controller;
 pub mod decode;
 mod endpoint;
@@ -26,7 +29,10 @@ mod plant;
 mod seq;
 pub mod services;
 pub mod wire;
+#[cfg(feature = "zenoh")]
+pub mod zenoh;
 
+pub use any::Transport;
 pub use controller::{ControllerEndpoint, ControllerEndpointBuilder};
 pub use decode::{WireError, from_bytes};
 pub use error::{CleanupError, OpenError, ReceiveError, SendError};

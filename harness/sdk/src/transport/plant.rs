@@ -3,10 +3,10 @@
 
 use core::time::Duration;
 
+use super::any::{AnyHandshake, AnyLink, Transport};
 use super::endpoint::{Side, open_side};
 use super::error::{OpenError, ReceiveError, SendError};
-use super::handshake::Handshake;
-use super::link::{Link, Published, WaitMode};
+use super::link::{Published, WaitMode};
 use super::peer::PeerStatus;
 use super::services::RunId;
 use super::wire::{ControlMsg, Hello, HelloAck, StateMsg, StepHeader};
@@ -16,6 +16,7 @@ use super::wire::{ControlMsg, Hello, HelloAck, StateMsg, StepHeader};
 pub struct PlantEndpointBuilder {
     run_id: RunId,
     mode: WaitMode,
+    transport: Transport,
 }
 
 impl PlantEndpointBuilder {
@@ -25,12 +26,24 @@ impl PlantEndpointBuilder {
         self
     }
 
-    /// Creates the node and opens (or creates) all services of the run.
+    /// The transport (default [`Transport::Iceoryx2`]).
+    pub fn transport(mut self, transport: Transport) -> Self {
+        self.transport = transport;
+        self
+    }
+
+    /// Creates the node (or Zenoh session) and opens (or creates) all services of the run.
     pub fn open_or_create(self) -> Result<PlantEndpoint, OpenError> {
-        let (hello, link) = open_side(Side::Plant, self.run_id, self.mode)?;
+        let (hello, link) = open_side(Side::Plant, self.run_id, self.mode, &self.transport)?;
+        // Zenoh's I/O threads share the core: its waits always block.
+        let mode = match self.transport {
+            Transport::Iceoryx2 => self.mode,
+            #[cfg(feature = "zenoh")]
+            Transport::Zenoh(_) => WaitMode::Event,
+        };
         Ok(PlantEndpoint {
             run_id: self.run_id,
-            mode: self.mode,
+            mode,
             hello,
             link,
         })
@@ -42,8 +55,8 @@ impl PlantEndpointBuilder {
 pub struct PlantEndpoint {
     run_id: RunId,
     mode: WaitMode,
-    hello: Handshake<Hello, HelloAck>,
-    link: Link<StateMsg, ControlMsg>,
+    hello: AnyHandshake<Hello, HelloAck>,
+    link: AnyLink<StateMsg, ControlMsg>,
 }
 
 impl PlantEndpoint {
@@ -52,6 +65,7 @@ impl PlantEndpoint {
         PlantEndpointBuilder {
             run_id,
             mode: WaitMode::Poll,
+            transport: Transport::Iceoryx2,
         }
     }
 

@@ -183,8 +183,9 @@ pub struct StateMsg {
     pub wake_gap_us: u32,
     /// On an END state: why the plant ends ([`EndCode`]); otherwise 0.
     pub end_code: u32,
-    /// Reserved, 0.
-    pub reserved: u32,
+    /// How long the plant's own step (its simulator's advance) took for the
+    /// previous tick, ns, saturating; 0 when it does not measure it.
+    pub prev_step_ns: u32,
     /// On an END state: the reason in words, UTF-8, NUL padded.
     pub end_text: [u8; END_TEXT_LEN],
 }
@@ -208,7 +209,7 @@ impl Default for StateMsg {
             prev_status: 0,
             wake_gap_us: 0,
             end_code: 0,
-            reserved: 0,
+            prev_step_ns: 0,
             end_text: [0; END_TEXT_LEN],
         }
     }

@@ -1,0 +1,91 @@
+//! `mannhil plant-node`: the built-in plant of a config on this host, for a
+//! controller on another one (`mannhil run … --plant remote --run-id …`),
+//! over Zenoh with this host's own endpoints.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+
+use super::CliError;
+use super::outdir::OutDir;
+use crate::config::{ScenarioConfig, TransportKind};
+use crate::output::write_json;
+use crate::run::run_plant;
+use crate::transport::{RunId, Transport};
+
+/// Arguments of `mannhil plant-node`.
+#[derive(Debug, Args)]
+pub struct PlantNodeArgs {
+    /// The scenario config (the same one the controller runs).
+    pub config: PathBuf,
+    /// Override a config key, e.g. --set run.plant_core=1 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// The run id (hex) the controller was started with (`mannhil run --run-id`).
+    #[arg(long, value_name = "HEX")]
+    pub run_id: RunId,
+    /// Listen on this Zenoh endpoint for the controller, e.g. tcp/10.0.0.1:7447 (repeatable).
+    #[arg(long, value_name = "ENDPOINT")]
+    pub listen: Vec<String>,
+    /// Connect to the controller's Zenoh endpoint, e.g. tcp/10.0.0.2:7447 (repeatable).
+    #[arg(long, value_name = "ENDPOINT")]
+    pub connect: Vec<String>,
+    /// Where plant.json goes [default: runs/plant-node-<run id>].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs the plant until the controller ends the run.
+pub fn run(args: PlantNodeArgs) -> Result<ExitCode, CliError> {
+    let config = ScenarioConfig::load(&args.config, &args.overrides).map_err(CliError::input)?;
+    let transport = node_transport(&config, &args).map_err(CliError::input)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("plant-node-{}", args.run_id)));
+    let claimed = OutDir::claim(&out)?;
+    let stop = crate::signals::stop_flag().map_err(CliError::harness)?;
+    eprintln!(
+        "mannhil plant-node  run {} over {} on core {}",
+        args.run_id,
+        transport.name(),
+        config.run.plant_core
+    );
+    let result = run_plant(&config, args.run_id, transport, stop);
+    let path = claimed.path().join("plant.json");
+    write_json(&path, &result).map_err(CliError::harness)?;
+    eprintln!(
+        "  {:?} after {} ticks; wrote {}",
+        result.ending,
+        result.ticks,
+        path.display()
+    );
+    Ok(ExitCode::from(result.ending.verdict().code()))
+}
+
+/// The node's transport: the config's, with `--listen` / `--connect` as its
+/// own endpoints (over Zenoh, one of them is needed).
+fn node_transport(config: &ScenarioConfig, args: &PlantNodeArgs) -> anyhow::Result<Transport> {
+    match config.run.transport {
+        TransportKind::Iceoryx2 => {
+            if !(args.listen.is_empty() && args.connect.is_empty()) {
+                anyhow::bail!(
+                    "--listen / --connect need run.transport = \"zenoh\" (the config says \"iceoryx2\", one host only)"
+                );
+            }
+            Ok(Transport::Iceoryx2)
+        }
+        TransportKind::Zenoh => {
+            if args.listen.is_empty() && args.connect.is_empty() {
+                anyhow::bail!(
+                    "run.transport = \"zenoh\": give the node --listen ENDPOINT or --connect ENDPOINT"
+                );
+            }
+            let mut settings = config.run.zenoh.clone();
+            settings.listen = args.listen.clone();
+            settings.connect = args.connect.clone();
+            Ok(Transport::Zenoh(settings))
+        }
+    }
+}

@@ -1,0 +1,184 @@
+//! The Zenoh transport between two hosts: network namespaces this test
+//! makes (joined by a veth pair, addresses it assigns, removed afterwards),
+//! the plant as `mannhil plant-node` on host A and the controller as
+//! `mannhil run --plant remote` on host B. No traffic leaves the machine.
+//! Real-time cases share the `rt` lock with the other pinned runs.
+
+use std::path::Path;
+use std::process::Child;
+use std::time::{Duration, Instant};
+
+use mannhil_e2e::netns::{TwoHosts, two_hosts_or_skip};
+use mannhil_e2e::{config, read_json, run, text, wait_bounded};
+use serial_test::file_serial;
+
+const LIMIT: Duration = Duration::from_secs(90);
+
+/// The overrides both hosts share.
+fn common(clock: &str, seconds: f64) -> Vec<String> {
+    vec![
+        "run.transport=zenoh".into(),
+        format!("run.clock={clock}"),
+        format!("run.duration_s={seconds}"),
+        "run.startup_timeout_s=8".into(),
+    ]
+}
+
+fn with_sets<'a>(mut args: Vec<&'a str>, sets: &'a [String]) -> Vec<&'a str> {
+    for s in sets {
+        args.extend(["--set", s.as_str()]);
+    }
+    args
+}
+
+/// Starts the plant node on host A, listening on A's address.
+fn plant_node(hosts: &TwoHosts, sets: &[String], run_id: &str, out: &Path) -> Child {
+    let listen = format!("tcp/{}:7447", hosts.addr_a);
+    let base = config("ex1_mann_n4.toml");
+    let args = with_sets(vec!["plant-node", base.to_str().unwrap()], sets);
+    let mut args = args;
+    args.extend([
+        "--run-id",
+        run_id,
+        "--listen",
+        &listen,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    hosts
+        .mannhil(&hosts.a, &args)
+        .spawn()
+        .expect("plant-node starts")
+}
+
+/// Runs the controller on host B, connecting to A; waits for it.
+fn controller(hosts: &TwoHosts, sets: &[String], run_id: &str, out: &Path) -> std::process::Output {
+    let connect = format!("run.zenoh.connect=[\"tcp/{}:7447\"]", hosts.addr_a);
+    let base = config("ex1_mann_n4.toml");
+    let mut args = with_sets(vec!["run", base.to_str().unwrap()], sets);
+    args.extend(["--set", &connect, "--plant", "remote", "--run-id", run_id]);
+    args.extend(["--no-report", "--out", out.to_str().unwrap()]);
+    let child = hosts.mannhil(&hosts.b, &args).spawn().expect("run starts");
+    wait_bounded(child, LIMIT)
+}
+
+#[test]
+#[file_serial(rt)]
+fn lockstep_across_namespaces_equals_simulate_byte_for_byte() {
+    let Some(hosts) = two_hosts_or_skip(1) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, sim) = (
+        dir.path().join("a"),
+        dir.path().join("b"),
+        dir.path().join("sim"),
+    );
+    let sets = common("lockstep", 5.0);
+    let node = plant_node(&hosts, &sets, "5eed01", &a);
+    let out = controller(&hosts, &sets, "5eed01", &b);
+    let node = wait_bounded(node, LIMIT);
+    assert!(out.status.success(), "controller: {:?}", text(&out));
+    assert!(node.status.success(), "plant-node: {:?}", text(&node));
+    let base = config("ex1_mann_n4.toml");
+    let offline = run(
+        &[
+            "simulate",
+            base.to_str().unwrap(),
+            "--set",
+            "run.duration_s=5",
+            "--no-report",
+            "--out",
+            sim.to_str().unwrap(),
+        ],
+        LIMIT,
+    );
+    assert!(offline.status.success(), "{:?}", text(&offline));
+    let ours = std::fs::read(b.join("trajectory.csv")).unwrap();
+    let reference = std::fs::read(sim.join("trajectory.csv")).unwrap();
+    assert_eq!(ours.len(), reference.len(), "trajectory lengths differ");
+    assert!(
+        ours == reference,
+        "the Zenoh lockstep run differs from simulate"
+    );
+    let report = read_json(&b.join("report.json"));
+    assert_eq!(report["transport"]["kind"], "zenoh");
+    assert_eq!(report["complete"], true);
+}
+
+#[test]
+#[file_serial(rt)]
+fn realtime_at_1khz_across_namespaces_with_a_clock_offset_near_zero() {
+    let Some(hosts) = two_hosts_or_skip(2) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let sets = common("realtime", 5.0);
+    let node = plant_node(&hosts, &sets, "5eed02", &a);
+    let out = controller(&hosts, &sets, "5eed02", &b);
+    let node = wait_bounded(node, LIMIT);
+    assert!(
+        node.status.code().is_some(),
+        "plant-node: {:?}",
+        text(&node)
+    );
+    let report = read_json(&b.join("report.json"));
+    assert_eq!(report["steps"], 5000, "{:?}", text(&out));
+    let offset = &report["transport"]["clock_offset"];
+    let (theta, bound) = (
+        offset["offset_ns"].as_f64().unwrap(),
+        offset["uncertainty_ns"].as_f64().unwrap(),
+    );
+    let rt = report["latency_ns"]["round_trip"]["p50"].as_u64().unwrap();
+    eprintln!(
+        "one host, one clock: offset {theta:.0} ns ± {bound:.0} ns over {} exchanges, drift {:.1} ns/s; round trip p50 {rt} ns",
+        offset["exchanges"],
+        offset["drift_ns_per_s"].as_f64().unwrap()
+    );
+    // Same CLOCK_MONOTONIC on both sides: the true offset is 0, which the
+    // NTP bound must contain, and the bound itself is a network delay.
+    assert!(theta.abs() <= bound, "offset {theta} outside ± {bound}");
+    assert!(bound < 2e6, "uncertainty {bound} ns");
+    assert!(offset["exchanges"].as_u64().unwrap() > 4000);
+}
+
+#[test]
+#[file_serial(rt)]
+fn a_pulled_cable_is_detected_and_the_report_kept() {
+    let Some(hosts) = two_hosts_or_skip(3) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let sets = common("realtime", 30.0);
+    let node = plant_node(&hosts, &sets, "5eed03", &a);
+    let connect = format!("run.zenoh.connect=[\"tcp/{}:7447\"]", hosts.addr_a);
+    let base = config("ex1_mann_n4.toml");
+    let mut args = with_sets(vec!["run", base.to_str().unwrap()], &sets);
+    args.extend(["--set", &connect, "--plant", "remote", "--run-id", "5eed03"]);
+    args.extend(["--no-report", "--out", b.to_str().unwrap()]);
+    let started = Instant::now();
+    let child = hosts.mannhil(&hosts.b, &args).spawn().unwrap();
+    // Pull the cable once the loop has run for a while.
+    while !b.join("controller.json").exists() && started.elapsed() < Duration::from_secs(6) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    std::thread::sleep(Duration::from_secs(2));
+    hosts.pull_cable().unwrap();
+    let pulled = Instant::now();
+    let out = wait_bounded(child, LIMIT);
+    let ended_after = pulled.elapsed();
+    let node = wait_bounded(node, LIMIT);
+    eprintln!("the run ended {ended_after:?} after the cable was pulled");
+    assert!(!out.status.success(), "{:?}", text(&out));
+    assert!(
+        ended_after < Duration::from_secs(10),
+        "took {ended_after:?}"
+    );
+    let report = read_json(&b.join("report.json"));
+    assert_eq!(report["complete"], false);
+    let steps = report["steps"].as_u64().unwrap();
+    assert!(steps > 1000 && steps < 30_000, "steps {steps}");
+    assert!(!node.status.success(), "plant-node: {:?}", text(&node));
+}
