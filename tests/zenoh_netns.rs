@@ -35,8 +35,7 @@ fn with_sets<'a>(mut args: Vec<&'a str>, sets: &'a [String]) -> Vec<&'a str> {
 fn plant_node(hosts: &TwoHosts, sets: &[String], run_id: &str, out: &Path) -> Child {
     let listen = format!("tcp/{}:7447", hosts.addr_a);
     let base = config("ex1_mann_n4.toml");
-    let args = with_sets(vec!["plant-node", base.to_str().unwrap()], sets);
-    let mut args = args;
+    let mut args = with_sets(vec!["plant-node", base.to_str().unwrap()], sets);
     args.extend([
         "--run-id",
         run_id,
@@ -51,15 +50,19 @@ fn plant_node(hosts: &TwoHosts, sets: &[String], run_id: &str, out: &Path) -> Ch
         .expect("plant-node starts")
 }
 
-/// Runs the controller on host B, connecting to A; waits for it.
-fn controller(hosts: &TwoHosts, sets: &[String], run_id: &str, out: &Path) -> std::process::Output {
+/// Starts the controller on host B, connecting to A.
+fn start_controller(hosts: &TwoHosts, sets: &[String], run_id: &str, out: &Path) -> Child {
     let connect = format!("run.zenoh.connect=[\"tcp/{}:7447\"]", hosts.addr_a);
     let base = config("ex1_mann_n4.toml");
     let mut args = with_sets(vec!["run", base.to_str().unwrap()], sets);
     args.extend(["--set", &connect, "--plant", "remote", "--run-id", run_id]);
     args.extend(["--no-report", "--out", out.to_str().unwrap()]);
-    let child = hosts.mannhil(&hosts.b, &args).spawn().expect("run starts");
-    wait_bounded(child, LIMIT)
+    hosts.mannhil(&hosts.b, &args).spawn().expect("run starts")
+}
+
+/// Runs the controller on host B and waits for it.
+fn controller(hosts: &TwoHosts, sets: &[String], run_id: &str, out: &Path) -> std::process::Output {
+    wait_bounded(start_controller(hosts, sets, run_id, out), LIMIT)
 }
 
 #[test]
@@ -153,13 +156,8 @@ fn a_pulled_cable_is_detected_and_the_report_kept() {
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
     let sets = common("realtime", 30.0);
     let node = plant_node(&hosts, &sets, "5eed03", &a);
-    let connect = format!("run.zenoh.connect=[\"tcp/{}:7447\"]", hosts.addr_a);
-    let base = config("ex1_mann_n4.toml");
-    let mut args = with_sets(vec!["run", base.to_str().unwrap()], &sets);
-    args.extend(["--set", &connect, "--plant", "remote", "--run-id", "5eed03"]);
-    args.extend(["--no-report", "--out", b.to_str().unwrap()]);
     let started = Instant::now();
-    let child = hosts.mannhil(&hosts.b, &args).spawn().unwrap();
+    let child = start_controller(&hosts, &sets, "5eed03", &b);
     // Pull the cable once the loop has run for a while.
     while !b.join("controller.json").exists() && started.elapsed() < Duration::from_secs(6) {
         std::thread::sleep(Duration::from_millis(100));
