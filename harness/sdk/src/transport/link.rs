@@ -39,6 +39,16 @@ pub struct Published {
     pub publish_ns: u64,
 }
 
+/// Stamps what the link owns in a header `fill` wrote (protocol version,
+/// run id, seq) and the publish time, now; returns that time.
+pub(crate) fn stamp_header(header: &mut StepHeader, run_id: u64, seq: u64) -> u64 {
+    header.protocol_version = PROTOCOL_VERSION;
+    header.run_id = run_id;
+    header.seq = seq;
+    header.publish_ns = now_ns();
+    header.publish_ns
+}
+
 /// Names of one direction: the step service and its event service.
 pub(crate) struct Direction<'a> {
     pub(crate) leaf: &'static str,
@@ -164,11 +174,7 @@ where
         };
         let payload = sample.payload_mut().write(Out::default());
         fill(&mut header, payload);
-        header.protocol_version = PROTOCOL_VERSION;
-        header.run_id = self.run_id;
-        header.seq = seq;
-        let publish_ns = now_ns();
-        header.publish_ns = publish_ns;
+        let publish_ns = stamp_header(&mut header, self.run_id, seq);
         stamp(payload, publish_ns);
         *sample.user_header_mut() = header;
         // SAFETY: the payload was fully written by `write` above.

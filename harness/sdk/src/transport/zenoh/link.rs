@@ -16,7 +16,7 @@ use super::declare_error;
 use crate::clock::now_ns;
 use crate::transport::decode::{Plain, from_bytes};
 use crate::transport::error::{OpenError, ReceiveError, SendError};
-use crate::transport::link::Published;
+use crate::transport::link::{Published, stamp_header};
 use crate::transport::peer::PeerStatus;
 use crate::transport::wire::{PROTOCOL_VERSION, StepHeader};
 
@@ -119,11 +119,7 @@ impl<Out: Plain + Default, In: Plain> ZLink<Out, In> {
         let mut header = StepHeader::default();
         let mut msg = Out::default();
         fill(&mut header, &mut msg);
-        header.protocol_version = PROTOCOL_VERSION;
-        header.run_id = self.run_id;
-        header.seq = seq;
-        let publish_ns = now_ns();
-        header.publish_ns = publish_ns;
+        let publish_ns = stamp_header(&mut header, self.run_id, seq);
         stamp(&mut msg, publish_ns);
         write_plain(&mut self.buf[..HEADER], &header);
         write_plain(&mut self.buf[HEADER..], &msg);
