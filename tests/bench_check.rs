@@ -159,6 +159,7 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
         "1",
         "--floor-iterations",
         "2000",
+        "--zenoh",
         "--out",
         s(&out),
     ];
@@ -171,6 +172,8 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
         "floor iceoryx2 432 B",
         "floor udp 432 B",
         "mann N=4 n_s=1 @1k poll",
+        "floor zenoh_run_path paced 1000 Hz",
+        "zenoh mann N=4 n_s=1 @1k poll",
         "rt/(floor+c)",
     ] {
         assert!(stdout.contains(row), "{row:?} missing from:\n{stdout}");
@@ -185,9 +188,17 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
             > 0
     );
     assert!(group["floor"]["udp"]["round_trip"]["p99"].as_u64().unwrap() > 0);
-    let row = &group["rows"][0];
-    assert!(row["overhead_p50"].as_f64().unwrap() > 0.0, "{row}");
-    assert!(row["overhead_p99"].as_f64().unwrap() > 0.0, "{row}");
+    assert!(
+        group["floor"]["zenoh"]["round_trip"]["p50"]
+            .as_u64()
+            .unwrap()
+            > 0
+    );
+    for row in group["rows"].as_array().unwrap() {
+        assert!(row["overhead_p50"].as_f64().unwrap() > 0.0, "{row}");
+        assert!(row["overhead_p99"].as_f64().unwrap() > 0.0, "{row}");
+    }
+    assert_eq!(group["rows"][1]["plant"], "zenoh");
     let csv = std::fs::read_to_string(out.join("bench.csv")).unwrap();
     let kinds: Vec<&str> = csv
         .lines()
@@ -200,6 +211,8 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
             "floor_iceoryx2",
             "floor_udp",
             "floor_run_path_paced",
+            "floor_zenoh_run_path_paced",
+            "harness",
             "harness"
         ],
         "{csv}"

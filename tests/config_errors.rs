@@ -306,3 +306,24 @@ fn two_writers_of_one_out_cannot_both_run() {
     assert!(stderr.contains("interrupted by SIGTERM"), "{stderr}");
     assert!(!stderr.contains("Ctrl-C"), "{stderr}");
 }
+
+#[test]
+fn zenoh_settings_are_checked_before_the_work() {
+    rejected(
+        &["--set", "run.zenoh.connect=[\"127.0.0.1:7447\"]"],
+        "run.zenoh.connect",
+    );
+    rejected(
+        &["--set", "run.zenoh.tls.root_ca=/nonexistent/ca.pem"],
+        "run.zenoh.tls.root_ca must name a readable file",
+    );
+    rejected(
+        &[
+            "--set",
+            "run.zenoh.tls.root_ca=Cargo.toml",
+            "--set",
+            "run.zenoh.tls.certificate=Cargo.toml",
+        ],
+        "run.zenoh.tls.certificate needs tls.private_key",
+    );
+}

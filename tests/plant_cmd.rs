@@ -68,6 +68,35 @@ fn a_third_party_python_plant_tracks_its_step_with_the_controllers_own_integral(
 
 #[test]
 #[file_serial(rt)]
+fn the_python_plant_over_zenoh_runs_the_same_trajectory_as_over_iceoryx2() {
+    let cmd = msd_cmd();
+    let (shm, shm_dir) = msd_run(&["--plant-cmd", &cmd, "--set", "run.duration_s=2"]);
+    assert!(shm.status.success(), "{:?}", text(&shm));
+    let (net, net_dir) = msd_run(&[
+        "--plant-cmd",
+        &cmd,
+        "--set",
+        "run.duration_s=2",
+        "--set",
+        "run.transport=zenoh",
+    ]);
+    assert!(net.status.success(), "{:?}", text(&net));
+    let report = read_json(&net_dir.path().join("report.json"));
+    assert_eq!(report["transport"]["kind"], "zenoh", "{report}");
+    assert_eq!(report["complete"], true, "{report}");
+    let log = std::fs::read_to_string(net_dir.path().join("plant-cmd.log")).unwrap();
+    // 2 s at the config's 200 Hz.
+    assert_eq!(report["steps"], 400, "{report}");
+    assert!(log.contains("complete; 400 ticks"), "{log}");
+    let read = |d: &tempfile::TempDir| std::fs::read(d.path().join("trajectory.csv")).unwrap();
+    assert!(
+        read(&shm_dir) == read(&net_dir),
+        "the lockstep trajectory over Zenoh differs from the one over iceoryx2"
+    );
+}
+
+#[test]
+#[file_serial(rt)]
 fn a_plant_sending_the_wrong_number_of_outputs_is_refused_naming_n() {
     let cmd = msd_cmd();
     // Without the controller's own integral, the design expects x = [e_I, x, v].

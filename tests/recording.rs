@@ -11,7 +11,7 @@ use mannhil_e2e::{config, read_json, spawn, text, wait_bounded, wait_for_child};
 use serial_test::file_serial;
 
 /// The parent closes an MCAP chunk this often (`CHUNK_PERIOD`).
-const CHUNK_S: f64 = 0.1;
+const CHUNK_S: f64 = 0.5;
 
 /// The `(topic, JSON)` of every message readable from `path`, stopping at
 /// the first record a crash cut short; and whether the file was finished.

@@ -4,19 +4,17 @@
 //! started by `mannhil run --plant-cmd`, give `mannhil simulate`'s
 //! trajectory byte for byte.
 
-use std::process::Command;
 use std::time::Duration;
 
-use mannhil_e2e::{config, plant_python, read_json, repo, run, text};
+use mannhil_e2e::{cargo, config, plant_python, read_json, repo, run, text};
 use serial_test::file_serial;
 
 const LIMIT: Duration = Duration::from_secs(180);
 
 /// Builds the example once and returns its path.
 fn example() -> std::path::PathBuf {
-    let status = Command::new(env!("CARGO"))
+    let status = cargo()
         .args(["build", "-q", "--release", "--example", "rust_plant"])
-        .current_dir(repo())
         .status()
         .expect("cargo runs");
     assert!(status.success(), "building examples/rust_plant.rs failed");

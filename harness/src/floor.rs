@@ -60,8 +60,9 @@ pub enum FloorError {
     /// A peer thread could not be pinned.
     #[error(transparent)]
     Pin(#[from] PinError),
-    /// Setting up the iceoryx2 node, services or ports failed.
-    #[error("iceoryx2 setup failed: {0}")]
+    /// Setting up the transport (iceoryx2 node, services or ports; the
+    /// endpoints of a run-path floor) failed.
+    #[error("setting up the transport failed: {0}")]
     Iceoryx2(String),
     /// A UDP socket operation failed.
     #[error("udp: {0}")]

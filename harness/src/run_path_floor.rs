@@ -5,7 +5,11 @@
 //! sleeps until `spin` before the next tick it expects and then polls), the
 //! same cores, with no plant step and no controller compute between them.
 //! A run's round trip is this (both one-way legs) plus its compute; the
-//! bench divides by the sum.
+//! bench divides by the sum. Over Zenoh ([`FloorTransport::ZenohLoopback`])
+//! the two sides are Zenoh sessions on loopback TCP and wait as a run over
+//! Zenoh does: blocking on Zenoh's channel. Both sides first exchange a hello
+//! and its acknowledgement, as a run does, so that no step goes out before
+//! the other side subscribed.
 
 use std::sync::{Arc, Barrier};
 use std::thread;
@@ -15,11 +19,55 @@ use hdrhistogram::Histogram;
 use crate::clock::{now_ns, sleep_until_then_spin};
 use crate::floor::{FloorConfig, FloorError};
 use crate::realtime::pin_to_core;
-use crate::transport::wire::FLAG_END;
-use crate::transport::{ControllerEndpoint, PlantEndpoint, RunId};
+use crate::transport::wire::{FLAG_END, Hello, HelloAck};
+use crate::transport::zenoh::ZenohSettings;
+use crate::transport::{ControllerEndpoint, PlantEndpoint, RunId, Transport, WaitMode};
+
+/// The path the floor runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FloorTransport {
+    /// iceoryx2 shared memory, as runs on one host.
+    Iceoryx2,
+    /// Zenoh over TCP on 127.0.0.1 (a free port), as `run.transport = "zenoh"`.
+    ZenohLoopback,
+}
+
+impl FloorTransport {
+    /// `iceoryx2` or `zenoh`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FloorTransport::Iceoryx2 => "iceoryx2",
+            FloorTransport::ZenohLoopback => "zenoh",
+        }
+    }
+
+    /// The controller's and the plant's transport.
+    fn sides(self) -> Result<(Transport, Transport), FloorError> {
+        match self {
+            FloorTransport::Iceoryx2 => Ok((Transport::Iceoryx2, Transport::Iceoryx2)),
+            FloorTransport::ZenohLoopback => {
+                let port = std::net::TcpListener::bind("127.0.0.1:0")?
+                    .local_addr()?
+                    .port();
+                let endpoint = vec![format!("tcp/127.0.0.1:{port}")];
+                let listen = ZenohSettings {
+                    listen: endpoint.clone(),
+                    ..ZenohSettings::default()
+                };
+                let connect = ZenohSettings {
+                    connect: endpoint,
+                    ..ZenohSettings::default()
+                };
+                Ok((Transport::Zenoh(listen), Transport::Zenoh(connect)))
+            }
+        }
+    }
+}
 
 /// A state that gets no control within this time ends the measurement.
 const REPLY_TIMEOUT_NS: u64 = 1_000_000_000;
+/// How long each side waits for the other's hello.
+const HANDSHAKE: std::time::Duration = std::time::Duration::from_secs(10);
 /// Largest round trip the histogram resolves; longer ones are clamped to it.
 const MAX_RECORDED_NS: u64 = 60_000_000_000;
 
@@ -32,27 +80,54 @@ fn setup(what: &str) -> impl FnOnce(anyhow::Error) -> FloorError + '_ {
 /// turnaround timed as a run times its compute (state received → control
 /// published), since a run's ratio adds its compute to this floor. One every
 /// `cfg.period_ns` (which must be > 0), the waits sleeping until `spin_ns`
-/// before each tick.
-pub fn run_path_ping_pong(cfg: &FloorConfig, spin_ns: u64) -> Result<Histogram<u64>, FloorError> {
+/// before each tick, over `transport`.
+pub fn run_path_ping_pong(
+    cfg: &FloorConfig,
+    spin_ns: u64,
+    transport: FloorTransport,
+) -> Result<Histogram<u64>, FloorError> {
     let run_id = RunId::generate();
     let ready = Arc::new(Barrier::new(2));
     let (period, spin) = (cfg.period_ns.max(1), spin_ns);
+    let (controller_side, plant_side) = transport.sides()?;
     let echo = {
         let (ready, cfg) = (ready.clone(), *cfg);
         thread::spawn(move || {
             let pinned = pin_to_core(cfg.core_b);
-            let endpoint = ControllerEndpoint::builder(run_id).open_or_create();
+            let endpoint = ControllerEndpoint::builder(run_id)
+                .transport(controller_side)
+                .open_or_create();
             ready.wait();
             pinned?;
-            let mut endpoint = endpoint.map_err(|e| setup("controller endpoint")(e.into()))?;
+            let what = format!("the {} controller endpoint", transport.name());
+            let mut endpoint = endpoint.map_err(|e| setup(&what)(e.into()))?;
+            match endpoint.wait_hello(HANDSHAKE) {
+                Ok(Some(_)) => {}
+                Ok(None) => return Err(FloorError::Timeout(0)),
+                Err(e) => return Err(setup("hello")(e.into())),
+            }
+            endpoint
+                .send_hello_ack(&HelloAck::default())
+                .map_err(|e| setup("hello ack")(e.into()))?;
             echo_states(&mut endpoint, period, spin)
         })
     };
     let pinned = pin_to_core(cfg.core_a);
-    let endpoint = PlantEndpoint::builder(run_id).open_or_create();
+    let endpoint = PlantEndpoint::builder(run_id)
+        .transport(plant_side)
+        .open_or_create();
     ready.wait();
     let measured = pinned.map_err(FloorError::from).and_then(|()| {
-        let mut endpoint = endpoint.map_err(|e| setup("plant endpoint")(e.into()))?;
+        let what = format!("the {} plant endpoint", transport.name());
+        let mut endpoint = endpoint.map_err(|e| setup(&what)(e.into()))?;
+        endpoint
+            .send_hello(&Hello::default())
+            .map_err(|e| setup("hello")(e.into()))?;
+        match endpoint.wait_hello_ack(HANDSHAKE) {
+            Ok(Some(_)) => {}
+            Ok(None) => return Err(FloorError::Timeout(0)),
+            Err(e) => return Err(setup("hello ack")(e.into())),
+        }
         let hist = ping(&mut endpoint, cfg, period, spin);
         let end = endpoint.publish_state(|h, _| h.flags = FLAG_END);
         let hist = hist?;
@@ -85,9 +160,11 @@ fn ping(
             })
             .map_err(|e| setup("publish state")(e.into()))?;
         let (received, turnaround) = loop {
-            let got = endpoint
-                .try_receive_control()
-                .map_err(|e| setup("receive control")(e.into()))?;
+            let got = match endpoint.wait_mode() {
+                WaitMode::Poll => endpoint.try_receive_control(),
+                WaitMode::Event => endpoint.wait_control(published.publish_ns + REPLY_TIMEOUT_NS),
+            }
+            .map_err(|e| setup("receive control")(e.into()))?;
             let now = now_ns();
             if let Some((_, c)) = got
                 && c.state_seq == published.seq
@@ -122,9 +199,11 @@ fn echo_states(
                 sleep_until_then_spin(wake, 0);
             }
         }
-        let got = endpoint
-            .try_receive_state()
-            .map_err(|e| setup("receive state")(e.into()))?;
+        let got = match endpoint.wait_mode() {
+            WaitMode::Poll => endpoint.try_receive_state(),
+            WaitMode::Event => endpoint.wait_state(now_ns() + REPLY_TIMEOUT_NS),
+        }
+        .map_err(|e| setup("receive state")(e.into()))?;
         let now = now_ns();
         let Some((hdr, _)) = got else {
             if now - last_heard > REPLY_TIMEOUT_NS + 3 * period {
@@ -164,14 +243,17 @@ mod tests {
             period_ns: 1_000_000,
             ..FloorConfig::default()
         };
-        let hist = run_path_ping_pong(&cfg, cfg.period_ns).unwrap();
-        assert_eq!(hist.len(), cfg.iterations as u64, "one round trip per tick");
-        println!(
-            "run-path floor at 1 kHz, both one-way legs ns: p50 {} p99 {} p99.9 {} max {}",
-            hist.value_at_quantile(0.5),
-            hist.value_at_quantile(0.99),
-            hist.value_at_quantile(0.999),
-            hist.max()
-        );
+        for transport in [FloorTransport::Iceoryx2, FloorTransport::ZenohLoopback] {
+            let hist = run_path_ping_pong(&cfg, cfg.period_ns, transport).unwrap();
+            assert_eq!(hist.len(), cfg.iterations as u64, "one round trip per tick");
+            println!(
+                "run-path floor over {} at 1 kHz, both one-way legs ns: p50 {} p99 {} p99.9 {} max {}",
+                transport.name(),
+                hist.value_at_quantile(0.5),
+                hist.value_at_quantile(0.99),
+                hist.value_at_quantile(0.999),
+                hist.max()
+            );
+        }
     }
 }

@@ -4,6 +4,7 @@
 
 pub mod fmu;
 pub mod netns;
+pub mod relay;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -32,7 +33,7 @@ pub fn mannhil() -> &'static Path {
     static BINARY: OnceLock<PathBuf> = OnceLock::new();
     BINARY.get_or_init(|| {
         let release = !cfg!(debug_assertions);
-        let mut build = Command::new(env!("CARGO"));
+        let mut build = cargo();
         build.args(["build", "-q", "-p", "harness", "--bin", "mannhil"]);
         if release {
             build.arg("--release");
@@ -49,6 +50,39 @@ pub fn mannhil() -> &'static Path {
             .join(if release { "release" } else { "debug" })
             .join("mannhil")
     })
+}
+
+/// Whether `key` is one of the variables cargo sets for the crate it runs
+/// (not the user's cargo configuration, e.g. `CARGO_HOME`, `CARGO_TARGET_DIR`).
+fn test_process_variable(key: &str) -> bool {
+    const SET_FOR_CRATES: [&str; 8] = [
+        "CARGO_MANIFEST_",
+        "CARGO_PKG_",
+        "CARGO_CRATE_",
+        "CARGO_BIN_",
+        "CARGO_TARGET_TMPDIR",
+        "CARGO_PRIMARY_PACKAGE",
+        "CARGO_RUSTC_CURRENT_DIR",
+        "OUT_DIR",
+    ];
+    SET_FOR_CRATES.iter().any(|p| key.starts_with(p))
+}
+
+/// `cargo` in the repository root, as a shell would run it. What cargo set
+/// for this test process (its package's name, manifest, …) does not reach
+/// it: some build scripts (ring's) rerun when those variables differ from the
+/// shell's, and everything above them would be rebuilt here, then again by
+/// the next build from a shell.
+pub fn cargo() -> Command {
+    let mut cmd = Command::new(env!("CARGO"));
+    cmd.current_dir(repo());
+    for (key, _) in std::env::vars_os() {
+        let key = key.to_string_lossy();
+        if test_process_variable(&key) {
+            cmd.env_remove(key.as_ref());
+        }
+    }
+    cmd
 }
 
 /// Runs `mannhil ARGS` in the repository root and waits at most `limit`,

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::floor::{FloorConfig, FloorError, iceoryx2_ping_pong, udp_ping_pong};
 use crate::run::LatencySummary;
-use crate::run_path_floor::run_path_ping_pong;
+use crate::run_path_floor::{FloorTransport, run_path_ping_pong};
 use crate::transport::StateMsg;
 
 /// The payload of the floor's pings: one [`StateMsg`], as the plant publishes.
@@ -53,6 +53,21 @@ pub struct FloorPair {
     pub spin_ns: u64,
     /// The UDP loopback ping-pong.
     pub udp: FloorRow,
+    /// The runs' own path over Zenoh on loopback TCP, paced and waiting as
+    /// the paced floor (measured when the bench runs over Zenoh too): the
+    /// floor of the Zenoh rows' ratios.
+    #[serde(default)]
+    pub zenoh: Option<FloorRow>,
+}
+
+impl FloorPair {
+    /// The floor a run over `transport` divides by.
+    pub fn for_transport(&self, zenoh: bool) -> &FloorRow {
+        match (&self.zenoh, zenoh) {
+            (Some(z), true) => z,
+            _ => &self.paced,
+        }
+    }
 }
 
 /// How long the paced floor runs at most, s.
@@ -61,12 +76,12 @@ pub const PACED_FLOOR_MAX_S: f64 = 5.0;
 /// Measures the floors between `cores`: iceoryx2 and UDP with `iterations`
 /// round trips back to back, and the runs' path paced at `rate_hz`, spinning
 /// `spin_ns` before each tick, for `paced_s` seconds (at most
-/// [`PACED_FLOOR_MAX_S`]).
+/// [`PACED_FLOOR_MAX_S`]); with `zenoh`, that path over Zenoh too.
 pub fn measure_floor(
     iterations: usize,
     cores: (usize, usize),
     (rate_hz, spin_ns): (f64, u64),
-    paced_s: f64,
+    (paced_s, zenoh): (f64, bool),
     started: Instant,
 ) -> Result<FloorPair, FloorError> {
     let back_to_back = FloorConfig {
@@ -93,12 +108,16 @@ pub fn measure_floor(
     };
     let iox = iceoryx2_ping_pong(&back_to_back)?;
     let udp = udp_ping_pong(&back_to_back)?;
-    let run_path = run_path_ping_pong(&paced, spin_ns)?;
+    let run_path = run_path_ping_pong(&paced, spin_ns, FloorTransport::Iceoryx2)?;
+    let zenoh = zenoh
+        .then(|| run_path_ping_pong(&paced, spin_ns, FloorTransport::ZenohLoopback))
+        .transpose()?;
     Ok(FloorPair {
         measured_at_s,
         iceoryx2: row("iceoryx2", &back_to_back, &iox),
         udp: row("udp", &back_to_back, &udp),
         paced: row("run_path", &paced, &run_path),
+        zenoh: zenoh.map(|h| row("zenoh_run_path", &paced, &h)),
         spin_ns,
     })
 }

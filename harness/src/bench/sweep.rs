@@ -50,11 +50,14 @@ pub enum SweepError {
     Interrupted,
 }
 
-/// One plant the sweep runs every point on: a base config and the overrides
-/// that belong to it (e.g. the `plant.cmd` of an external plant).
+/// One variant the sweep runs every point on, next to the others under the
+/// same floor: a plant (the built-in one, an external one) or a setting of the
+/// run (over Zenoh, unrecorded); a base config and the overrides that belong
+/// to it (e.g. the `plant.cmd` of an external plant).
 #[derive(Debug, Clone)]
 pub struct BenchPlant {
-    /// What the table calls it: `builtin`, or the external config's name.
+    /// What the table calls it: `builtin`, `unrecorded`, `zenoh`, or the
+    /// external config's name.
     pub label: String,
     /// Its base config file.
     pub base: PathBuf,
@@ -204,7 +207,8 @@ impl SweepRow {
         // A run that left no controller result has no rows: it shows as empty.
         let row = |r: Row| report.latency_ns.map_or(LatencySummary::EMPTY, |l| l[r]);
         let (round_trip, compute) = (row(Row::RoundTrip), row(Row::Compute));
-        let f = &floor.paced.round_trip;
+        let zenoh = planned.config.run.transport == crate::config::TransportKind::Zenoh;
+        let f = &floor.for_transport(zenoh).round_trip;
         let ratio = |rt: u64, fl: u64, c: u64| rt as f64 / (fl + c).max(1) as f64;
         let d = report.deadline.as_ref();
         SweepRow {
@@ -286,11 +290,15 @@ pub fn run_sweep(
                 })?
                 .spin
                 .0;
+            let zenoh = plan.runs.iter().any(|r| {
+                r.scenario.rate_hz == rate
+                    && r.config.run.transport == crate::config::TransportKind::Zenoh
+            });
             let floor = measure_floor(
                 plan.floor_iterations,
                 (run.plant_core, run.controller_core),
                 (rate, spin),
-                run.duration_s,
+                (run.duration_s, zenoh),
                 started,
             )?;
             groups.push(FloorGroup {

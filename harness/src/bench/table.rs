@@ -55,7 +55,7 @@ fn floor_line(s: &mut String, f: &FloorRow) {
     let r = &f.round_trip;
     let _ = writeln!(
         s,
-        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:^35} | {:^35} | {:^17} | {:^34} | {:>8} | {:^13}",
+        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:^35} | {:^35} | {:^17} | {:^w$} | {:>8} | {:^13}",
         floor_label(f),
         r.p50,
         r.p99,
@@ -66,16 +66,43 @@ fn floor_line(s: &mut String, f: &FloorRow) {
         "",
         "",
         "",
-        ""
+        "",
+        w = causes_width()
     );
 }
 
+/// The column label of each miss cause.
+fn short(cause: MissCause) -> &'static str {
+    match cause {
+        MissCause::PlantWokeLate => "wake",
+        MissCause::StateLate => "state",
+        MissCause::ComputeOverrun => "comp",
+        MissCause::ControlLate => "ctrl",
+        MissCause::NoControl => "none",
+        MissCause::Network => "net",
+    }
+}
+
+/// One 6-wide column per cause of [`MissCause::ALL`], from `cell`.
+fn cause_columns(cell: impl Fn(MissCause) -> String) -> String {
+    let cells: Vec<String> = MissCause::ALL
+        .iter()
+        .map(|&c| format!("{:>6}", cell(c)))
+        .collect();
+    cells.join(" ")
+}
+
+/// The width of the cause columns.
+fn causes_width() -> usize {
+    7 * MissCause::ALL.len() - 1
+}
+
 fn run_line(s: &mut String, r: &SweepRow) {
-    let cause = |c: MissCause| r.by_cause[c];
+    let causes = cause_columns(|c| r.by_cause[c].to_string());
     let part = |p: Row| r.parts_p50.get(p.name()).copied().unwrap_or(0);
     let _ = writeln!(
         s,
-        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8.0} | {:>6.2} {:>6.2}{}",
+        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {} | {:>8.0} | {:>6.2} {:>6.2}{}",
         r.scenario,
         r.round_trip.p50,
         r.round_trip.p99,
@@ -91,11 +118,7 @@ fn run_line(s: &mut String, r: &SweepRow) {
         part(PARTS[3]),
         r.plant_step.p50,
         r.plant_step.p99,
-        cause(MissCause::PlantWokeLate),
-        cause(MissCause::StateLate),
-        cause(MissCause::ComputeOverrun),
-        cause(MissCause::ControlLate),
-        cause(MissCause::NoControl),
+        causes,
         r.steps_per_s,
         r.overhead_p50,
         r.overhead_p99,
@@ -111,15 +134,15 @@ fn run_line(s: &mut String, r: &SweepRow) {
 /// is flagged: the floor should bound every run from below.
 pub const FLOOR_RATIO_FLAG: f64 = 0.9;
 
-/// The table as text: values in ns, misses by cause (plant woke late, state
-/// late, compute overrun, control late, no control), and the overhead
+/// The table as text: values in ns, misses by cause (one column per
+/// [`MissCause`], labelled by [`short`]), and the overhead
 /// `rt / (paced run-path floor + compute)` at p50 and p99, flagged when the
 /// p50 falls below [`FLOOR_RATIO_FLAG`].
 pub fn format_table(groups: &[FloorGroup]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<44} {:^35} | {:^35} | {:^35} | {:^17} | {:^34} | {:>8} | {:^13}",
+        "{:<44} {:^35} | {:^35} | {:^35} | {:^17} | {:^w$} | {:>8} | {:^13}",
         "",
         "round trip (ns)",
         "compute (ns)",
@@ -127,11 +150,12 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
         "plant step (ns)",
         "misses by cause",
         "",
-        "rt/(floor+c)"
+        "rt/(floor+c)",
+        w = causes_width()
     );
     let _ = writeln!(
         s,
-        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>8} | {:>6} {:>6}",
+        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {} | {:>8} | {:>6} {:>6}",
         "scenario",
         "p50",
         "p99",
@@ -147,11 +171,7 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
         "nn_grad",
         "p50",
         "p99",
-        "wake",
-        "state",
-        "comp",
-        "ctrl",
-        "none",
+        cause_columns(|c| short(c).to_string()),
         "steps/s",
         "p50",
         "p99"
@@ -160,6 +180,9 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
         floor_line(&mut s, &g.floor.iceoryx2);
         floor_line(&mut s, &g.floor.udp);
         floor_line(&mut s, &g.floor.paced);
+        if let Some(z) = &g.floor.zenoh {
+            floor_line(&mut s, z);
+        }
         for r in &g.rows {
             run_line(&mut s, r);
         }
@@ -218,6 +241,9 @@ pub fn write_csv(groups: &[FloorGroup], path: &Path) -> Result<(), csv::Error> {
         w.write_record(floor_record(&g.floor.iceoryx2, g.rate_hz))?;
         w.write_record(floor_record(&g.floor.udp, g.rate_hz))?;
         w.write_record(floor_record(&g.floor.paced, g.rate_hz))?;
+        if let Some(z) = &g.floor.zenoh {
+            w.write_record(floor_record(z, g.rate_hz))?;
+        }
         for r in &g.rows {
             w.write_record(run_record(r))?;
         }

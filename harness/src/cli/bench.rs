@@ -74,6 +74,16 @@ pub struct BenchArgs {
     /// The command that starts --plant-config's plant (its plant.cmd).
     #[arg(long, value_name = "CMD", requires = "plant_config")]
     pub plant_cmd: Option<String>,
+    /// Also run every point over Zenoh (the built-in plant, loopback TCP,
+    /// `run.transport = "zenoh"`), each next to its iceoryx2 run, with the
+    /// runs' path over Zenoh as its floor.
+    #[arg(long)]
+    pub zenoh: bool,
+    /// Also run every point with `run.record = false`, next to the recording
+    /// run: what streaming every tick to disk costs the loop (misses and round
+    /// trip side by side, same floor).
+    #[arg(long)]
+    pub without_recording: bool,
     /// Output directory: one run directory per point, the table, the plots.
     #[arg(long, default_value = "runs/bench")]
     pub out: PathBuf,
@@ -108,13 +118,28 @@ fn harness(context: &str) -> impl FnOnce(anyhow::Error) -> CliError + '_ {
     move |e| CliError::harness(e.context(context.to_string()))
 }
 
-/// The built-in plant of --config, and --plant-config's plant when given.
+/// The built-in plant of --config; unrecorded too with --without-recording,
+/// over Zenoh too with --zenoh, and --plant-config's plant when given.
 fn bench_plants(args: &BenchArgs) -> Vec<BenchPlant> {
     let mut plants = vec![BenchPlant {
         label: "builtin".into(),
         base: args.config.clone(),
         overrides: Vec::new(),
     }];
+    if args.without_recording {
+        plants.push(BenchPlant {
+            label: "unrecorded".into(),
+            base: args.config.clone(),
+            overrides: vec!["run.record=false".into()],
+        });
+    }
+    if args.zenoh {
+        plants.push(BenchPlant {
+            label: "zenoh".into(),
+            base: args.config.clone(),
+            overrides: vec!["run.transport=zenoh".into()],
+        });
+    }
     if let (Some(config), Some(cmd)) = (&args.plant_config, &args.plant_cmd) {
         plants.push(BenchPlant {
             label: crate::output::config_stem(config),
@@ -166,7 +191,7 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
         out: args.out.clone(),
     };
     println!(
-        "mannhil bench  {} points × {duration_s} s from {}; floor: {} B iceoryx2 and UDP ping-pong, {floor_iterations} round trips back to back, and the runs' own path (their services, messages, pacing and waits, nothing computed) paced at the rate for up to 5 s, before each rate group",
+        "mannhil bench  {} points × {duration_s} s from {}; floor: {} B iceoryx2 and UDP ping-pong, {floor_iterations} round trips back to back, and the runs' own path (their services, messages, pacing and waits, nothing computed) paced at the rate for up to 5 s (over Zenoh too with --zenoh), before each rate group",
         plan.runs.len(),
         args.config.display(),
         state_payload_bytes()
@@ -214,6 +239,8 @@ fn write_sweep(
             "base_config": args.config,
             "plant_config": args.plant_config,
             "plant_cmd": args.plant_cmd,
+            "zenoh": args.zenoh,
+            "without_recording": args.without_recording,
             "duration_s": duration_s,
             "floor_payload_bytes": state_payload_bytes(),
             "floor_max_age_s": FLOOR_MAX_AGE_S,

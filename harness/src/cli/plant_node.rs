@@ -38,7 +38,9 @@ pub struct PlantNodeArgs {
 
 /// Runs the plant until the controller ends the run.
 pub fn run(args: PlantNodeArgs) -> Result<ExitCode, CliError> {
-    let config = ScenarioConfig::load(&args.config, &args.overrides).map_err(CliError::input)?;
+    let config = ScenarioConfig::load(&args.config, &args.overrides)
+        .map_err(CliError::input)?
+        .resolved();
     let transport = node_transport(&config, &args).map_err(CliError::input)?;
     let out = args
         .out

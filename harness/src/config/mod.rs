@@ -242,6 +242,7 @@ impl ScenarioConfig {
             .as_deref()
             .map(|p| self.absolute(p));
         config.command.file = self.command.file.as_deref().map(|p| self.absolute(p));
+        config.run.zenoh = self.run.zenoh.map_files(|p| self.absolute(p));
         config
     }
 

@@ -5,7 +5,15 @@ use super::ConfigError;
 /// The keys that hold file paths. In a config file they are relative to the
 /// file's directory; given with `--set` they are relative to the working
 /// directory, as any path on a command line, and are made absolute here.
-pub const PATH_KEYS: [&str; 3] = ["controller.init_weights", "command.file", "plant.fmu"];
+pub const PATH_KEYS: [&str; 7] = [
+    "controller.init_weights",
+    "command.file",
+    "plant.fmu",
+    "run.zenoh.config_file",
+    "run.zenoh.tls.root_ca",
+    "run.zenoh.tls.certificate",
+    "run.zenoh.tls.private_key",
+];
 
 /// Sets `section.key` in `table` to `value`, parsed as a TOML value (`5`,
 /// `0.5`, `true`, `[1, 2]`, `"text"`) or, when it does not parse as one, taken

@@ -289,6 +289,9 @@ pub struct RunSection {
     /// Stream every tick to the parent, which writes `recording.mcap`,
     /// `trajectory.csv`, `ticks.csv` and `misses.csv` while the run runs.
     pub record: bool,
+    /// How long one recording segment (`recording.mcap`, `recording.1.mcap`,
+    /// …) covers, s: its chunk index is what the parent holds in memory.
+    pub record_segment_s: f64,
     /// `"iceoryx2"` (shared memory, one host) or `"zenoh"` (between hosts).
     pub transport: TransportKind,
     /// `[run.zenoh]`: the controller's Zenoh session (`transport = "zenoh"`).
@@ -326,6 +329,7 @@ impl Default for RunSection {
             startup_timeout_s: 10.0,
             peer_timeout_ms: 200.0,
             record_signals: true,
+            record_segment_s: 600.0,
             record: true,
             transport: TransportKind::Iceoryx2,
             zenoh: ZenohSettings::default(),

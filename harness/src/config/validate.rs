@@ -233,8 +233,16 @@ impl ScenarioConfig {
         positive("run.stall_us", r.stall_us)?;
         positive("run.startup_timeout_s", r.startup_timeout_s)?;
         positive("run.peer_timeout_ms", r.peer_timeout_ms)?;
+        positive("run.record_segment_s", r.record_segment_s)?;
         if let Err((key, value, why)) = r.zenoh.check() {
             return Err(range(&format!("run.zenoh.{key}"), &why, value));
+        }
+        for (key, path) in r.zenoh.files() {
+            let file = self.resolve(path);
+            if !file.is_file() {
+                let why = "must name a readable file (PEM for TLS, JSON5 for config_file)";
+                return Err(range(&format!("run.zenoh.{key}"), why, format!("{file:?}")));
+            }
         }
         self.validate_run_times()
     }
@@ -267,6 +275,13 @@ impl ScenarioConfig {
                 "periods",
             ),
             ("run.stall_us", r.stall_us, r.stall_us * 1e-6, 1e6, "µs"),
+            (
+                "run.record_segment_s",
+                r.record_segment_s,
+                r.record_segment_s,
+                1.0,
+                "s",
+            ),
             (
                 "run.peer_timeout_ms",
                 r.peer_timeout_ms,

@@ -35,7 +35,6 @@ svg .lg{font-size:10.5px;fill:#344054}
 svg .stall{fill:#98a2b3;fill-opacity:.28}
 svg .vline{stroke:#8444b0;stroke-dasharray:3 3}
 svg .vl{font-size:10px;fill:#8444b0}
-.cause-plant_woke_late{fill:#e8a21a}.cause-state_late{fill:#1f5fbf}.cause-compute_overrun{fill:#d0462c}.cause-control_late{fill:#8444b0}.cause-no_control{fill:#3b3b3b}
 .kv{display:grid;grid-template-columns:max-content 1fr;gap:1px 14px;font-size:12.5px}
 .kv div:nth-child(odd){color:var(--mut)}
 pre{background:#f3f4f6;padding:8px;border-radius:6px;font-size:11.5px;max-height:300px;overflow:auto}
@@ -91,8 +90,9 @@ impl Page {
     /// The finished document.
     pub fn finish(self) -> String {
         format!(
-            "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width\"><title>{}</title><style>{STYLE}</style></head><body><header><h1>{}</h1><div class=\"sub\">{}</div></header><main>{}</main></body></html>\n",
+            "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width\"><title>{}</title><style>{STYLE}{}</style></head><body><header><h1>{}</h1><div class=\"sub\">{}</div></header><main>{}</main></body></html>\n",
             escape(&self.title),
+            super::timeline::cause_style(),
             escape(&self.title),
             escape(&self.subtitle),
             self.body

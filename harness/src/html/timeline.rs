@@ -7,16 +7,34 @@ use std::collections::BTreeMap;
 use super::data::{Csv, Miss, RunDir};
 use super::page::{escape, note};
 use super::svg::{Axis, Chart, Mark, PALETTE, Scale, Series, envelope};
+use crate::run::MissCause;
 
 /// Colour of each miss cause.
-pub fn cause_colour(cause: &str) -> &'static str {
+fn colour(cause: MissCause) -> &'static str {
     match cause {
-        "plant_woke_late" => "#e8a21a",
-        "state_late" => "#1f5fbf",
-        "compute_overrun" => "#d0462c",
-        "control_late" => "#8444b0",
-        _ => "#3b3b3b",
+        MissCause::PlantWokeLate => "#e8a21a",
+        MissCause::StateLate => "#1f5fbf",
+        MissCause::ComputeOverrun => "#d0462c",
+        MissCause::ControlLate => "#8444b0",
+        MissCause::NoControl => "#3b3b3b",
+        MissCause::Network => "#2a9d8f",
     }
+}
+
+/// Colour of the miss cause named `cause` (grey for a name no cause has).
+pub fn cause_colour(cause: &str) -> &'static str {
+    MissCause::ALL
+        .iter()
+        .find(|c| c.name() == cause)
+        .map_or("#3b3b3b", |&c| colour(c))
+}
+
+/// The style sheet's rule for each cause's marks (`.cause-<name>`).
+pub fn cause_style() -> String {
+    MissCause::ALL
+        .iter()
+        .map(|&c| format!(".cause-{}{{fill:{}}}", c.name(), colour(c)))
+        .collect()
 }
 
 /// Ticks of context on either side of a zoomed event.

@@ -14,6 +14,7 @@ pub struct TickAccounts {
     pending: Option<TickTimes>,
     plant_misses: u64,
     late_discarded: u64,
+    networked: bool,
     /// The controller's clock against the plant's, from every complete exchange.
     pub offset: OffsetEstimator,
 }
@@ -26,8 +27,17 @@ impl TickAccounts {
             pending: None,
             plant_misses: 0,
             late_discarded: 0,
+            networked: false,
             offset: OffsetEstimator::new(0),
         }
+    }
+
+    /// The messages cross a network (two clocks; late and lost deliveries
+    /// are [`MissCause::Network`]).
+    pub fn over_network(mut self, networked: bool) -> TickAccounts {
+        self.networked = networked;
+        self.monitor = self.monitor.over_network(networked);
+        self
     }
 
     /// With the clock-offset windows of a run of `steps` reserved.
@@ -53,6 +63,23 @@ impl TickAccounts {
     /// The tick handled last, waiting for the plant's verdict.
     pub fn hold(&mut self, tick: TickTimes) {
         self.pending = Some(tick);
+    }
+
+    /// `tick` with the controller's two timestamps moved onto the plant's
+    /// clock by the offset estimate (the latest window, else the best
+    /// exchange so far; none yet: taken as 0), so that a tick is judged on one
+    /// clock; unchanged on one host.
+    fn on_plant_clock(&self, mut tick: TickTimes) -> TickTimes {
+        if !self.networked {
+            return tick;
+        }
+        let offset = self.offset.provisional_ns().unwrap_or(0.0).round() as i64;
+        let shift = |ns: u64| (ns as i64).saturating_sub(offset).max(0) as u64;
+        tick.state_received_ns = shift(tick.state_received_ns);
+        if tick.control_published_ns != 0 {
+            tick.control_published_ns = shift(tick.control_published_ns);
+        }
+        tick
     }
 
     /// The report section.
@@ -82,7 +109,8 @@ impl TickAccounts {
                 delta > between
             };
             if prev_missed {
-                self.monitor.missed(&prev, None);
+                let judged = self.on_plant_clock(prev);
+                self.monitor.missed(&judged, None);
                 delta -= 1;
             } else {
                 self.monitor.on_time();
@@ -118,10 +146,11 @@ impl TickAccounts {
         let skipped = delta - lost;
         let plant_gap = r.msg.max_gap_ns.max(u64::from(r.msg.wake_gap_us) * 1_000);
         if lost > 0 {
-            // A state is lost when the controller did not read it in time; a
-            // pause of the plant only ever means fewer states, never lost ones.
-            self.monitor
-                .unseen(first_unseen, lost, MissCause::NoControl, own_gap);
+            // A state is lost when the controller did not read it in time (or,
+            // across hosts, the network dropped it); a pause of the plant only
+            // ever means fewer states, never lost ones.
+            let cause = self.monitor.delivery_cause(MissCause::NoControl);
+            self.monitor.unseen(first_unseen, lost, cause, own_gap);
         }
         if skipped > 0 {
             self.monitor.unseen(

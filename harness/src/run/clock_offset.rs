@@ -134,6 +134,13 @@ impl OffsetEstimator {
         self.windows.last().map(|w| w.offset_ns)
     }
 
+    /// [`OffsetEstimator::current_ns`], or before the first window is
+    /// complete the least-delay exchange so far (`None` before any).
+    pub fn provisional_ns(&self) -> Option<f64> {
+        self.current_ns()
+            .or_else(|| self.best.map(|b| b.offset_ns()))
+    }
+
     /// The summary; `None` before the first window is complete.
     pub fn summary(&self) -> Option<ClockOffsetSummary> {
         let best = self

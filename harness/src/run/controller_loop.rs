@@ -113,12 +113,17 @@ fn start(
     }
     endpoint.send_hello_ack(&expected.accept())?;
     let signals = SignalRecorder::new(config, &scenario.controller).map_err(LoopError::Setup)?;
-    let stream = config
+    let mut stream = config
         .run
         .record
         .then(|| TickStream::open(run_id, config.run.clock))
         .transpose()
         .map_err(LoopError::Setup)?;
+    if config.run.transport != TransportKind::Iceoryx2
+        && let Some(s) = stream.as_mut()
+    {
+        s.relay_offer(run_id, &hello).map_err(LoopError::Setup)?;
+    }
     let mut run = ControllerLoop::new(timing, scenario, config.plant.output_index, signals);
     run.receiver.expect(view.plant_outputs(), m, hello.n_extra);
     run.offer = PlantOffer::of(&hello);
@@ -127,6 +132,7 @@ fn start(
     run.stream = stream;
     run.transport = name;
     run.one_clock = config.run.transport == TransportKind::Iceoryx2;
+    run.accounts = run.accounts.over_network(!run.one_clock);
     Ok((endpoint, run))
 }
 

@@ -13,6 +13,12 @@
 //! that its thread was not on the CPU for. A long segment on its own is never
 //! a stall: time a process spent computing is the harness's or the
 //! controller's own.
+//!
+//! Over a network transport (Zenoh) a late state or control delivery, and a
+//! state lost on the way, are the network's: the message was in flight past
+//! the deadline ([`MissCause::Network`]). The controller's timestamps are then
+//! moved onto the plant's clock by the running offset estimate before a tick
+//! is judged.
 
 use serde::{Deserialize, Serialize};
 
@@ -47,6 +53,9 @@ pub enum MissCause {
     ControlLate,
     /// No control came for the tick (the state or the control was lost).
     NoControl,
+    /// Over a network transport: the state or the control was in flight
+    /// (published, not yet delivered, or lost on the way) past the deadline.
+    Network,
 }
 
 impl MissCause {
@@ -170,6 +179,7 @@ pub struct DeadlineMonitor {
     host_stall: u64,
     worst: [Option<MissEvent>; WORST_KEPT],
     log: std::collections::VecDeque<MissEvent>,
+    networked: bool,
 }
 
 impl DeadlineMonitor {
@@ -188,6 +198,25 @@ impl DeadlineMonitor {
             host_stall: 0,
             worst: [None; WORST_KEPT],
             log: std::collections::VecDeque::new(),
+            networked: false,
+        }
+    }
+
+    /// The messages cross a network: late deliveries are
+    /// [`MissCause::Network`] (see [`DeadlineMonitor::delivery_cause`]).
+    pub fn over_network(mut self, networked: bool) -> DeadlineMonitor {
+        self.networked = networked;
+        self
+    }
+
+    /// What a late or lost delivery is blamed on: `local` (the receiver was
+    /// busy or away, or a ring overflowed) on one host, the network across
+    /// hosts.
+    pub fn delivery_cause(&self, local: MissCause) -> MissCause {
+        if self.networked {
+            MissCause::Network
+        } else {
+            local
         }
     }
 
@@ -225,11 +254,11 @@ impl DeadlineMonitor {
         let cause = if t.control_published_ns == 0 {
             MissCause::NoControl
         } else if t.control_published_ns <= deadline {
-            MissCause::ControlLate
+            self.delivery_cause(MissCause::ControlLate)
         } else {
             [
                 (MissCause::PlantWokeLate, wake_late),
-                (MissCause::StateLate, state),
+                (self.delivery_cause(MissCause::StateLate), state),
                 (MissCause::ComputeOverrun, compute),
             ]
             .into_iter()
@@ -436,6 +465,34 @@ mod tests {
             "the plant saw a 200 µs pause in its wait, more than the 195 µs it was late"
         );
         assert_eq!(s.worst[0].late_ns, 195_000);
+    }
+
+    #[test]
+    fn over_a_network_late_deliveries_are_the_networks() {
+        let mut m = DeadlineMonitor::new(MS, 50_000).over_network(true);
+        let mut late_control = tick(0);
+        late_control.control_published_ns = late_control.tick_ns + MS / 2;
+        m.missed(&late_control, None);
+        let mut late_state = tick(1);
+        late_state.state_received_ns = late_state.state_published_ns + 2 * MS;
+        late_state.control_published_ns = late_state.state_received_ns + 1_000;
+        m.missed(&late_state, None);
+        let mut slow = tick(2);
+        slow.control_published_ns = slow.state_received_ns + 3 * MS;
+        m.missed(&slow, None);
+        let s = m.summary(0, 0);
+        assert_eq!(s.by_cause[MissCause::Network], 2);
+        assert_eq!(
+            s.by_cause[MissCause::ComputeOverrun],
+            1,
+            "a slow compute is the controller's on any transport"
+        );
+        assert_eq!(s.unexplained_by_cause[MissCause::Network], 2);
+        let local = DeadlineMonitor::new(MS, 50_000);
+        assert_eq!(
+            local.delivery_cause(MissCause::StateLate),
+            MissCause::StateLate
+        );
     }
 
     #[test]

@@ -29,11 +29,10 @@ use crate::transport::{HelloObserver, RunId};
 /// How long the drain thread sleeps between drains.
 pub const DRAIN_PERIOD: Duration = Duration::from_millis(10);
 /// How often the MCAP chunk is closed and the files flushed: what a SIGKILL
-/// of the parent loses at most.
-pub const CHUNK_PERIOD: Duration = Duration::from_millis(100);
-/// How long one MCAP segment covers: its chunk index (about 0.3 kB per
-/// chunk, kept for the file's summary) stays under 2 MB.
-pub const SEGMENT_PERIOD: Duration = Duration::from_secs(600);
+/// of the parent loses at most. Each chunk leaves an entry in the segment's
+/// index (about 0.3 kB, kept for the file's summary): 1200 in a 10-minute
+/// segment (`run.record_segment_s`).
+pub const CHUNK_PERIOD: Duration = Duration::from_millis(500);
 
 /// The `recording` section of `report.json`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -82,7 +81,8 @@ impl Recording {
         let model = crate::scenario::nominal_model(config)?;
         let (n, m) = (model.n(), model.m());
         let period_ns = (config.period() * 1e9).round() as u64;
-        let files = RunFiles::create(out, (n, m), period_ns, SEGMENT_PERIOD)?;
+        let segment = Duration::from_secs_f64(config.run.record_segment_s);
+        let files = RunFiles::create(out, (n, m), period_ns, segment)?;
         let stop = Arc::new(AtomicBool::new(false));
         let (ready_tx, ready_rx) = mpsc::channel();
         let flag = stop.clone();
@@ -160,20 +160,14 @@ fn drain(
     let mut last_flush = Instant::now();
     loop {
         let stopping = stop.load(Ordering::Relaxed);
-        // The offer precedes every step: name the plant's extra signals
-        // before the first row goes out.
-        if let Some(Ok(Some(offer))) = hello.map(HelloObserver::try_receive) {
-            let names: Vec<String> = (0..(offer.n_extra as usize).min(MAX_EXTRA))
-                .map(|i| offer.extra_name(i).to_owned())
-                .collect();
-            if let Some(f) = files.as_mut() {
-                f.name_extras(&names);
-            }
-            hello = None;
-        }
+        name_extras_if_offered(&mut hello, files.as_mut());
         while let Ok(Some(sample)) = subscriber.receive() {
             let rec = *sample.payload();
             drop(sample);
+            // The offer precedes every step (the controller relays one that
+            // came over Zenoh just before its first step): look again before
+            // a row goes out.
+            name_extras_if_offered(&mut hello, files.as_mut());
             summary.records += 1;
             summary.lost += rec.seq.saturating_sub(next_seq);
             next_seq = rec.seq + 1;
@@ -200,6 +194,20 @@ fn drain(
     }
     summary.misses_unrecorded = misses_total.saturating_sub(summary.misses);
     summary
+}
+
+/// Names the plant's extra signals in `files` once its offer is seen (then
+/// stops looking).
+fn name_extras_if_offered(hello: &mut Option<&HelloObserver>, files: Option<&mut RunFiles>) {
+    if let Some(Ok(Some(offer))) = hello.map(HelloObserver::try_receive) {
+        let names: Vec<String> = (0..(offer.n_extra as usize).min(MAX_EXTRA))
+            .map(|i| offer.extra_name(i).to_owned())
+            .collect();
+        if let Some(f) = files {
+            f.name_extras(&names);
+        }
+        *hello = None;
+    }
 }
 
 fn stop_on_error(

@@ -3,7 +3,9 @@
 //! and of each child and appends a row to `resources.csv`, flushed at once so
 //! a crash keeps every row. The report gives each process's first, settled,
 //! largest and last size, and the growth after warm-up that `[budget]
-//! rss_growth_kb` gates.
+//! rss_growth_kb` gates. The growth leaves out the last [`TAIL`] of readings:
+//! that is the run ending (results, histograms and reports being built), a
+//! one-off allocation and not a leak.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -17,6 +19,9 @@ pub const SAMPLE_EVERY: Duration = Duration::from_secs(1);
 /// Sizes before this are start-up (histograms, rings, shared memory being
 /// touched for the first time), not growth.
 pub const WARM_UP: Duration = Duration::from_secs(5);
+/// Readings this close to the last one are held back from the growth: the
+/// run may be ending in them.
+pub const TAIL: Duration = Duration::from_secs(3);
 
 /// One process's resident set over the run, kB.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -27,6 +32,9 @@ pub struct RssSummary {
     pub settled_kb: u64,
     /// The largest reading.
     pub max_kb: u64,
+    /// The largest reading after warm-up and more than [`TAIL`] before the
+    /// last one: the steady run (0: none yet).
+    pub steady_max_kb: u64,
     /// The last reading.
     pub last_kb: u64,
     /// Readings taken.
@@ -46,10 +54,27 @@ impl RssSummary {
         self.samples += 1;
     }
 
-    /// How far it grew after warm-up (largest − settled), kB; `None` before.
-    pub fn growth_kb(&self) -> Option<u64> {
-        (self.settled_kb > 0).then(|| self.max_kb.saturating_sub(self.settled_kb))
+    /// A reading now older than [`TAIL`]: part of the steady run if warm.
+    fn steady(&mut self, kb: u64, warm: bool) {
+        if warm {
+            self.steady_max_kb = self.steady_max_kb.max(kb);
+        }
     }
+
+    /// How far it grew in the steady run (its largest − settled), kB;
+    /// `None` when the run was too short to have one.
+    pub fn growth_kb(&self) -> Option<u64> {
+        (self.settled_kb > 0 && self.steady_max_kb > 0)
+            .then(|| self.steady_max_kb.saturating_sub(self.settled_kb))
+    }
+}
+
+/// One row of `resources.csv`, held for [`TAIL`] before it counts as steady.
+#[derive(Debug, Clone, Copy)]
+struct Reading {
+    at: Duration,
+    warm: bool,
+    kb: [Option<u64>; 3],
 }
 
 /// `report.json` `resources`: each process's resident set.
@@ -87,6 +112,7 @@ pub struct ResourceLog {
     out: BufWriter<File>,
     started: Instant,
     next: Instant,
+    held: std::collections::VecDeque<Reading>,
     summary: ResourceSummary,
 }
 
@@ -101,6 +127,7 @@ impl ResourceLog {
             out,
             started: now,
             next: now,
+            held: std::collections::VecDeque::new(),
             summary: ResourceSummary {
                 plant: with_plant.then(RssSummary::default),
                 ..ResourceSummary::default()
@@ -130,13 +157,35 @@ impl ResourceLog {
             cell(pl)
         )?;
         self.out.flush()?;
-        let s = &mut self.summary;
-        parent.inspect(|&kb| s.parent.add(kb, warm));
-        ctrl.inspect(|&kb| s.controller.add(kb, warm));
-        if let (Some(kb), Some(p)) = (pl, s.plant.as_mut()) {
-            p.add(kb, warm);
+        let kb = [parent, ctrl, pl];
+        self.each_process(kb, |s, kb| s.add(kb, warm));
+        self.held.push_back(Reading {
+            at: elapsed,
+            warm,
+            kb,
+        });
+        while let Some(old) = self.held.front().copied()
+            && old.at + TAIL < elapsed
+        {
+            self.held.pop_front();
+            self.each_process(old.kb, |s, kb| s.steady(kb, old.warm));
         }
         Ok(())
+    }
+
+    /// Applies `f` to each process's summary with its reading, if any.
+    fn each_process(&mut self, kb: [Option<u64>; 3], mut f: impl FnMut(&mut RssSummary, u64)) {
+        let s = &mut self.summary;
+        let summaries = [
+            Some(&mut s.parent),
+            Some(&mut s.controller),
+            s.plant.as_mut(),
+        ];
+        for (summary, kb) in summaries.into_iter().zip(kb) {
+            if let (Some(summary), Some(kb)) = (summary, kb) {
+                f(summary, kb);
+            }
+        }
     }
 
     /// The summary so far.
@@ -149,19 +198,29 @@ impl ResourceLog {
 mod tests {
     use super::*;
 
+    fn reading(r: &mut RssSummary, kb: u64, warm: bool, steady: bool) {
+        r.add(kb, warm);
+        if steady {
+            r.steady(kb, warm);
+        }
+    }
+
     #[test]
-    fn growth_counts_only_after_warm_up() {
+    fn growth_counts_only_the_steady_run() {
         let mut r = RssSummary::default();
-        r.add(1_000, false);
-        r.add(50_000, false);
+        reading(&mut r, 1_000, false, true);
+        reading(&mut r, 50_000, false, true);
         assert_eq!(r.growth_kb(), None, "start-up only");
-        r.add(52_000, true);
-        r.add(52_500, true);
-        r.add(52_100, true);
+        reading(&mut r, 52_000, true, true);
+        reading(&mut r, 52_500, true, true);
+        reading(&mut r, 52_100, true, true);
         assert_eq!(r.growth_kb(), Some(500));
+        // The run's end builds its reports: the last readings are held back.
+        reading(&mut r, 60_000, true, false);
+        assert_eq!(r.growth_kb(), Some(500), "the ending is not growth");
         assert_eq!(
             (r.first_kb, r.max_kb, r.last_kb, r.samples),
-            (1_000, 52_500, 52_100, 5)
+            (1_000, 60_000, 60_000, 6)
         );
     }
 

@@ -21,7 +21,8 @@ pub struct RunFiles {
     trajectory: TrajectoryWriter<File>,
     ticks: BufWriter<File>,
     misses: BufWriter<File>,
-    mcap: McapOut,
+    /// The open segment (none only after starting the next one failed).
+    mcap: Option<McapOut>,
     out: PathBuf,
     segment_period: Duration,
     segment_started: Instant,
@@ -66,7 +67,7 @@ impl RunFiles {
             trajectory,
             ticks,
             misses,
-            mcap: McapOut::create(&out.join(segment_name(0)))?,
+            mcap: Some(McapOut::create(&out.join(segment_name(0)))?),
             out: out.to_path_buf(),
             segment_period,
             segment_started: Instant::now(),
@@ -111,14 +112,14 @@ impl RunFiles {
                     extra: &rec.extra[..(rec.n_extra as usize).min(rec.extra.len())],
                 };
                 self.trajectory.write(&row)?;
-                self.mcap.trajectory(log_time, rec)?;
+                self.mcap()?.trajectory(log_time, rec)?;
                 self.pending = Some(rec.timing_row());
                 self.counts.steps += 1;
             }
             KIND_MISS => {
                 let event = rec.miss_event();
                 write_miss_row(&mut self.misses, &event)?;
-                self.mcap.miss(log_time, &event)?;
+                self.mcap()?.miss(log_time, &event)?;
                 self.counts.miss_rows += 1;
             }
             _ => {}
@@ -126,10 +127,18 @@ impl RunFiles {
         Ok(())
     }
 
+    /// The open MCAP segment.
+    fn mcap(&mut self) -> anyhow::Result<&mut McapOut> {
+        self.mcap
+            .as_mut()
+            .context("no MCAP segment is open (starting the next one failed)")
+    }
+
     fn write_pending(&mut self) -> anyhow::Result<()> {
         if let Some(t) = self.pending.take() {
             write_tick_row(&mut self.ticks, &t)?;
-            self.mcap.tick(t.tick.saturating_mul(self.period_ns), &t)?;
+            let log_time = t.tick.saturating_mul(self.period_ns);
+            self.mcap()?.tick(log_time, &t)?;
         }
         Ok(())
     }
@@ -149,7 +158,7 @@ impl RunFiles {
         if !std::mem::take(&mut self.unflushed) {
             return Ok(false);
         }
-        self.mcap.flush()?;
+        self.mcap()?.flush()?;
         self.trajectory.flush()?;
         self.ticks.flush()?;
         self.misses.flush()?;
@@ -157,13 +166,18 @@ impl RunFiles {
         Ok(true)
     }
 
-    /// Finishes the MCAP segment and starts the next one.
+    /// Finishes the MCAP segment, then starts the next one: one after the
+    /// other, so that the new writer's buffers (its compressor, its index)
+    /// reuse the old one's memory instead of growing the heap past it.
     fn next_segment(&mut self) -> anyhow::Result<()> {
         let path = self.out.join(segment_name(self.counts.segments));
-        let done = std::mem::replace(&mut self.mcap, McapOut::create(&path)?);
+        if let Some(done) = self.mcap.take() {
+            done.finish()?;
+        }
+        self.mcap = Some(McapOut::create(&path)?);
         self.counts.segments += 1;
         self.segment_started = Instant::now();
-        done.finish()
+        Ok(())
     }
 
     /// Writes the last timing row, the MCAP summary, and flushes all;
@@ -172,7 +186,7 @@ impl RunFiles {
         let result = self
             .write_pending()
             .and_then(|()| self.flush_files())
-            .and_then(|_| self.mcap.finish());
+            .and_then(|_| self.mcap.take().map_or(Ok(()), McapOut::finish));
         (self.counts, result)
     }
 }

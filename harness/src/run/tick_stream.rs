@@ -42,6 +42,7 @@ pub struct StepValues<'a> {
 pub struct TickStream {
     publisher: TickPublisher,
     _service: TickService,
+    offer: Option<crate::transport::OfferRelay>,
     _node: Node<ipc::Service>,
     seq: u64,
     round_trip: Option<(u64, u32)>,
@@ -56,10 +57,25 @@ impl TickStream {
         Ok(TickStream {
             publisher,
             _service: service,
+            offer: None,
             _node: node,
             seq: 0,
             round_trip: None,
         })
+    }
+
+    /// Hands the parent the offer of a plant that came over Zenoh (the
+    /// parent watches only this host's `hello`), so that its recording names
+    /// the extra signals; kept for the run.
+    pub fn relay_offer(
+        &mut self,
+        run_id: RunId,
+        offer: &crate::transport::Hello,
+    ) -> anyhow::Result<()> {
+        let relay = crate::transport::OfferRelay::open(&self._node, run_id)?;
+        relay.send(offer)?;
+        self.offer = Some(relay);
+        Ok(())
     }
 
     /// Records sent or tried so far.

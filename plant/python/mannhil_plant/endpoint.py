@@ -112,6 +112,9 @@ def step_service(node, run_id: int, leaf: str, payload: type):
 class Endpoint:
     """The plant's iceoryx2 node, its four services and ports (QoS as the controller's)."""
 
+    #: The loop busy-polls ``control_sub`` (shared memory: nothing else needs the core).
+    blocking = False
+
     def __init__(self, run_id: int) -> None:
         self.run_id = run_id
         self.node = create_node("mannhil-plant-py")
@@ -191,3 +194,6 @@ class Endpoint:
         return not thorough or not any(
             isinstance(s, iox2.NodeState.Dead) for s in self.control_svc.nodes
         )
+
+    def close(self) -> None:
+        """Nothing to flush: a sent sample is already in shared memory."""

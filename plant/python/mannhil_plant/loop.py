@@ -227,13 +227,18 @@ class TickLoop:
         if self.control_came:
             self.tick_gap_ns = 0
         self.control_came = self.catching_up = False
-        sub, stop = self.ep.control_sub, self.stop
+        sub, stop, blocking = self.ep.control_sub, self.stop, self.ep.blocking
         last = min(wake_ns, _now(_MONO))
         polls = 0
         while True:
-            sample = sub.receive()
+            if blocking:
+                until = self.next_peer_check if deadline is None else min(deadline, self.next_peer_check)
+                sample = self.ep.next_control(until)
+            else:
+                sample = sub.receive()
             now = _now(_MONO)
-            gap = now - last
+            # A blocking wait is no evidence that the plant was kept from its CPU.
+            gap = 0 if blocking else now - last
             last = now
             if gap > self.tick_gap_ns:
                 self.tick_gap_ns = gap

@@ -41,6 +41,8 @@ __all__ = ["Outputs", "RunParams", "Simulator", "plant_arguments", "run", "serve
 
 #: The environment variable ``mannhil run --plant-cmd`` passes the run id in.
 RUN_ID_ENV = "MANNHIL_RUN_ID"
+#: The transport, ``iceoryx2`` (default) or ``zenoh`` (its session from ``MANNHIL_ZENOH_*``).
+TRANSPORT_ENV = "MANNHIL_TRANSPORT"
 _CLOCKS = {None: wire.CLOCK_ANY, "lockstep": wire.CLOCK_LOCKSTEP, "realtime": wire.CLOCK_REALTIME}
 
 
@@ -208,10 +210,22 @@ def run(sim: Simulator, args: argparse.Namespace) -> int:
 
 
 def _run(sim: Simulator, args: argparse.Namespace, stop: Stop) -> int:
+    transport = os.environ.get(TRANSPORT_ENV) or "iceoryx2"
     try:
-        endpoint = Endpoint(args.run_id)
-    except Exception as e:  # the iceoryx2 errors are plain Exceptions
-        print(f"error: opening the iceoryx2 services of run {args.run_id:016x}: {e!r}",
+        if transport == "zenoh":
+            from .zenoh_endpoint import ZenohEndpoint
+
+            endpoint = ZenohEndpoint(args.run_id)
+        elif transport == "iceoryx2":
+            endpoint = Endpoint(args.run_id)
+        else:
+            print(f"error: {TRANSPORT_ENV} = {transport!r}: iceoryx2 or zenoh", file=sys.stderr)
+            return 2
+    except PlantError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except Exception as e:  # the iceoryx2 and Zenoh errors are plain Exceptions
+        print(f"error: opening the {transport} transport of run {args.run_id:016x}: {e!r}",
               file=sys.stderr)
         return 1
     try:
@@ -222,6 +236,7 @@ def _run(sim: Simulator, args: argparse.Namespace, stop: Stop) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 1
     outcome = TickLoop(sim, endpoint, params, int(args.spin_us * 1e3), stop, args.fault).execute()
+    endpoint.close()
     print(outcome.summary(), file=sys.stderr)
     return outcome.exit_status
 

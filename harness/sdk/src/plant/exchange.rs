@@ -43,7 +43,13 @@ impl TickLoop<'_> {
                     .map_err(transport)?,
             };
             let now = now_ns();
-            let gap = now - last;
+            // Between two polls the loop either ran or was kept from its
+            // CPU; a blocking wait is neither, and is no evidence of a stall
+            // (it would excuse every late control over Zenoh).
+            let gap = match self.endpoint.wait_mode() {
+                WaitMode::Poll => now - last,
+                WaitMode::Event => 0,
+            };
             last = now;
             self.c.tick_gap_ns = self.c.tick_gap_ns.max(gap);
             self.c.max_gap_ns = self.c.max_gap_ns.max(gap);

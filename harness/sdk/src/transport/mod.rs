@@ -37,7 +37,7 @@ pub use controller::{ControllerEndpoint, ControllerEndpointBuilder};
 pub use decode::{WireError, from_bytes};
 pub use error::{CleanupError, OpenError, ReceiveError, SendError};
 pub use link::{Published, WaitMode};
-pub use observer::HelloObserver;
+pub use observer::{HelloObserver, OfferRelay};
 pub use peer::{CleanupReport, PeerStatus, cleanup_dead_nodes};
 pub use plant::{PlantEndpoint, PlantEndpointBuilder};
 pub use seq::{SeqClass, SeqCounts, SeqTracker};

@@ -1,6 +1,6 @@
 //! What a Zenoh session of one side is told: mode, endpoints, lease, TLS.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -109,7 +109,54 @@ impl ZenohSettings {
         if self.lease_ms == 0 {
             return Err(("lease_ms", "0".into(), "must be > 0 ms".into()));
         }
+        if let Some(tls) = &self.tls {
+            match (&tls.certificate, &tls.private_key) {
+                (Some(_), None) => {
+                    let value = format!("{:?}", tls.certificate.as_ref().unwrap());
+                    return Err(("tls.certificate", value, "needs tls.private_key".into()));
+                }
+                (None, Some(key)) => {
+                    let value = format!("{key:?}");
+                    return Err(("tls.private_key", value, "needs tls.certificate".into()));
+                }
+                _ => {}
+            }
+        }
         Ok(())
+    }
+
+    /// The files the settings name, each with its key (`config_file`,
+    /// `tls.root_ca`, `tls.certificate`, `tls.private_key`).
+    pub fn files(&self) -> Vec<(&'static str, &Path)> {
+        let mut files = Vec::new();
+        if let Some(p) = &self.config_file {
+            files.push(("config_file", p.as_path()));
+        }
+        if let Some(tls) = &self.tls {
+            files.push(("tls.root_ca", tls.root_ca.as_path()));
+            for (key, p) in [
+                ("tls.certificate", &tls.certificate),
+                ("tls.private_key", &tls.private_key),
+            ] {
+                if let Some(p) = p {
+                    files.push((key, p.as_path()));
+                }
+            }
+        }
+        files
+    }
+
+    /// The settings with every file of [`files`](Self::files) passed
+    /// through `f` (e.g. made absolute).
+    pub fn map_files(&self, f: impl Fn(&Path) -> PathBuf) -> ZenohSettings {
+        let mut out = self.clone();
+        out.config_file = self.config_file.as_deref().map(&f);
+        if let Some(tls) = out.tls.as_mut() {
+            tls.root_ca = f(&tls.root_ca);
+            tls.certificate = tls.certificate.as_deref().map(&f);
+            tls.private_key = tls.private_key.as_deref().map(&f);
+        }
+        out
     }
 
     /// The Zenoh config: the file (if any), then mode, endpoints, lease,

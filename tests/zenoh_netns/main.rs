@@ -2,7 +2,12 @@
 //! makes (joined by a veth pair, addresses it assigns, removed afterwards),
 //! the plant as `mannhil plant-node` on host A and the controller as
 //! `mannhil run --plant remote` on host B. No traffic leaves the machine.
-//! Real-time cases share the `rt` lock with the other pinned runs.
+//! Real-time cases share the `rt` lock with the other pinned runs. The
+//! impaired paths (a delaying or lossy relay between the hosts) are in
+//! `impaired.rs`, TLS in `tls.rs`.
+
+mod impaired;
+mod tls;
 
 use std::path::Path;
 use std::process::Child;
@@ -31,16 +36,31 @@ fn with_sets<'a>(mut args: Vec<&'a str>, sets: &'a [String]) -> Vec<&'a str> {
     args
 }
 
-/// Starts the plant node on host A, listening on A's address.
+/// The plant node's own endpoint on host A.
+fn on_a(hosts: &TwoHosts, protocol: &str) -> String {
+    format!("{protocol}/{}:7447", hosts.addr_a)
+}
+
+/// Starts the plant node on host A, listening on A's address over TCP.
 fn plant_node(hosts: &TwoHosts, sets: &[String], run_id: &str, out: &Path) -> Child {
-    let listen = format!("tcp/{}:7447", hosts.addr_a);
+    plant_node_on(hosts, sets, run_id, out, &on_a(hosts, "tcp"))
+}
+
+/// Starts the plant node on host A, listening on `listen`.
+fn plant_node_on(
+    hosts: &TwoHosts,
+    sets: &[String],
+    run_id: &str,
+    out: &Path,
+    listen: &str,
+) -> Child {
     let base = config("ex1_mann_n4.toml");
     let mut args = with_sets(vec!["plant-node", base.to_str().unwrap()], sets);
     args.extend([
         "--run-id",
         run_id,
         "--listen",
-        &listen,
+        listen,
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -50,9 +70,20 @@ fn plant_node(hosts: &TwoHosts, sets: &[String], run_id: &str, out: &Path) -> Ch
         .expect("plant-node starts")
 }
 
-/// Starts the controller on host B, connecting to A.
+/// Starts the controller on host B, connecting to A over TCP.
 fn start_controller(hosts: &TwoHosts, sets: &[String], run_id: &str, out: &Path) -> Child {
-    let connect = format!("run.zenoh.connect=[\"tcp/{}:7447\"]", hosts.addr_a);
+    start_controller_to(hosts, sets, run_id, out, &on_a(hosts, "tcp"))
+}
+
+/// Starts the controller on host B, connecting to `endpoint`.
+fn start_controller_to(
+    hosts: &TwoHosts,
+    sets: &[String],
+    run_id: &str,
+    out: &Path,
+    endpoint: &str,
+) -> Child {
+    let connect = format!("run.zenoh.connect=[\"{endpoint}\"]");
     let base = config("ex1_mann_n4.toml");
     let mut args = with_sets(vec!["run", base.to_str().unwrap()], sets);
     args.extend(["--set", &connect, "--plant", "remote", "--run-id", run_id]);
