@@ -284,7 +284,15 @@ fn ctrl_c_mid_run_leaves_a_readable_report_marked_incomplete() {
     );
     let child = spawn(&args);
     wait_for_child(child.id(), " controller ", Duration::from_secs(20));
-    std::thread::sleep(Duration::from_millis(2000));
+    // Interrupt once the loop has run for a while (its start-up may take
+    // longer after a killed run left resources to clean up).
+    let trajectory = out.path().join("trajectory.csv");
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&trajectory).map_or(0, |t| t.lines().count()) < 1000
+        && started.elapsed() < Duration::from_secs(20)
+    {
+        std::thread::sleep(Duration::from_millis(100));
+    }
     // SAFETY: SIGINT to the mannhil run process we started.
     unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
     let output = wait_bounded(child, Duration::from_secs(30));
