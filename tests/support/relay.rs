@@ -235,12 +235,14 @@ fn datagrams(
         let impaired = now.duration_since(started) >= imp.clean_for;
         if impaired {
             n_impaired += 1;
-            if imp.drop_every > 0 && n_impaired % imp.drop_every == 0 {
+            if imp.drop_every > 0 && n_impaired.is_multiple_of(imp.drop_every) {
                 counts.dropped.fetch_add(1, Ordering::Relaxed);
                 continue;
             }
         }
-        let copies = if impaired && imp.duplicate_every > 0 && n_impaired % imp.duplicate_every == 0
+        let copies = if impaired
+            && imp.duplicate_every > 0
+            && n_impaired.is_multiple_of(imp.duplicate_every)
         {
             counts.duplicated.fetch_add(1, Ordering::Relaxed);
             2
