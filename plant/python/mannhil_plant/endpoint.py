@@ -61,6 +61,14 @@ class PlantError(Exception):
         self.code = code
 
 
+def accepted(ack: wire.HelloAck) -> wire.HelloAck:
+    """``ack`` if the controller accepted the run; else a ``failed`` :class:`PlantError`
+    with its reason (either transport's handshake)."""
+    if ack.accepted == 0:
+        raise PlantError(wire.END_FAILED, f"the controller refused the run: {ack.reason_str()}")
+    return ack
+
+
 def service_name(run_id: int, leaf: str) -> "iox2.ServiceName":
     """``mannhil/<run_id as 16 lower-case hex digits>/<leaf>``."""
     return iox2.ServiceName.new(f"mannhil/{run_id:016x}/{leaf}")
@@ -147,10 +155,7 @@ class Endpoint:
                 ack = wire.HelloAck()
                 ctypes.memmove(ctypes.byref(ack), sample.payload_ptr, ctypes.sizeof(ack))
                 sample.delete()
-                if ack.accepted == 0:
-                    raise PlantError(wire.END_FAILED,
-                                     f"the controller refused the run: {ack.reason_str()}")
-                return ack
+                return accepted(ack)
             if stopped():
                 raise PlantError(wire.END_INTERRUPTED, "interrupted during the handshake")
             if now_ns() >= deadline:

@@ -24,7 +24,7 @@ import time
 from typing import Callable, Dict, List, Optional, Tuple
 
 from . import wire
-from .endpoint import PlantError, now_ns
+from .endpoint import PlantError, accepted, now_ns
 
 #: How often an unanswered hello goes out again, s.
 RESEND_S = 0.05
@@ -171,11 +171,7 @@ class ZenohEndpoint:
             while now_ns() - sent < RESEND_S * 1e9:
                 sample = self.ack_sub.try_recv()
                 if sample is not None:
-                    ack = wire.HelloAck.from_buffer_copy(sample.payload.to_bytes())
-                    if ack.accepted == 0:
-                        raise PlantError(wire.END_FAILED,
-                                         f"the controller refused the run: {ack.reason_str()}")
-                    return ack
+                    return accepted(wire.HelloAck.from_buffer_copy(sample.payload.to_bytes()))
                 if stopped():
                     raise PlantError(wire.END_INTERRUPTED, "interrupted during the handshake")
                 time.sleep(0.001)
