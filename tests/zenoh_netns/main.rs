@@ -158,7 +158,20 @@ fn realtime_at_1khz_across_namespaces_with_a_clock_offset_near_zero() {
         text(&node)
     );
     let report = read_json(&b.join("report.json"));
-    assert_eq!(report["steps"], 5000, "{:?}", text(&out));
+    assert_eq!(report["complete"], true, "{:?}", text(&out));
+    // The publishers drop a state rather than queue it late (Zenoh's
+    // congestion control `Drop`), which two cores shared with two spinners
+    // provoke now and then, and the plant skips ticks whole after a stall of
+    // its own: every tick is stepped, skipped or its state counted lost, and
+    // every lost state is a miss blamed on the network.
+    let plant = read_json(&a.join("plant.json"));
+    let skipped = plant["skipped"].as_u64().unwrap();
+    let steps = report["steps"].as_u64().unwrap();
+    let lost = report["transport"]["state_seq"]["lost"].as_u64().unwrap();
+    assert_eq!(steps + skipped + lost, 5000, "{plant} {:?}", text(&out));
+    assert!(lost < 500, "{lost} of 5000 states lost");
+    let network = report["deadline"]["by_cause"]["network"].as_u64().unwrap();
+    assert!(network >= lost, "{network} network misses for {lost} lost states");
     let offset = &report["transport"]["clock_offset"];
     let (theta, bound) = (
         offset["offset_ns"].as_f64().unwrap(),

@@ -42,6 +42,31 @@ pub struct TransportCounts {
     pub clock_offset: Option<super::ClockOffsetSummary>,
 }
 
+impl TransportCounts {
+    /// One line on the messages of both directions, when there is anything
+    /// to say: always over Zenoh, else only if a message was lost, repeated
+    /// or out of date.
+    pub fn summary_line(&self) -> Option<String> {
+        let states = self.state_seq?;
+        let controls = self.control_seq.unwrap_or_default();
+        let lost_controls = self.controls_lost.unwrap_or(controls.lost);
+        let irregular = states.lost + states.duplicates + states.stale;
+        let irregular = irregular + lost_controls + controls.duplicates + controls.stale;
+        let zenoh = self.kind.as_deref() == Some("zenoh");
+        (zenoh || irregular > 0).then(|| {
+            format!(
+                "messages ({}): states received {}, lost {}, repeated {}, out of date {}; controls lost {}",
+                self.kind.as_deref().unwrap_or("iceoryx2"),
+                states.received,
+                states.lost,
+                states.duplicates,
+                states.stale,
+                lost_controls
+            )
+        })
+    }
+}
+
 /// How the plant's part of the run ended, as `report.json` says it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -321,6 +346,9 @@ impl RunReport {
                     if w.host_stall { ", host stall" } else { "" }
                 );
             }
+        }
+        if let Some(line) = self.transport.summary_line() {
+            let _ = writeln!(s, "  {line}");
         }
         if let Some(r) = &self.recording {
             let _ = writeln!(
