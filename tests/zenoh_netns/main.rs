@@ -171,7 +171,10 @@ fn realtime_at_1khz_across_namespaces_with_a_clock_offset_near_zero() {
     assert_eq!(steps + skipped + lost, 5000, "{plant} {:?}", text(&out));
     assert!(lost < 500, "{lost} of 5000 states lost");
     let network = report["deadline"]["by_cause"]["network"].as_u64().unwrap();
-    assert!(network >= lost, "{network} network misses for {lost} lost states");
+    assert!(
+        network >= lost,
+        "{network} network misses for {lost} lost states"
+    );
     let offset = &report["transport"]["clock_offset"];
     let (theta, bound) = (
         offset["offset_ns"].as_f64().unwrap(),
@@ -214,13 +217,21 @@ fn a_pulled_cable_is_detected_and_the_report_kept() {
     let node = wait_bounded(node, LIMIT);
     eprintln!("the run ended {ended_after:?} after the cable was pulled");
     assert!(!out.status.success(), "{:?}", text(&out));
+    // Nothing on the wire tells a pulled cable from a plant that is late:
+    // Zenoh's lease (run.zenoh.lease_ms, 1 s) ends the peer's liveliness, the
+    // controller looks every peer timeout (200 ms), then closes within 250 ms.
     assert!(
-        ended_after < Duration::from_secs(10),
+        ended_after < Duration::from_millis(2_400),
         "took {ended_after:?}"
     );
     let report = read_json(&b.join("report.json"));
     assert_eq!(report["complete"], false);
     let steps = report["steps"].as_u64().unwrap();
     assert!(steps > 1000 && steps < 30_000, "steps {steps}");
+    // Every tick due while the link was silent is a miss of the network.
+    let d = &report["deadline"];
+    let network = d["by_cause"]["network"].as_u64().unwrap();
+    assert!(network >= 1_000, "{d}");
+    assert!(d["max_streak"].as_u64().unwrap() >= 1_000, "{d}");
     assert!(!node.status.success(), "plant-node: {:?}", text(&node));
 }

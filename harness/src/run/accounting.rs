@@ -133,6 +133,16 @@ impl TickAccounts {
         round_trip
     }
 
+    /// The ticks due during `silent_ns` of silence after the last state
+    /// seen, up to the run's `steps`, missed on the network (see
+    /// [`MissCause::Network`]); the pending tick stays unsettled, since its
+    /// fate never came back.
+    pub fn silent(&mut self, silent_ns: u64, period_ns: u64, steps: u64) {
+        let first = self.pending.map_or(0, |p| p.tick + 1);
+        let due = (silent_ns / period_ns.max(1)).min(steps.saturating_sub(first));
+        self.monitor.unseen(first, due, MissCause::Network, 0);
+    }
+
     /// The unseen ticks are states lost in the ring (the seq jumped) and
     /// ticks the plant skipped (the tick jumped further). Lost states: the
     /// controller was away, its pauses tell. Skipped ticks:
@@ -253,6 +263,26 @@ mod tests {
         assert_eq!(
             s.unexplained, 3,
             "ticks 1 and 2 missed and tick 10 skipped with no pause in sight: {s:?}"
+        );
+    }
+
+    #[test]
+    fn a_silent_plant_across_a_network_misses_every_tick_due_until_the_run_gave_up() {
+        let mut a = TickAccounts::new(DeadlineMonitor::new(MS, 50_000)).over_network(true);
+        seen(&mut a, 7, 0);
+        // 1.2 s of silence at 1 kHz after tick 7, in a run of 100 ticks.
+        a.silent(1_200 * MS, MS, 100);
+        let s = a.summary(0);
+        assert_eq!(s.misses, 92, "ticks 8..=99, the rest of the run: {s:?}");
+        assert_eq!(s.by_cause[MissCause::Network], 92);
+        assert_eq!(s.explained_by_host_stall, 0, "silence is no stall: {s:?}");
+        let mut b = TickAccounts::new(DeadlineMonitor::new(MS, 50_000)).over_network(true);
+        seen(&mut b, 7, 0);
+        b.silent(2_500_000, MS, 10_000);
+        assert_eq!(
+            b.summary(0).misses,
+            2,
+            "2.5 periods of silence: ticks 8 and 9"
         );
     }
 }

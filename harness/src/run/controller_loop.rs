@@ -226,10 +226,11 @@ impl ControllerLoop {
         let mut x_ref = [0.0; MAX_STATE];
         loop {
             let step_end = (self.previous.end_ns, self.previous.end_cpu_ns);
-            let Some(mut r) = self
-                .receiver
-                .receive(endpoint, step_end, self.steps, stop)?
-            else {
+            let received = self.receiver.receive(endpoint, step_end, self.steps, stop);
+            if let Err(e) = &received {
+                self.account_silence(e);
+            }
+            let Some(mut r) = received? else {
                 return Ok(Ending::Interrupted);
             };
             self.controls_lost = r.msg.controls_lost;
@@ -316,6 +317,26 @@ impl ControllerLoop {
         }
     }
 
+    /// A plant across a network may still be ticking when its messages
+    /// stop (a pulled cable): the ticks due while it was silent, until the
+    /// run gave up on it, are the network's misses, and every miss so far
+    /// goes to the recording. On one host a silent plant stopped ticking.
+    fn account_silence(&mut self, error: &LoopError) {
+        if let (
+            false,
+            LoopError::PeerGone { silent_ms, .. } | LoopError::PeerHung { silent_ms, .. },
+        ) = (self.one_clock, error)
+        {
+            let silent_ns = (silent_ms * 1e6) as u64;
+            self.accounts
+                .silent(silent_ns, self.timing.period.0, self.timing.steps);
+        }
+        if let Some(stream) = self.stream.as_mut() {
+            stream.misses(&mut self.accounts, usize::MAX);
+            stream.settled(self.accounts.misses());
+        }
+    }
+
     /// How long the controller did not run since it received the previous
     /// state, as evidence for the states lost in the ring meanwhile: only
     /// when that pause outlasted the previous step's own CPU time and that
@@ -367,12 +388,12 @@ impl ControllerLoop {
             probe: 0,
             signals: 0,
         };
-        let t7 = crate::clock::now_ns();
+        let t7 = mannhil_sdk::clock::now_ns();
         if let Some(rec) = self.signals.as_mut() {
             let n = x_ref.len();
             rec.record(r.hdr.tick, r.msg.t, &self.controller, &r.msg.x[..n], x_ref);
         }
-        let t8 = crate::clock::now_ns();
+        let t8 = mannhil_sdk::clock::now_ns();
         timing.probe = sat32(t7.saturating_sub(times.end_ns));
         timing.signals = sat32(t8 - t7);
         if let Some(stream) = self.stream.as_mut() {

@@ -187,6 +187,31 @@ impl<Out: Plain + Default, In: Plain> ZLink<Out, In> {
     }
 }
 
+/// How long closing the session may take. Closing towards a healthy peer
+/// takes milliseconds; towards one behind a pulled cable Zenoh would wait
+/// on its connectors for seconds, with nothing left to tell the peer.
+const CLOSE_TIMEOUT: Duration = Duration::from_millis(250);
+
+impl<Out: Plain, In: Plain> Drop for ZLink<Out, In> {
+    /// Closes the session first, on a thread of its own and waiting at most
+    /// [`CLOSE_TIMEOUT`] for it (Zenoh's own close timeout is not public),
+    /// so that neither the close nor the undeclarations of the fields after
+    /// it wait on a dead link.
+    fn drop(&mut self) {
+        let session = self._session.clone();
+        let (closed, done) = std::sync::mpsc::channel();
+        let closing = std::thread::Builder::new()
+            .name("zenoh-close".into())
+            .spawn(move || {
+                let _ = session.close().wait();
+                let _ = closed.send(());
+            });
+        if closing.is_ok() {
+            let _ = done.recv_timeout(CLOSE_TIMEOUT);
+        }
+    }
+}
+
 /// A header and an `In` from one payload: the version first (so an older
 /// peer is told as such), then the exact length of the message.
 pub(crate) fn decode_step<In: Plain>(
