@@ -174,7 +174,7 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
         "mann N=4 n_s=1 @1k poll",
         "floor zenoh_run_path paced 1000 Hz",
         "zenoh mann N=4 n_s=1 @1k poll",
-        "rt/(floor+c)",
+        "legs/floor",
     ] {
         assert!(stdout.contains(row), "{row:?} missing from:\n{stdout}");
     }

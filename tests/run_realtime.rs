@@ -137,6 +137,7 @@ fn a_realtime_run_at_1khz_writes_a_complete_report_with_each_process_on_its_core
         "nn_grad",
         "step_total",
         "round_trip",
+        "transport_legs",
     ] {
         let r = &report["latency_ns"][row];
         for key in ["count", "mean", "p50", "p90", "p99", "p999", "p9999", "max"] {
@@ -148,6 +149,16 @@ fn a_realtime_run_at_1khz_writes_a_complete_report_with_each_process_on_its_core
         assert!(r["p50"].as_u64().unwrap() <= r["max"].as_u64().unwrap());
     }
     assert_eq!(report["latency_ns"]["compute"]["count"], steps);
+    // Each tick's legs are its round trip less a turnaround: never longer,
+    // tick by tick, so no percentile of them is either.
+    let (legs, rt) = (
+        &report["latency_ns"]["transport_legs"],
+        &report["latency_ns"]["round_trip"],
+    );
+    assert_eq!(legs["count"], rt["count"], "{report}");
+    for q in ["p50", "p99", "max"] {
+        assert!(legs[q].as_u64() <= rt[q].as_u64(), "{q}: {legs} vs {rt}");
+    }
     let d = &report["deadline"];
     let misses = d["misses"].as_u64().unwrap();
     let by_cause: u64 = d["by_cause"]

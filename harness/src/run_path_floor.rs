@@ -4,12 +4,14 @@
 //! sleeps until `spin` before each tick and spins to it, the controller side
 //! sleeps until `spin` before the next tick it expects and then polls), the
 //! same cores, with no plant step and no controller compute between them.
-//! A run's round trip is this (both one-way legs) plus its compute; the
-//! bench divides by the sum. Over Zenoh ([`FloorTransport::ZenohLoopback`])
+//! It measures both one-way legs of each round trip (less the echo's
+//! turnaround), the span a run records as its `transport_legs` row; the
+//! bench divides the one by the other. Over Zenoh ([`FloorTransport::ZenohLoopback`])
 //! the two sides are Zenoh sessions on loopback TCP and wait as a run over
 //! Zenoh does: blocking on Zenoh's channel. Both sides first exchange a hello
 //! and its acknowledgement, as a run does, so that no step goes out before
-//! the other side subscribed.
+//! the other side subscribed. Between two hosts ([`FloorTransport::ZenohPeer`])
+//! the echo is `mannhil floor-echo` on the other host ([`serve_floor_echo`]).
 
 use std::sync::{Arc, Barrier};
 use std::thread;
@@ -24,27 +26,43 @@ use crate::transport::zenoh::ZenohSettings;
 use crate::transport::{ControllerEndpoint, PlantEndpoint, RunId, Transport, WaitMode};
 
 /// The path the floor runs on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum FloorTransport {
     /// iceoryx2 shared memory, as runs on one host.
     Iceoryx2,
     /// Zenoh over TCP on 127.0.0.1 (a free port), as `run.transport = "zenoh"`.
     ZenohLoopback,
+    /// Zenoh to a `mannhil floor-echo` listening at this endpoint (another
+    /// host, or a network namespace): the network's floor.
+    ZenohPeer(String),
 }
 
+/// The key space a floor echo answers on ([`serve_floor_echo`]); one bench
+/// at a time per echo.
+pub const FLOOR_ECHO_RUN_ID: RunId = RunId(0x00f1_00e0_c0de_0001);
+
 impl FloorTransport {
-    /// `iceoryx2` or `zenoh`.
-    pub fn name(self) -> &'static str {
+    /// `iceoryx2`, `zenoh` or `zenoh_peer`.
+    pub fn name(&self) -> &'static str {
         match self {
             FloorTransport::Iceoryx2 => "iceoryx2",
             FloorTransport::ZenohLoopback => "zenoh",
+            FloorTransport::ZenohPeer(_) => "zenoh_peer",
         }
     }
 
-    /// The controller's and the plant's transport.
-    fn sides(self) -> Result<(Transport, Transport), FloorError> {
+    /// The controller's transport (none: the echo runs elsewhere) and the
+    /// plant's.
+    fn sides(&self) -> Result<(Option<Transport>, Transport), FloorError> {
         match self {
-            FloorTransport::Iceoryx2 => Ok((Transport::Iceoryx2, Transport::Iceoryx2)),
+            FloorTransport::Iceoryx2 => Ok((Some(Transport::Iceoryx2), Transport::Iceoryx2)),
+            FloorTransport::ZenohPeer(endpoint) => {
+                let connect = ZenohSettings {
+                    connect: vec![endpoint.clone()],
+                    ..ZenohSettings::default()
+                };
+                Ok((None, Transport::Zenoh(connect)))
+            }
             FloorTransport::ZenohLoopback => {
                 let port = std::net::TcpListener::bind("127.0.0.1:0")?
                     .local_addr()?
@@ -58,7 +76,7 @@ impl FloorTransport {
                     connect: endpoint,
                     ..ZenohSettings::default()
                 };
-                Ok((Transport::Zenoh(listen), Transport::Zenoh(connect)))
+                Ok((Some(Transport::Zenoh(listen)), Transport::Zenoh(connect)))
             }
         }
     }
@@ -77,29 +95,32 @@ fn setup(what: &str) -> impl FnOnce(anyhow::Error) -> FloorError + '_ {
 
 /// The transport's share of a run's round trip, ns: from the state's
 /// publication to the control's receipt on the plant side, less the echo's
-/// turnaround timed as a run times its compute (state received → control
-/// published), since a run's ratio adds its compute to this floor. One every
+/// turnaround (state received → control published), as a run's
+/// `transport_legs` row is its round trip less its turnaround. One every
 /// `cfg.period_ns` (which must be > 0), the waits sleeping until `spin_ns`
 /// before each tick, over `transport`.
 pub fn run_path_ping_pong(
     cfg: &FloorConfig,
     spin_ns: u64,
-    transport: FloorTransport,
+    transport: &FloorTransport,
 ) -> Result<Histogram<u64>, FloorError> {
-    let run_id = RunId::generate();
-    let ready = Arc::new(Barrier::new(2));
-    let (period, spin) = (cfg.period_ns.max(1), spin_ns);
     let (controller_side, plant_side) = transport.sides()?;
-    let echo = {
-        let (ready, cfg) = (ready.clone(), *cfg);
+    let run_id = match controller_side {
+        Some(_) => RunId::generate(),
+        None => FLOOR_ECHO_RUN_ID,
+    };
+    let ready = Arc::new(Barrier::new(1 + usize::from(controller_side.is_some())));
+    let (period, spin) = (cfg.period_ns.max(1), spin_ns);
+    let echo = controller_side.map(|side| {
+        let (ready, cfg, name) = (ready.clone(), *cfg, transport.name());
         thread::spawn(move || {
             let pinned = pin_to_core(cfg.core_b);
             let endpoint = ControllerEndpoint::builder(run_id)
-                .transport(controller_side)
+                .transport(side)
                 .open_or_create();
             ready.wait();
             pinned?;
-            let what = format!("the {} controller endpoint", transport.name());
+            let what = format!("the {name} controller endpoint");
             let mut endpoint = endpoint.map_err(|e| setup(&what)(e.into()))?;
             match endpoint.wait_hello(HANDSHAKE) {
                 Ok(Some(_)) => {}
@@ -109,9 +130,9 @@ pub fn run_path_ping_pong(
             endpoint
                 .send_hello_ack(&HelloAck::default())
                 .map_err(|e| setup("hello ack")(e.into()))?;
-            echo_states(&mut endpoint, period, spin)
+            echo_states(&mut endpoint, Some((period, spin)))
         })
-    };
+    });
     let pinned = pin_to_core(cfg.core_a);
     let endpoint = PlantEndpoint::builder(run_id)
         .transport(plant_side)
@@ -134,8 +155,47 @@ pub fn run_path_ping_pong(
         end.map_err(|e| setup("END")(e.into()))?;
         Ok(hist)
     });
-    echo.join().map_err(|_| FloorError::EchoPanicked)??;
+    if let Some(echo) = echo {
+        echo.join().map_err(|_| FloorError::EchoPanicked)??;
+    }
     measured
+}
+
+/// `mannhil floor-echo`: answers the floor pings of benches on other hosts
+/// ([`FloorTransport::ZenohPeer`]) over Zenoh, listening at `listen`, one
+/// bench at a time, until `stop` or `rounds` measurements; returns how many
+/// it answered. It does not pace itself (its clock is not the bench's): it
+/// blocks on Zenoh's channel, as a run over Zenoh does.
+pub fn serve_floor_echo(
+    listen: &str,
+    rounds: Option<u64>,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<u64, FloorError> {
+    let settings = ZenohSettings {
+        listen: vec![listen.to_owned()],
+        ..ZenohSettings::default()
+    };
+    let mut endpoint = ControllerEndpoint::builder(FLOOR_ECHO_RUN_ID)
+        .transport(Transport::Zenoh(settings))
+        .open_or_create()
+        .map_err(|e| setup("the floor echo's endpoint")(e.into()))?;
+    let mut answered = 0;
+    while rounds.is_none_or(|r| answered < r) && !stop.load(std::sync::atomic::Ordering::Relaxed) {
+        match endpoint.wait_hello(std::time::Duration::from_millis(200)) {
+            Ok(Some(_)) => {}
+            Ok(None) => continue,
+            Err(e) => return Err(setup("hello")(e.into())),
+        }
+        endpoint
+            .send_hello_ack(&HelloAck::default())
+            .map_err(|e| setup("hello ack")(e.into()))?;
+        echo_states(&mut endpoint, None)?;
+        // The bench sent its hello again until it saw the ack: drop the
+        // repeats, long delivered by its END, before waiting for the next.
+        while let Ok(Some(_)) = endpoint.wait_hello(std::time::Duration::ZERO) {}
+        answered += 1;
+    }
+    Ok(answered)
 }
 
 /// The plant side: publishes a state per tick and waits for its control.
@@ -184,16 +244,18 @@ fn ping(
     Ok(hist)
 }
 
-/// The controller side: answers every state at once, until the END.
+/// The controller side: answers every state at once, until the END; with
+/// `pacing` (period, spin, on the plant's clock, which is this one) it sleeps
+/// until `spin` before the next tick first, as a run's controller does.
 fn echo_states(
     endpoint: &mut ControllerEndpoint,
-    period: u64,
-    spin: u64,
+    pacing: Option<(u64, u64)>,
 ) -> Result<(), FloorError> {
+    let period = pacing.map_or(0, |(period, _)| period);
     let mut next_tick: Option<u64> = None;
     let mut last_heard = now_ns();
     loop {
-        if let Some(t) = next_tick {
+        if let (Some(t), Some((_, spin))) = (next_tick, pacing) {
             let wake = t.saturating_sub(spin);
             if now_ns() < wake {
                 sleep_until_then_spin(wake, 0);
@@ -244,7 +306,7 @@ mod tests {
             ..FloorConfig::default()
         };
         for transport in [FloorTransport::Iceoryx2, FloorTransport::ZenohLoopback] {
-            let hist = run_path_ping_pong(&cfg, cfg.period_ns, transport).unwrap();
+            let hist = run_path_ping_pong(&cfg, cfg.period_ns, &transport).unwrap();
             assert_eq!(hist.len(), cfg.iterations as u64, "one round trip per tick");
             println!(
                 "run-path floor over {} at 1 kHz, both one-way legs ns: p50 {} p99 {} p99.9 {} max {}",

@@ -4,8 +4,9 @@
 //! `mannhil run --plant remote` on host B. No traffic leaves the machine.
 //! Real-time cases share the `rt` lock with the other pinned runs. The
 //! impaired paths (a delaying or lossy relay between the hosts) are in
-//! `impaired.rs`, TLS in `tls.rs`.
+//! `impaired.rs`, TLS in `tls.rs`, the bench's network floor in `floor.rs`.
 
+mod floor;
 mod impaired;
 mod tls;
 

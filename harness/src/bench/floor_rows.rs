@@ -58,6 +58,10 @@ pub struct FloorPair {
     /// floor of the Zenoh rows' ratios.
     #[serde(default)]
     pub zenoh: Option<FloorRow>,
+    /// The same path over Zenoh to a `mannhil floor-echo` on another host
+    /// (`mannhil bench --floor-peer`): the network's floor.
+    #[serde(default)]
+    pub zenoh_peer: Option<FloorRow>,
 }
 
 impl FloorPair {
@@ -68,6 +72,14 @@ impl FloorPair {
             _ => &self.paced,
         }
     }
+
+    /// Every floor measured, in table order.
+    pub fn rows(&self) -> impl Iterator<Item = &FloorRow> {
+        [Some(&self.iceoryx2), Some(&self.udp), Some(&self.paced)]
+            .into_iter()
+            .chain([self.zenoh.as_ref(), self.zenoh_peer.as_ref()])
+            .flatten()
+    }
 }
 
 /// How long the paced floor runs at most, s.
@@ -76,12 +88,14 @@ pub const PACED_FLOOR_MAX_S: f64 = 5.0;
 /// Measures the floors between `cores`: iceoryx2 and UDP with `iterations`
 /// round trips back to back, and the runs' path paced at `rate_hz`, spinning
 /// `spin_ns` before each tick, for `paced_s` seconds (at most
-/// [`PACED_FLOOR_MAX_S`]); with `zenoh`, that path over Zenoh too.
+/// [`PACED_FLOOR_MAX_S`]); with `zenoh`, that path over Zenoh too; with
+/// `peer`, over Zenoh to the `mannhil floor-echo` there.
 pub fn measure_floor(
     iterations: usize,
     cores: (usize, usize),
     (rate_hz, spin_ns): (f64, u64),
     (paced_s, zenoh): (f64, bool),
+    peer: Option<&str>,
     started: Instant,
 ) -> Result<FloorPair, FloorError> {
     let back_to_back = FloorConfig {
@@ -108,9 +122,12 @@ pub fn measure_floor(
     };
     let iox = iceoryx2_ping_pong(&back_to_back)?;
     let udp = udp_ping_pong(&back_to_back)?;
-    let run_path = run_path_ping_pong(&paced, spin_ns, FloorTransport::Iceoryx2)?;
+    let run_path = run_path_ping_pong(&paced, spin_ns, &FloorTransport::Iceoryx2)?;
     let zenoh = zenoh
-        .then(|| run_path_ping_pong(&paced, spin_ns, FloorTransport::ZenohLoopback))
+        .then(|| run_path_ping_pong(&paced, spin_ns, &FloorTransport::ZenohLoopback))
+        .transpose()?;
+    let zenoh_peer = peer
+        .map(|p| run_path_ping_pong(&paced, spin_ns, &FloorTransport::ZenohPeer(p.into())))
         .transpose()?;
     Ok(FloorPair {
         measured_at_s,
@@ -118,6 +135,7 @@ pub fn measure_floor(
         udp: row("udp", &back_to_back, &udp),
         paced: row("run_path", &paced, &run_path),
         zenoh: zenoh.map(|h| row("zenoh_run_path", &paced, &h)),
+        zenoh_peer: zenoh_peer.map(|h| row("zenoh_peer_run_path", &paced, &h)),
         spin_ns,
     })
 }

@@ -180,9 +180,11 @@ pub struct SweepRow {
     pub unexplained: u64,
     /// Seconds between this run's start and its floor's measurement.
     pub floor_age_s: f64,
-    /// `round_trip.p50 / (paced floor p50 + compute.p50)`.
+    /// `transport_legs.p50 / paced floor p50`: the run's two one-way legs
+    /// (its round trip less its turnaround, tick by tick) over the same legs
+    /// of its path with nothing computed.
     pub overhead_p50: f64,
-    /// `round_trip.p99 / (paced floor p99 + compute.p99)`.
+    /// `transport_legs.p99 / paced floor p99`.
     pub overhead_p99: f64,
 }
 
@@ -207,9 +209,12 @@ impl SweepRow {
         // A run that left no controller result has no rows: it shows as empty.
         let row = |r: Row| report.latency_ns.map_or(LatencySummary::EMPTY, |l| l[r]);
         let (round_trip, compute) = (row(Row::RoundTrip), row(Row::Compute));
+        let legs = row(Row::TransportLegs);
         let zenoh = planned.config.run.transport == crate::config::TransportKind::Zenoh;
         let f = &floor.for_transport(zenoh).round_trip;
-        let ratio = |rt: u64, fl: u64, c: u64| rt as f64 / (fl + c).max(1) as f64;
+        // Tick by tick, not percentiles added: the p50 of a sum is not the
+        // sum of the p50s.
+        let ratio = |legs: u64, fl: u64| legs as f64 / fl.max(1) as f64;
         let d = report.deadline.as_ref();
         SweepRow {
             scenario: planned.label(),
@@ -233,8 +238,8 @@ impl SweepRow {
             host_stall: d.map_or(0, |d| d.explained_by_host_stall),
             unexplained: d.map_or(0, |d| d.unexplained),
             floor_age_s,
-            overhead_p50: ratio(round_trip.p50, f.p50, compute.p50),
-            overhead_p99: ratio(round_trip.p99, f.p99, compute.p99),
+            overhead_p50: ratio(legs.p50, f.p50),
+            overhead_p99: ratio(legs.p99, f.p99),
             round_trip,
             compute,
         }
@@ -259,6 +264,9 @@ pub struct SweepPlan {
     pub runs: Vec<PlannedRun>,
     /// Round trips per floor measurement.
     pub floor_iterations: usize,
+    /// A `mannhil floor-echo` on another host to measure the network's floor
+    /// against (a Zenoh endpoint).
+    pub floor_peer: Option<String>,
     /// Where each run's directory goes.
     pub out: PathBuf,
 }
@@ -299,6 +307,7 @@ pub fn run_sweep(
                 (run.plant_core, run.controller_core),
                 (rate, spin),
                 (run.duration_s, zenoh),
+                plan.floor_peer.as_deref(),
                 started,
             )?;
             groups.push(FloorGroup {

@@ -130,13 +130,13 @@ fn run_line(s: &mut String, r: &SweepRow) {
     );
 }
 
-/// A run whose p50 round trip is below this fraction of (floor + compute)
-/// is flagged: the floor should bound every run from below.
+/// A run whose p50 transport legs are below this fraction of the floor's is
+/// flagged: the floor should bound every run from below.
 pub const FLOOR_RATIO_FLAG: f64 = 0.9;
 
 /// The table as text: values in ns, misses by cause (one column per
 /// [`MissCause`], labelled by [`short`]), and the overhead
-/// `rt / (paced run-path floor + compute)` at p50 and p99, flagged when the
+/// `transport_legs / paced run-path floor` at p50 and p99, flagged when the
 /// p50 falls below [`FLOOR_RATIO_FLAG`].
 pub fn format_table(groups: &[FloorGroup]) -> String {
     let mut s = String::new();
@@ -150,7 +150,7 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
         "plant step (ns)",
         "misses by cause",
         "",
-        "rt/(floor+c)",
+        "legs/floor",
         w = causes_width()
     );
     let _ = writeln!(
@@ -177,11 +177,8 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
         "p99"
     );
     for g in groups {
-        floor_line(&mut s, &g.floor.iceoryx2);
-        floor_line(&mut s, &g.floor.udp);
-        floor_line(&mut s, &g.floor.paced);
-        if let Some(z) = &g.floor.zenoh {
-            floor_line(&mut s, z);
+        for f in g.floor.rows() {
+            floor_line(&mut s, f);
         }
         for r in &g.rows {
             run_line(&mut s, r);
@@ -238,11 +235,8 @@ pub fn write_csv(groups: &[FloorGroup], path: &Path) -> Result<(), csv::Error> {
     let mut w = csv::Writer::from_path(path)?;
     w.write_record(CSV_HEADER)?;
     for g in groups {
-        w.write_record(floor_record(&g.floor.iceoryx2, g.rate_hz))?;
-        w.write_record(floor_record(&g.floor.udp, g.rate_hz))?;
-        w.write_record(floor_record(&g.floor.paced, g.rate_hz))?;
-        if let Some(z) = &g.floor.zenoh {
-            w.write_record(floor_record(z, g.rate_hz))?;
+        for f in g.floor.rows() {
+            w.write_record(floor_record(f, g.rate_hz))?;
         }
         for r in &g.rows {
             w.write_record(run_record(r))?;

@@ -84,6 +84,11 @@ pub struct BenchArgs {
     /// trip side by side, same floor).
     #[arg(long)]
     pub without_recording: bool,
+    /// Also measure the runs' path over Zenoh to a `mannhil floor-echo`
+    /// listening at this endpoint on another host: the network's floor, a
+    /// row beside the loopback floors, e.g. --floor-peer tcp/10.0.0.1:7450.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub floor_peer: Option<String>,
     /// Output directory: one run directory per point, the table, the plots.
     #[arg(long, default_value = "runs/bench")]
     pub out: PathBuf,
@@ -184,10 +189,22 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
             .with_context(|| format!("bench point {}", run.label()))
             .map_err(CliError::input)?;
     }
+    if let Some(peer) = &args.floor_peer {
+        let settings = crate::transport::zenoh::ZenohSettings {
+            connect: vec![peer.clone()],
+            ..Default::default()
+        };
+        if let Err((_, value, why)) = settings.check() {
+            return Err(CliError::input(anyhow::anyhow!(
+                "--floor-peer {value}: {why}"
+            )));
+        }
+    }
     let _claimed = create_out(&args.out)?;
     let plan = SweepPlan {
         runs,
         floor_iterations,
+        floor_peer: args.floor_peer.clone(),
         out: args.out.clone(),
     };
     println!(
@@ -209,7 +226,7 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
     })?;
     bar.finish_and_clear();
     println!(
-        "(ns; misses by cause: plant woke late, state late, compute overrun, control late, no control; the ratio is rt / (paced run-path floor + compute), flagged BELOW THE FLOOR under 0.9 at p50)"
+        "(ns; misses by cause as the columns say, docs/timing.md; the ratio is the runs' transport legs (round trip less turnaround, tick by tick) over the paced run-path floor's, flagged BELOW THE FLOOR under 0.9 at p50)"
     );
     print!("{}", format_table(&groups));
     write_sweep(args, &groups, duration_s, &host)?;
@@ -240,11 +257,12 @@ fn write_sweep(
             "plant_config": args.plant_config,
             "plant_cmd": args.plant_cmd,
             "zenoh": args.zenoh,
+            "floor_peer": args.floor_peer,
             "without_recording": args.without_recording,
             "duration_s": duration_s,
             "floor_payload_bytes": state_payload_bytes(),
             "floor_max_age_s": FLOOR_MAX_AGE_S,
-            "overhead": "round_trip / (the runs' path paced at the same rate and waiting as they wait, with nothing computed, + compute), at p50 and p99",
+            "overhead": "transport_legs (each tick's round trip less the controller's turnaround) / the same legs of the runs' path paced at the same rate and waiting as they wait, with nothing computed, at p50 and p99",
             "host": host,
             "groups": groups,
         }),

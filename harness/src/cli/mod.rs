@@ -6,6 +6,7 @@ mod check;
 mod child;
 mod conform;
 mod exit;
+mod floor_echo;
 mod fmu;
 mod input;
 mod outdir;
@@ -122,6 +123,16 @@ pub enum Command {
         after_help = "Examples:\n  # host A (10.0.0.1): the plant, listening\n  mannhil plant-node configs/ex1_mann_n4.toml --set run.transport=zenoh --run-id 2a --listen tcp/10.0.0.1:7447\n  # host B: the controller, connecting\n  mannhil run configs/ex1_mann_n4.toml --set run.transport=zenoh --set 'run.zenoh.connect=[\"tcp/10.0.0.1:7447\"]' --plant remote --run-id 2a"
     )]
     PlantNode(plant_node::PlantNodeArgs),
+    /// Answer the network-floor pings of `mannhil bench --floor-peer` from
+    /// another host, over Zenoh.
+    ///
+    /// Start it on the plant's host; the bench on the controller's host then
+    /// adds the floor row `zenoh_peer`: the runs' own path across the network
+    /// with nothing computed.
+    #[command(
+        after_help = "Examples:\n  # host A (10.0.0.1)\n  mannhil floor-echo --listen tcp/10.0.0.1:7450 --core 0\n  # host B\n  mannhil bench --rates 1k --zenoh --floor-peer tcp/10.0.0.1:7450"
+    )]
+    FloorEcho(floor_echo::FloorEchoArgs),
     /// The plant process of a run (started by `mannhil run`).
     #[command(hide = true)]
     Plant(child::ChildArgs),
@@ -143,6 +154,7 @@ pub fn main() -> ExitCode {
         Command::Report(args) => report::run(args),
         Command::Fmu(args) => fmu::run(args),
         Command::PlantNode(args) => plant_node::run(args),
+        Command::FloorEcho(args) => floor_echo::run(args),
         Command::Plant(args) => child::plant(args),
         Command::Controller(args) => child::controller(args),
     };

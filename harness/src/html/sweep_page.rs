@@ -94,7 +94,7 @@ fn group_html(g: &Value, base: &Path) -> String {
             "misses",
             "unexplained",
             "steps/s",
-            "rt/(floor+c) p50",
+            "legs/floor p50",
             "page",
         ],
         &body,

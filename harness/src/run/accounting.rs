@@ -8,6 +8,16 @@ use super::receiver::Received;
 use crate::transport::SeqClass;
 use crate::transport::wire::PREV_MISSED;
 
+/// A tick's round trip as the plant's next state tells it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RoundTrip {
+    /// Plant publishes `x_k` → the plant has received `u_k` (plant clock).
+    pub total_ns: u64,
+    /// The same less the controller's turnaround (controller clock): both
+    /// one-way legs, which no clock offset touches.
+    pub legs_ns: u64,
+}
+
 /// The deadline accounting of one run.
 pub struct TickAccounts {
     monitor: DeadlineMonitor,
@@ -93,7 +103,7 @@ impl TickAccounts {
     /// longest time the controller itself did not run since: its wait's pause
     /// or its previous step's wall time off the CPU. Returns the previous
     /// tick's round trip when it is known.
-    pub fn settle(&mut self, r: &Received, own_gap: u64) -> Option<u64> {
+    pub fn settle(&mut self, r: &Received, own_gap: u64) -> Option<RoundTrip> {
         let msg = &r.msg;
         self.late_discarded = msg.late_discarded;
         let mut delta = msg.misses.saturating_sub(self.plant_misses);
@@ -115,16 +125,19 @@ impl TickAccounts {
             } else {
                 self.monitor.on_time();
                 if between == 0 {
-                    round_trip = Some(
-                        msg.prev_control_receive_ns
-                            .saturating_sub(prev.state_published_ns),
-                    );
-                    self.offset.add(Exchange {
+                    let exchange = Exchange {
                         t0: prev.state_published_ns,
                         t1: prev.state_received_ns,
                         t2: prev.control_published_ns,
                         t3: msg.prev_control_receive_ns,
+                    };
+                    let total_ns = exchange.t3.saturating_sub(exchange.t0);
+                    let turnaround = exchange.t2.saturating_sub(exchange.t1);
+                    round_trip = Some(RoundTrip {
+                        total_ns,
+                        legs_ns: total_ns.saturating_sub(turnaround),
                     });
+                    self.offset.add(exchange);
                 }
             }
             first_unseen = prev.tick + 1;
@@ -201,7 +214,7 @@ mod tests {
         (tick, seq): (u64, u64),
         (misses, prev_status, plant_gap): (u64, u32, u64),
         own_gap: u64,
-    ) -> Option<u64> {
+    ) -> Option<RoundTrip> {
         let r = Received {
             hdr: StepHeader {
                 tick,
@@ -236,8 +249,12 @@ mod tests {
         let rt = settle(&mut a, &mut seq, (1, 1), (0, PREV_ON_TIME, 0), 0);
         assert_eq!(
             rt,
-            Some(3_000),
-            "tick 0's control arrived 3 µs after its state"
+            Some(RoundTrip {
+                total_ns: 3_000,
+                legs_ns: 2_000
+            }),
+            "tick 0's control arrived 3 µs after its state was published, 2 µs of it in transit \
+             (the controller took 1 µs from receiving the state to publishing the control)"
         );
         seen(&mut a, 1, 0);
         // Tick 1 missed; tick 2 next.

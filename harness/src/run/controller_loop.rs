@@ -14,7 +14,7 @@ use controller::{AdaptiveControl, Controller};
 
 use super::accounting::TickAccounts;
 use super::ends::{plant_end, send_end};
-use super::error::{LoopError, Peer};
+use super::error::LoopError;
 use super::latency::LatencySet;
 use super::monitor::{DeadlineMonitor, TickTimes};
 use super::offer::{InputClamp, PlantOffer};
@@ -22,19 +22,21 @@ use super::plant_view::PlantView;
 use super::receiver::{Received, StateReceiver};
 use super::recorder::{Progress, Recorder, StepObserver, StepRecord};
 use super::results::{ControllerResult, Ending, ProcessInfo};
-use super::setup::{Expected, check_hello, enter_child};
 use super::signals::SignalRecorder;
 use super::stepper::{StepTimes, timed_step};
 use super::tick_log::{TickTiming, sat32};
 use super::tick_stream::{MISS_BATCH, MISSES_PER_STEP, StepValues, TickStream};
 use super::timing::RunTiming;
 use crate::clock::{ClockCost, calibrate_clock_cost};
-use crate::config::{ScenarioConfig, TransportKind};
+use crate::config::ScenarioConfig;
 use crate::output::write_json;
 use crate::record::MetricsAccumulator;
 use crate::scenario::Scenario;
-use crate::transport::wire::{EndCode, FLAG_END, HelloAck, MAX_STATE};
+use crate::transport::wire::{EndCode, FLAG_END, MAX_STATE};
 use crate::transport::{ControllerEndpoint, RunId};
+
+mod start;
+use start::start;
 
 /// Runs the controller side of run `run_id`, writing `metrics.json`,
 /// `latency.hlog` and `signals.csv` into `out` and streaming every tick to the
@@ -67,83 +69,6 @@ pub fn run_controller(
     process.cpu_at_end = crate::realtime::current_cpu();
     result.process = process;
     result
-}
-
-/// Pins, opens the services and completes the handshake.
-fn start(
-    config: &ScenarioConfig,
-    run_id: RunId,
-    process: &mut ProcessInfo,
-) -> Result<(ControllerEndpoint, ControllerLoop), LoopError> {
-    let (timing, setup) = enter_child(config, config.run.controller_core, process)?;
-    let scenario = Scenario::build_for_controller(config).map_err(LoopError::setup)?;
-    let view = plant_view(config, &scenario);
-    let m = scenario.plant.model().m();
-    let transport = super::controller_transport(config);
-    let name: &'static str = transport.name();
-    let endpoint = ControllerEndpoint::builder(run_id)
-        .wait(setup.wait_mode)
-        .transport(transport)
-        .open_or_create()
-        .with_context(|| format!("opening the controller's {name} services"))
-        .map_err(LoopError::Setup)?;
-    let hello = endpoint
-        .wait_hello(timing.startup_timeout.duration())?
-        .ok_or_else(|| {
-            LoopError::setup(anyhow::anyhow!(
-                "no plant offered run {run_id} within {} ms (run.startup_timeout_s); \
-                 a plant built for an older protocol cannot open these services (docs/protocol.md)",
-                timing.startup_timeout.ms()
-            ))
-        })?;
-    let expected = Expected {
-        run_id,
-        n: view.plant_outputs() as u32,
-        m: m as u32,
-        timing,
-        plant_id: config.expected_plant_id(),
-    };
-    if let Err(mismatch) = check_hello(&hello, &expected) {
-        endpoint.send_hello_ack(&HelloAck::reject(&mismatch.to_string()))?;
-        return Err(LoopError::Protocol {
-            peer: Peer::Plant,
-            field: mismatch.field,
-            detail: format!("refused the plant: {mismatch}"),
-        });
-    }
-    endpoint.send_hello_ack(&expected.accept())?;
-    let signals = SignalRecorder::new(config, &scenario.controller).map_err(LoopError::Setup)?;
-    let mut stream = config
-        .run
-        .record
-        .then(|| TickStream::open(run_id, config.run.clock))
-        .transpose()
-        .map_err(LoopError::Setup)?;
-    if config.run.transport != TransportKind::Iceoryx2
-        && let Some(s) = stream.as_mut()
-    {
-        s.relay_offer(run_id, &hello).map_err(LoopError::Setup)?;
-    }
-    let mut run = ControllerLoop::new(timing, scenario, config.plant.output_index, signals);
-    run.receiver.expect(view.plant_outputs(), m, hello.n_extra);
-    run.offer = PlantOffer::of(&hello);
-    run.clamp = run.offer.clamp();
-    run.view = view;
-    run.stream = stream;
-    run.transport = name;
-    run.one_clock = config.run.transport == TransportKind::Iceoryx2;
-    run.accounts = run.accounts.over_network(!run.one_clock);
-    Ok((endpoint, run))
-}
-
-/// How the controller reads the plant's states under `config`.
-fn plant_view(config: &ScenarioConfig, scenario: &Scenario) -> PlantView {
-    let n = scenario.plant.model().n();
-    let e_i0 = config
-        .controller
-        .integrate_error
-        .then(|| config.plant.x0.as_ref().map_or(0.0, |x0| x0[0]));
-    PlantView::new(scenario.command.clone(), n, config.plant.output_index, e_i0)
 }
 
 /// The controller's loop state between two states.
@@ -244,10 +169,10 @@ impl ControllerLoop {
             }
             let own_gap = self.own_pause_since_last(&r);
             self.last_ns = r.received_ns;
-            if let Some(ns) = self.accounts.settle(&r, own_gap) {
-                self.recorder.on_round_trip(ns);
+            if let Some(round_trip) = self.accounts.settle(&r, own_gap) {
+                self.recorder.on_round_trip(round_trip);
                 if let Some(stream) = self.stream.as_mut() {
-                    stream.round_trip(r.hdr.tick.saturating_sub(1), ns);
+                    stream.round_trip(r.hdr.tick.saturating_sub(1), round_trip.total_ns);
                 }
             }
             if r.hdr.is_end() {

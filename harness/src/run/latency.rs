@@ -55,6 +55,11 @@ pub enum Row {
     StepTotal,
     /// Plant publishes `x_k` → the plant has received `u_k`.
     RoundTrip,
+    /// The round trip less the controller's turnaround (`u_k` published −
+    /// `x_k` received): both one-way legs of the tick, the delay of its NTP
+    /// exchange, exact across hosts too. The run-path floor measures the
+    /// same span with nothing computed.
+    TransportLegs,
     /// The plant's integration of one period, timed in the plant process:
     /// the built-in RK4, an FMU's set inputs + `doStep` + get state, or an
     /// external plant's own step as it reports it (`StateMsg::prev_step_ns`).

@@ -6,6 +6,7 @@
 use std::fmt::Write as _;
 use std::io::Write as _;
 
+use super::accounting::RoundTrip;
 use super::latency::{LatencySet, Row};
 use super::receiver::Received;
 use super::stepper::StepTimes;
@@ -32,7 +33,7 @@ pub trait StepObserver {
     /// A step was completed and its control published.
     fn on_step(&mut self, step: &StepRecord<'_>);
     /// The previous tick's round trip became known.
-    fn on_round_trip(&mut self, ns: u64);
+    fn on_round_trip(&mut self, round_trip: RoundTrip);
 }
 
 /// The recorder every run has: histograms and metrics.
@@ -74,8 +75,9 @@ impl StepObserver for Recorder {
                 .observe(msg.t, &msg.x[..n], step.x_ref, step.received.s, step.u_ad);
     }
 
-    fn on_round_trip(&mut self, ns: u64) {
-        self.latency.record(Row::RoundTrip, ns);
+    fn on_round_trip(&mut self, round_trip: RoundTrip) {
+        self.latency.record(Row::RoundTrip, round_trip.total_ns);
+        self.latency.record(Row::TransportLegs, round_trip.legs_ns);
     }
 }
 

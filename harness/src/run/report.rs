@@ -14,7 +14,7 @@ use crate::host::HostFingerprint;
 use crate::transport::SeqCounts;
 
 /// How the sub-µs parts are timed, stated in every report.
-pub const MEASUREMENT_NOTE: &str = "Every part of the step is bracketed by CLOCK_MONOTONIC reads (vDSO clock_gettime) in the controller process; each part's figure therefore includes one clock read (clock_read_ns gives its cost, measured at start-up), so parts below ~100 ns are upper bounds. Cross-process rows (state_one_way, round_trip, wake_jitter) compare CLOCK_MONOTONIC stamps taken in the two processes, which share one clock on one host. The criterion benchmarks (cargo bench -p controller) time the parts without clock reads.";
+pub const MEASUREMENT_NOTE: &str = "Every part of the step is bracketed by CLOCK_MONOTONIC reads (vDSO clock_gettime) in the controller process; each part's figure therefore includes one clock read (clock_read_ns gives its cost, measured at start-up), so parts below ~100 ns are upper bounds. Cross-process rows (state_one_way, round_trip, transport_legs, wake_jitter) compare CLOCK_MONOTONIC stamps taken in the two processes, which share one clock on one host. The criterion benchmarks (cargo bench -p controller) time the parts without clock reads.";
 
 /// The processes of a run.
 #[derive(Debug, Clone, Serialize)]

@@ -173,6 +173,7 @@ impl RunFiles {
         let path = self.out.join(segment_name(self.counts.segments));
         if let Some(done) = self.mcap.take() {
             done.finish()?;
+            return_freed_memory();
         }
         self.mcap = Some(McapOut::create(&path)?);
         self.counts.segments += 1;
@@ -188,6 +189,18 @@ impl RunFiles {
             .and_then(|()| self.flush_files())
             .and_then(|_| self.mcap.take().map_or(Ok(()), McapOut::finish));
         (self.counts, result)
+    }
+}
+
+/// Hands the heap a finished segment freed back to the kernel. glibc keeps
+/// freed memory mapped, and a finished writer's chunk index and compressor
+/// buffers leave holes the next writer does not fit exactly: without this,
+/// the parent's RSS rose by ~0.3 MB at every rotation of a 1-hour soak.
+fn return_freed_memory() {
+    // SAFETY: malloc_trim only releases free pages of the malloc heap.
+    #[cfg(target_env = "gnu")]
+    unsafe {
+        libc::malloc_trim(0);
     }
 }
 

@@ -1,0 +1,94 @@
+//! The controller process's start: pinning, the services, the handshake
+//! with the plant (refusing a mismatched one) and the loop it sets up.
+
+use anyhow::Context;
+
+use super::ControllerLoop;
+use crate::config::{ScenarioConfig, TransportKind};
+use crate::run::error::{LoopError, Peer};
+use crate::run::offer::PlantOffer;
+use crate::run::plant_view::PlantView;
+use crate::run::results::ProcessInfo;
+use crate::run::setup::{Expected, check_hello, enter_child};
+use crate::run::signals::SignalRecorder;
+use crate::run::tick_stream::TickStream;
+use crate::scenario::Scenario;
+use crate::transport::wire::HelloAck;
+use crate::transport::{ControllerEndpoint, RunId};
+
+/// Pins, opens the services and completes the handshake.
+pub(super) fn start(
+    config: &ScenarioConfig,
+    run_id: RunId,
+    process: &mut ProcessInfo,
+) -> Result<(ControllerEndpoint, ControllerLoop), LoopError> {
+    let (timing, setup) = enter_child(config, config.run.controller_core, process)?;
+    let scenario = Scenario::build_for_controller(config).map_err(LoopError::setup)?;
+    let view = plant_view(config, &scenario);
+    let m = scenario.plant.model().m();
+    let transport = crate::run::controller_transport(config);
+    let name: &'static str = transport.name();
+    let endpoint = ControllerEndpoint::builder(run_id)
+        .wait(setup.wait_mode)
+        .transport(transport)
+        .open_or_create()
+        .with_context(|| format!("opening the controller's {name} services"))
+        .map_err(LoopError::Setup)?;
+    let hello = endpoint
+        .wait_hello(timing.startup_timeout.duration())?
+        .ok_or_else(|| {
+            LoopError::setup(anyhow::anyhow!(
+                "no plant offered run {run_id} within {} ms (run.startup_timeout_s); \
+                 a plant built for an older protocol cannot open these services (docs/protocol.md)",
+                timing.startup_timeout.ms()
+            ))
+        })?;
+    let expected = Expected {
+        run_id,
+        n: view.plant_outputs() as u32,
+        m: m as u32,
+        timing,
+        plant_id: config.expected_plant_id(),
+    };
+    if let Err(mismatch) = check_hello(&hello, &expected) {
+        endpoint.send_hello_ack(&HelloAck::reject(&mismatch.to_string()))?;
+        return Err(LoopError::Protocol {
+            peer: Peer::Plant,
+            field: mismatch.field,
+            detail: format!("refused the plant: {mismatch}"),
+        });
+    }
+    endpoint.send_hello_ack(&expected.accept())?;
+    let signals = SignalRecorder::new(config, &scenario.controller).map_err(LoopError::Setup)?;
+    let mut stream = config
+        .run
+        .record
+        .then(|| TickStream::open(run_id, config.run.clock))
+        .transpose()
+        .map_err(LoopError::Setup)?;
+    if config.run.transport != TransportKind::Iceoryx2
+        && let Some(s) = stream.as_mut()
+    {
+        s.relay_offer(run_id, &hello).map_err(LoopError::Setup)?;
+    }
+    let mut run = ControllerLoop::new(timing, scenario, config.plant.output_index, signals);
+    run.receiver.expect(view.plant_outputs(), m, hello.n_extra);
+    run.offer = PlantOffer::of(&hello);
+    run.clamp = run.offer.clamp();
+    run.view = view;
+    run.stream = stream;
+    run.transport = name;
+    run.one_clock = config.run.transport == TransportKind::Iceoryx2;
+    run.accounts = run.accounts.over_network(!run.one_clock);
+    Ok((endpoint, run))
+}
+
+/// How the controller reads the plant's states under `config`.
+fn plant_view(config: &ScenarioConfig, scenario: &Scenario) -> PlantView {
+    let n = scenario.plant.model().n();
+    let e_i0 = config
+        .controller
+        .integrate_error
+        .then(|| config.plant.x0.as_ref().map_or(0.0, |x0| x0[0]));
+    PlantView::new(scenario.command.clone(), n, config.plant.output_index, e_i0)
+}
