@@ -198,7 +198,8 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
         assert!(row["overhead_p50"].as_f64().unwrap() > 0.0, "{row}");
         assert!(row["overhead_p99"].as_f64().unwrap() > 0.0, "{row}");
     }
-    assert_eq!(group["rows"][1]["plant"], "zenoh");
+    // A floor right before each run: the Zenoh run has its own group.
+    assert_eq!(json["groups"][1]["rows"][0]["plant"], "zenoh");
     let csv = std::fs::read_to_string(out.join("bench.csv")).unwrap();
     let kinds: Vec<&str> = csv
         .lines()
@@ -213,6 +214,10 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
             "floor_run_path_paced",
             "floor_zenoh_run_path_paced",
             "harness",
+            "floor_iceoryx2",
+            "floor_udp",
+            "floor_run_path_paced",
+            "floor_zenoh_run_path_paced",
             "harness"
         ],
         "{csv}"

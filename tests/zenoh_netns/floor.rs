@@ -1,6 +1,7 @@
 //! The network's own floor: `mannhil floor-echo` on host A answers the
 //! run-path pings of `mannhil bench --floor-peer` on host B across the veth
-//! pair, beside the loopback floors and runs the bench measures on B.
+//! pair, beside the loopback floors and runs the bench measures on B: a
+//! floor before each of its two runs, so the echo answers twice.
 
 use mannhil_e2e::netns::two_hosts_or_skip;
 use mannhil_e2e::{read_json, text, wait_bounded};
@@ -25,7 +26,7 @@ fn the_bench_measures_the_network_floor_against_an_echo_on_the_other_host() {
                 "--core",
                 "0",
                 "--rounds",
-                "1",
+                "2",
             ],
         )
         .spawn()

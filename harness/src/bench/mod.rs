@@ -4,8 +4,9 @@
 //! modes × controllers matrix ([`matrix`]) as a real `mannhil run`, each in
 //! its own directory, and measures the transport's floor ([`measure_floor`]:
 //! a bare iceoryx2 ping-pong of one state message between the same cores, and
-//! UDP loopback for contrast) before each rate group, so every row's overhead
-//! ratio divides by a floor measured minutes before at most. The scaling
+//! UDP loopback for contrast, and the runs' own path paced at their rate)
+//! right before each run, so every row's overhead ratio divides by a floor
+//! of the same moment. The scaling
 //! bench ([`run_scaling`]) times the controller step in process over `N` and
 //! `n_s` and fits its growth ([`fit_scaling`]). Either can be saved as a
 //! [`Baseline`] and compared with one later ([`compare`]).

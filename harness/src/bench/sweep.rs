@@ -1,6 +1,7 @@
 //! The sweep: every matrix point as a real run in its own directory, with
-//! the floor re-measured before each rate group (and whenever it is older
-//! than [`FLOOR_MAX_AGE_S`]), so every row's ratio uses a floor from minutes ago at most.
+//! the floor re-measured right before each run (whenever it is older than
+//! [`FLOOR_MAX_AGE_S`]), so every row's ratio uses a floor of the same
+//! moment: on a shared VM the floor's own p50 moves 2–3× within minutes.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -17,8 +18,12 @@ use crate::floor::FloorError;
 use crate::run::{LatencySummary, PerCause, Row, RunReport, RunTiming};
 use crate::run::{PlantChoice, RunRequest, run_in_dir};
 
-/// A floor older than this is measured again before the next run, s.
-pub const FLOOR_MAX_AGE_S: f64 = 120.0;
+/// A floor older than this is measured again before the next run, s: none
+/// is reused, since a floor from a minute before was measured in another
+/// moment of the host (`mannhil bench` 1 kHz, same invocation: the bare
+/// iceoryx2 p50 was 2.96 µs before the first group and 1.10 µs before the
+/// second).
+pub const FLOOR_MAX_AGE_S: f64 = 0.0;
 
 /// The MANN parts whose medians the table shows.
 pub const PARTS: [Row; 4] = [Row::MemRead, Row::Forward, Row::MemWrite, Row::NnGrad];

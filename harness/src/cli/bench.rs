@@ -208,7 +208,7 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
         out: args.out.clone(),
     };
     println!(
-        "mannhil bench  {} points × {duration_s} s from {}; floor: {} B iceoryx2 and UDP ping-pong, {floor_iterations} round trips back to back, and the runs' own path (their services, messages, pacing and waits, nothing computed) paced at the rate for up to 5 s (over Zenoh too with --zenoh), before each rate group",
+        "mannhil bench  {} points × {duration_s} s from {}; floor: {} B iceoryx2 and UDP ping-pong, {floor_iterations} round trips back to back, and the runs' own path (their services, messages, pacing and waits, nothing computed) paced at the rate for up to 5 s (over Zenoh too with --zenoh), right before each run",
         plan.runs.len(),
         args.config.display(),
         state_payload_bytes()
