@@ -131,11 +131,10 @@ impl TickAccounts {
                         t2: prev.control_published_ns,
                         t3: msg.prev_control_receive_ns,
                     };
-                    let total_ns = exchange.t3.saturating_sub(exchange.t0);
-                    let turnaround = exchange.t2.saturating_sub(exchange.t1);
+                    // The legs are the exchange's own NTP delay.
                     round_trip = Some(RoundTrip {
-                        total_ns,
-                        legs_ns: total_ns.saturating_sub(turnaround),
+                        total_ns: exchange.t3.saturating_sub(exchange.t0),
+                        legs_ns: exchange.delay_ns().max(0.0) as u64,
                     });
                     self.offset.add(exchange);
                 }
