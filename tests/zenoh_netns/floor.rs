@@ -1,7 +1,9 @@
-//! The network's own floor: `mannhil floor-echo` on host A answers the
-//! run-path pings of `mannhil bench --floor-peer` on host B across the veth
-//! pair, beside the loopback floors and runs the bench measures on B: a
-//! floor before each of its two runs, so the echo answers twice.
+//! The bench across the veth pair: on host A, `mannhil floor-echo` answers
+//! the run-path pings of `mannhil bench --floor-peer` and
+//! `mannhil plant-node --serve` runs the plant of its `--plant-peer` run;
+//! on host B the bench runs the same point over iceoryx2, over Zenoh on
+//! loopback and over Zenoh to A, side by side: a floor before each of the
+//! three runs, so the echo answers three times.
 
 use mannhil_e2e::netns::two_hosts_or_skip;
 use mannhil_e2e::{read_json, text, wait_bounded};
@@ -11,11 +13,34 @@ use super::LIMIT;
 
 #[test]
 #[file_serial(rt)]
-fn the_bench_measures_the_network_floor_against_an_echo_on_the_other_host() {
+fn the_bench_runs_and_floors_the_network_beside_loopback_against_a_node_on_the_other_host() {
     let Some(hosts) = two_hosts_or_skip(7) else {
         return;
     };
     let endpoint = format!("tcp/{}:7450", hosts.addr_a);
+    let plant_endpoint = format!("tcp/{}:7447", hosts.addr_a);
+    let dir = tempfile::tempdir().unwrap();
+    let node_out = dir.path().join("node");
+    let base = mannhil_e2e::config("ex1_mann_n4.toml");
+    let node = hosts
+        .mannhil(
+            &hosts.a,
+            &[
+                "plant-node",
+                base.to_str().unwrap(),
+                "--set",
+                "run.transport=zenoh",
+                "--serve",
+                "--runs",
+                "1",
+                "--listen",
+                &plant_endpoint,
+                "--out",
+                node_out.to_str().unwrap(),
+            ],
+        )
+        .spawn()
+        .expect("plant-node --serve starts");
     let echo = hosts
         .mannhil(
             &hosts.a,
@@ -26,12 +51,11 @@ fn the_bench_measures_the_network_floor_against_an_echo_on_the_other_host() {
                 "--core",
                 "0",
                 "--rounds",
-                "2",
+                "3",
             ],
         )
         .spawn()
         .expect("floor-echo starts");
-    let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("bench");
     let args = [
         "bench",
@@ -44,15 +68,20 @@ fn the_bench_measures_the_network_floor_against_an_echo_on_the_other_host() {
         "--zenoh",
         "--floor-peer",
         &endpoint,
+        "--plant-peer",
+        &plant_endpoint,
         "--no-report",
         "--out",
         out.to_str().unwrap(),
     ];
     let bench = wait_bounded(hosts.mannhil(&hosts.b, &args).spawn().unwrap(), LIMIT);
     let echo = wait_bounded(echo, LIMIT);
+    let node = wait_bounded(node, LIMIT);
     let (stdout, stderr) = text(&bench);
+    eprintln!("{stdout}");
     assert!(bench.status.success(), "bench: {stdout}\n{stderr}");
     assert!(echo.status.success(), "floor-echo: {:?}", text(&echo));
+    assert!(node.status.success(), "plant-node: {:?}", text(&node));
     assert!(
         stdout.contains("floor zenoh_peer_run_path paced 1000 Hz"),
         "{stdout}"
@@ -73,4 +102,34 @@ fn the_bench_measures_the_network_floor_against_an_echo_on_the_other_host() {
     assert_eq!(floor["zenoh_peer"]["iterations"], 2000, "{floor}");
     // A veth hop adds to loopback; both are Zenoh's blocking wake-ups mostly.
     assert!(p50(&floor["zenoh_peer"]) > p50(&floor["paced"]), "{floor}");
+    served_run_checks(&json, &node_out);
+}
+
+/// The `zenoh-peer` row ran against A's plant: complete, every tick there
+/// (the node's plant.json under the run's id), its legs slower than the
+/// shared-memory run's.
+fn served_run_checks(json: &serde_json::Value, node_out: &std::path::Path) {
+    let rows: Vec<&serde_json::Value> = json["groups"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|g| g["rows"].as_array().unwrap())
+        .collect();
+    let plants: Vec<&str> = rows.iter().map(|r| r["plant"].as_str().unwrap()).collect();
+    assert_eq!(plants, ["builtin", "zenoh", "zenoh-peer"], "{json}");
+    let peer = rows[2];
+    assert_eq!(peer["complete"], true, "{peer}");
+    let runs: Vec<_> = std::fs::read_dir(node_out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    assert_eq!(runs.len(), 1, "one served run: {runs:?}");
+    let plant = read_json(&runs[0].join("plant.json"));
+    assert_eq!(plant["ending"], "complete", "{plant}");
+    assert_eq!(plant["ticks"], 2000, "{plant}");
+    let steps = peer["steps"].as_u64().unwrap();
+    assert!(steps > 1800 && steps <= 2000, "{peer}");
+    let rt = |r: &serde_json::Value| r["round_trip"]["p50"].as_u64().unwrap();
+    assert!(rt(peer) > rt(rows[0]), "network {peer} vs shared memory {}", rows[0]);
 }

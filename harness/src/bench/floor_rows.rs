@@ -8,8 +8,9 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use crate::config::{ScenarioConfig, TransportKind};
 use crate::floor::{FloorConfig, FloorError, iceoryx2_ping_pong, udp_ping_pong};
-use crate::run::LatencySummary;
+use crate::run::{LatencySummary, PlantChoice};
 use crate::run_path_floor::{FloorTransport, run_path_ping_pong};
 use crate::transport::StateMsg;
 
@@ -65,12 +66,14 @@ pub struct FloorPair {
 }
 
 impl FloorPair {
-    /// The floor a run over `transport` divides by.
-    pub fn for_transport(&self, zenoh: bool) -> &FloorRow {
-        match (&self.zenoh, zenoh) {
-            (Some(z), true) => z,
-            _ => &self.paced,
-        }
+    /// The floor a run of `config` divides by: its path's (to a remote
+    /// plant, the network's when measured, else Zenoh's on loopback).
+    pub fn for_run(&self, config: &ScenarioConfig) -> &FloorRow {
+        let remote = PlantChoice::of(config) == PlantChoice::Remote;
+        let zenoh = config.run.transport == TransportKind::Zenoh;
+        let network = self.zenoh_peer.as_ref().filter(|_| remote);
+        let loopback = self.zenoh.as_ref().filter(|_| zenoh);
+        network.or(loopback).unwrap_or(&self.paced)
     }
 
     /// Every floor measured, in table order.

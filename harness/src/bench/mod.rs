@@ -16,6 +16,7 @@ mod fit;
 mod floor_rows;
 mod hlog;
 mod matrix;
+mod plant_peer;
 mod plot;
 mod scaling;
 mod sweep;

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::floor_rows::{FloorPair, measure_floor};
 use super::matrix::{BenchScenario, kind_name, wait_name};
+use super::plant_peer::ask_remote_plant;
 use crate::config::{ConfigError, ScenarioConfig};
 use crate::floor::FloorError;
 use crate::run::{LatencySummary, PerCause, Row, RunReport, RunTiming};
@@ -215,8 +216,7 @@ impl SweepRow {
         let row = |r: Row| report.latency_ns.map_or(LatencySummary::EMPTY, |l| l[r]);
         let (round_trip, compute) = (row(Row::RoundTrip), row(Row::Compute));
         let legs = row(Row::TransportLegs);
-        let zenoh = planned.config.run.transport == crate::config::TransportKind::Zenoh;
-        let f = &floor.for_transport(zenoh).round_trip;
+        let f = &floor.for_run(&planned.config).round_trip;
         // Tick by tick, not percentiles added: the p50 of a sum is not the
         // sum of the p50s.
         let ratio = |legs: u64, fl: u64| legs as f64 / fl.max(1) as f64;
@@ -326,6 +326,10 @@ pub fn run_sweep(
         let group = groups.last_mut().expect("a floor group was just ensured");
         let floor_age_s = started.elapsed().as_secs_f64() - group.floor.measured_at_s;
         let dir = plan.out.join(planned.slug());
+        let run_id = ask_remote_plant(&planned.config).map_err(|e| SweepError::Run {
+            scenario: label.clone(),
+            source: e.into(),
+        })?;
         let report = run_in_dir(&RunRequest {
             config_path: &planned.base,
             overrides: &planned.overrides,
@@ -333,7 +337,7 @@ pub fn run_sweep(
             out: &dir,
             plant: PlantChoice::of(&planned.config),
             stop: stop.clone(),
-            run_id: None,
+            run_id,
         })
         .map_err(|source| SweepError::Run {
             scenario: label,

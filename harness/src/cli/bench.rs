@@ -89,6 +89,13 @@ pub struct BenchArgs {
     /// row beside the loopback floors, e.g. --floor-peer tcp/10.0.0.1:7450.
     #[arg(long, value_name = "ENDPOINT")]
     pub floor_peer: Option<String>,
+    /// Also run every point over Zenoh against the built-in plant of a
+    /// `mannhil plant-node --serve` listening at this endpoint on another
+    /// host (rows `zenoh-peer`), each asking the node for its run first,
+    /// e.g. --plant-peer tcp/10.0.0.1:7447; with --floor-peer, their ratio
+    /// divides by the network's floor.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub plant_peer: Option<String>,
     /// Output directory: one run directory per point, the table, the plots.
     #[arg(long, default_value = "runs/bench")]
     pub out: PathBuf,
@@ -145,6 +152,18 @@ fn bench_plants(args: &BenchArgs) -> Vec<BenchPlant> {
             overrides: vec!["run.transport=zenoh".into()],
         });
     }
+    if let Some(peer) = &args.plant_peer {
+        plants.push(BenchPlant {
+            label: "zenoh-peer".into(),
+            base: args.config.clone(),
+            overrides: vec![
+                "run.transport=zenoh".into(),
+                "plant.remote=true".into(),
+                "run.zenoh.listen=[]".into(),
+                format!("run.zenoh.connect=[{}]", toml_string(peer)),
+            ],
+        });
+    }
     if let (Some(config), Some(cmd)) = (&args.plant_config, &args.plant_cmd) {
         plants.push(BenchPlant {
             label: crate::output::config_stem(config),
@@ -189,15 +208,14 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
             .with_context(|| format!("bench point {}", run.label()))
             .map_err(CliError::input)?;
     }
-    if let Some(peer) = &args.floor_peer {
+    for (flag, peer) in [("floor-peer", &args.floor_peer), ("plant-peer", &args.plant_peer)] {
+        let Some(peer) = peer else { continue };
         let settings = crate::transport::zenoh::ZenohSettings {
             connect: vec![peer.clone()],
             ..Default::default()
         };
         if let Err((_, value, why)) = settings.check() {
-            return Err(CliError::input(anyhow::anyhow!(
-                "--floor-peer {value}: {why}"
-            )));
+            return Err(CliError::input(anyhow::anyhow!("--{flag} {value}: {why}")));
         }
     }
     let _claimed = create_out(&args.out)?;
@@ -258,6 +276,7 @@ fn write_sweep(
             "plant_cmd": args.plant_cmd,
             "zenoh": args.zenoh,
             "floor_peer": args.floor_peer,
+            "plant_peer": args.plant_peer,
             "without_recording": args.without_recording,
             "duration_s": duration_s,
             "floor_payload_bytes": state_payload_bytes(),
@@ -418,4 +437,9 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
         )));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `text` as a TOML string literal (for a `--set` value).
+fn toml_string(text: &str) -> String {
+    toml::Value::String(text.to_owned()).to_string()
 }

@@ -12,6 +12,7 @@ mod input;
 mod outdir;
 mod paper;
 mod plant_node;
+mod plant_serve;
 mod report;
 mod run;
 mod simulate;
@@ -119,8 +120,11 @@ pub enum Command {
     ///
     /// The controller side is `mannhil run CONFIG --plant remote --run-id HEX`
     /// with `[run.zenoh]` endpoints that meet this node's. Writes plant.json.
+    /// With --serve it runs one plant after another for `mannhil bench
+    /// --plant-peer ENDPOINT`, each run asking for its id, rate, length and
+    /// wait.
     #[command(
-        after_help = "Examples:\n  # host A (10.0.0.1): the plant, listening\n  mannhil plant-node configs/ex1_mann_n4.toml --set run.transport=zenoh --run-id 2a --listen tcp/10.0.0.1:7447\n  # host B: the controller, connecting\n  mannhil run configs/ex1_mann_n4.toml --set run.transport=zenoh --set 'run.zenoh.connect=[\"tcp/10.0.0.1:7447\"]' --plant remote --run-id 2a"
+        after_help = "Examples:\n  # host A (10.0.0.1): the plant, listening\n  mannhil plant-node configs/ex1_mann_n4.toml --set run.transport=zenoh --run-id 2a --listen tcp/10.0.0.1:7447\n  # host B: the controller, connecting\n  mannhil run configs/ex1_mann_n4.toml --set run.transport=zenoh --set 'run.zenoh.connect=[\"tcp/10.0.0.1:7447\"]' --plant remote --run-id 2a\n  # host A, serving a bench on host B\n  mannhil plant-node configs/ex1_mann_n4.toml --set run.transport=zenoh --serve --listen tcp/10.0.0.1:7447\n  mannhil bench --rates 1k,5k --plant-peer tcp/10.0.0.1:7447"
     )]
     PlantNode(plant_node::PlantNodeArgs),
     /// Answer the network-floor pings of `mannhil bench --floor-peer` from

@@ -1,6 +1,7 @@
 //! `mannhil plant-node`: the built-in plant of a config on this host, for a
 //! controller on another one (`mannhil run … --plant remote --run-id …`),
-//! over Zenoh with this host's own endpoints.
+//! over Zenoh with this host's own endpoints; with `--serve`, one run after
+//! another as a bench on the other host asks for them ([`super::plant_serve`]).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -23,15 +24,24 @@ pub struct PlantNodeArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
     /// The run id (hex) the controller was started with (`mannhil run --run-id`).
-    #[arg(long, value_name = "HEX")]
-    pub run_id: RunId,
+    #[arg(long, value_name = "HEX", required_unless_present = "serve")]
+    pub run_id: Option<RunId>,
+    /// Serve run after run for `mannhil bench --plant-peer` on the other
+    /// host: each asks for its run id, rate, length and wait (nothing else
+    /// of this config), then runs; until Ctrl-C or --runs.
+    #[arg(long, conflicts_with = "run_id")]
+    pub serve: bool,
+    /// With --serve: end after this many runs.
+    #[arg(long, requires = "serve", value_parser = clap::value_parser!(u64).range(1..))]
+    pub runs: Option<u64>,
     /// Listen on this Zenoh endpoint for the controller, e.g. tcp/10.0.0.1:7447 (repeatable).
     #[arg(long, value_name = "ENDPOINT")]
     pub listen: Vec<String>,
     /// Connect to the controller's Zenoh endpoint, e.g. tcp/10.0.0.2:7447 (repeatable).
     #[arg(long, value_name = "ENDPOINT")]
     pub connect: Vec<String>,
-    /// Where plant.json goes [default: runs/plant-node-<run id>].
+    /// Where plant.json goes [default: runs/plant-node-<run id>; with
+    /// --serve, <run id>/plant.json under runs/plant-node-serve].
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
@@ -42,19 +52,22 @@ pub fn run(args: PlantNodeArgs) -> Result<ExitCode, CliError> {
         .map_err(CliError::input)?
         .resolved();
     let transport = node_transport(&config, &args).map_err(CliError::input)?;
+    let Some(run_id) = args.run_id else {
+        return super::plant_serve::serve(&args, transport);
+    };
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("runs").join(format!("plant-node-{}", args.run_id)));
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("plant-node-{run_id}")));
     let claimed = OutDir::claim(&out)?;
     let stop = crate::signals::stop_flag().map_err(CliError::harness)?;
     eprintln!(
         "mannhil plant-node  run {} over {} on core {}",
-        args.run_id,
+        run_id,
         transport.name(),
         config.run.plant_core
     );
-    let result = run_plant(&config, args.run_id, transport, stop);
+    let result = run_plant(&config, run_id, transport, stop);
     let path = claimed.path().join("plant.json");
     write_json(&path, &result).map_err(CliError::harness)?;
     eprintln!(

@@ -14,6 +14,7 @@
 
 mod handshake;
 pub(crate) mod link;
+pub mod serve;
 mod settings;
 
 pub(crate) use handshake::ZHandshake;

@@ -1,0 +1,139 @@
+//! `mannhil plant-node --serve`: the built-in plant, one run after another,
+//! for a bench on another host (`mannhil bench --plant-peer ENDPOINT`).
+//!
+//! Between runs the node keeps a desk on its endpoints
+//! ([`ServeDesk`]); a request names the next run's id, rate, length and
+//! wait, which the node applies over its own config and `--set`s (no other
+//! key crosses the network). It accepts, closes the desk, runs the plant on
+//! the same endpoints, writes `<out>/<run id>/plant.json` and opens the desk
+//! again.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use super::CliError;
+use super::outdir::OutDir;
+use super::plant_node::PlantNodeArgs;
+use crate::config::ScenarioConfig;
+use crate::output::write_json;
+use crate::run::run_plant;
+use crate::transport::zenoh::ZenohSettings;
+use crate::transport::zenoh::serve::{
+    PendingRun, SERVE_WAIT_EVENT, SERVE_WAIT_POLL, ServeDesk, ServeRequest, check_request,
+};
+use crate::transport::{RunId, Transport};
+
+/// How long the desk waits for the last run's session to free the endpoints.
+const REOPEN_WITHIN: Duration = Duration::from_secs(5);
+
+/// How often the desk looks at the stop flag while waiting for a request.
+const POLL: Duration = Duration::from_millis(200);
+
+/// Serves runs until Ctrl-C or `--runs`; exits with the first failed run's
+/// code (0 when every run completed).
+pub fn serve(args: &PlantNodeArgs, transport: Transport) -> Result<ExitCode, CliError> {
+    let Transport::Zenoh(settings) = transport else {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--serve needs run.transport = \"zenoh\" (the config says \"iceoryx2\"): add --set run.transport=zenoh"
+        )));
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join("plant-node-serve"));
+    let claimed = OutDir::claim(&out)?;
+    let stop = crate::signals::stop_flag().map_err(CliError::harness)?;
+    eprintln!(
+        "mannhil plant-node --serve  on {:?} for `mannhil bench --plant-peer {}` ({})",
+        settings.listen,
+        settings.listen.first().or(settings.connect.first()).map_or("", |e| e.as_str()),
+        args.runs.map_or("Ctrl-C ends".into(), |r| format!("{r} runs")),
+    );
+    let (mut served, mut code) = (0u64, 0u8);
+    while args.runs.is_none_or(|r| served < r) {
+        let Some((config, run_id)) = take_request(args, &settings, &stop)? else {
+            break;
+        };
+        let result = run_plant(&config, run_id, Transport::Zenoh(settings.clone()), stop.clone());
+        let dir = claimed.path().join(run_id.to_string());
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| CliError::harness(anyhow::Error::new(e).context(dir.display().to_string())))?;
+        let path = dir.join("plant.json");
+        write_json(&path, &result).map_err(CliError::harness)?;
+        served += 1;
+        eprintln!(
+            "  run {run_id} ({} Hz): {:?} after {} ticks; wrote {}",
+            config.run.rate_hz,
+            result.ending,
+            result.ticks,
+            path.display()
+        );
+        if code == 0 {
+            code = result.ending.verdict().code();
+        }
+    }
+    eprintln!("  served {served} runs");
+    Ok(ExitCode::from(code))
+}
+
+/// Opens the desk, answers requests until one is accepted, closes the desk
+/// and returns that run's config and id; `None` on a stop signal.
+fn take_request(
+    args: &PlantNodeArgs,
+    settings: &ZenohSettings,
+    stop: &Arc<AtomicBool>,
+) -> Result<Option<(ScenarioConfig, RunId)>, CliError> {
+    let desk = ServeDesk::open(settings, REOPEN_WITHIN).map_err(|e| {
+        CliError::harness(anyhow::Error::new(e).context("opening the serve desk"))
+    })?;
+    while !stop.load(Ordering::Relaxed) {
+        let Some(pending) = desk.next(POLL) else {
+            continue;
+        };
+        match planned(&args.config, &args.overrides, &pending) {
+            Ok(run) => {
+                answer(pending.accept())?;
+                desk.close();
+                return Ok(Some(run));
+            }
+            Err(why) => {
+                eprintln!("  refused a request: {why}");
+                answer(pending.refuse(&why))?;
+            }
+        }
+    }
+    desk.close();
+    Ok(None)
+}
+
+fn answer(sent: Result<(), crate::transport::OpenError>) -> Result<(), CliError> {
+    sent.map_err(|e| CliError::harness(anyhow::Error::new(e).context("answering a request")))
+}
+
+/// The config of a request: the node's config and `--set`s, then the
+/// request's four values; the error is the refusal's reason.
+fn planned(
+    config: &Path,
+    overrides: &[String],
+    pending: &PendingRun,
+) -> Result<(ScenarioConfig, RunId), String> {
+    let request: &ServeRequest = pending.request.as_ref().map_err(|e| e.to_string())?;
+    check_request(request)?;
+    let wait = match request.wait_mode {
+        SERVE_WAIT_POLL => "poll",
+        SERVE_WAIT_EVENT => "event",
+        other => return Err(format!("wait_mode {other} (0 poll or 1 event)")),
+    };
+    let mut all = overrides.to_vec();
+    all.extend([
+        "run.clock=realtime".to_string(),
+        format!("run.rate_hz={}", request.rate_hz),
+        format!("run.duration_s={}", request.duration_s),
+        format!("run.wait={wait}"),
+    ]);
+    let config = ScenarioConfig::load(config, &all).map_err(|e| e.to_string())?;
+    Ok((config.resolved(), RunId(request.run_id)))
+}
