@@ -143,6 +143,14 @@ fn bad_arguments_exit_2_with_a_clear_message() {
     );
 }
 
+/// The `transport_legs` p50 of a bench row, from its run's report.json.
+fn json_legs_p50(out: &std::path::Path, row: &serde_json::Value) -> f64 {
+    let dir = out.join(row["dir"].as_str().unwrap().rsplit('/').next().unwrap());
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    report["latency_ns"]["transport_legs"]["p50"].as_f64().unwrap()
+}
+
 #[test]
 #[file_serial(rt)]
 fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
@@ -198,6 +206,19 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
         assert!(row["overhead_p50"].as_f64().unwrap() > 0.0, "{row}");
         assert!(row["overhead_p99"].as_f64().unwrap() > 0.0, "{row}");
     }
+    // Each run's path floored again right after it; the ratio divides by
+    // the lower of that floor and the one before.
+    for g in json["groups"].as_array().unwrap() {
+        let (row, before) = (&g["rows"][0], &g["floor"]);
+        let after = &row["floor_after"];
+        let path = if row["plant"] == "zenoh" { "zenoh" } else { "paced" };
+        assert_eq!(after["transport"], before[path]["transport"], "{row}");
+        let p50 = |f: &serde_json::Value| f["round_trip"]["p50"].as_u64().unwrap();
+        let lower = p50(after).min(p50(&before[path])) as f64;
+        let legs = json_legs_p50(&out, row);
+        let ratio = row["overhead_p50"].as_f64().unwrap();
+        assert!((ratio - legs / lower).abs() < 1e-9, "{ratio} vs {legs}/{lower}: {row}");
+    }
     // A floor right before each run: the Zenoh run has its own group.
     assert_eq!(json["groups"][1]["rows"][0]["plant"], "zenoh");
     let csv = std::fs::read_to_string(out.join("bench.csv")).unwrap();
@@ -214,11 +235,13 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
             "floor_run_path_paced",
             "floor_zenoh_run_path_paced",
             "harness",
+            "floor_run_path_paced_after",
             "floor_iceoryx2",
             "floor_udp",
             "floor_run_path_paced",
             "floor_zenoh_run_path_paced",
-            "harness"
+            "harness",
+            "floor_zenoh_run_path_paced_after",
         ],
         "{csv}"
     );

@@ -3,7 +3,8 @@
 //! `mannhil plant-node --serve` runs the plant of its `--plant-peer` run;
 //! on host B the bench runs the same point over iceoryx2, over Zenoh on
 //! loopback and over Zenoh to A, side by side: a floor before each of the
-//! three runs, so the echo answers three times.
+//! three runs and the network's again after the last, so the echo answers
+//! four times.
 
 use mannhil_e2e::netns::two_hosts_or_skip;
 use mannhil_e2e::{read_json, text, wait_bounded};
@@ -51,7 +52,7 @@ fn the_bench_runs_and_floors_the_network_beside_loopback_against_a_node_on_the_o
                 "--core",
                 "0",
                 "--rounds",
-                "3",
+                "4",
             ],
         )
         .spawn()
@@ -119,6 +120,7 @@ fn served_run_checks(json: &serde_json::Value, node_out: &std::path::Path) {
     assert_eq!(plants, ["builtin", "zenoh", "zenoh-peer"], "{json}");
     let peer = rows[2];
     assert_eq!(peer["complete"], true, "{peer}");
+    assert_eq!(peer["floor_after"]["transport"], "zenoh_peer_run_path", "{peer}");
     let runs: Vec<_> = std::fs::read_dir(node_out)
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -66,14 +66,15 @@ pub struct FloorPair {
 }
 
 impl FloorPair {
-    /// The floor a run of `config` divides by: its path's (to a remote
-    /// plant, the network's when measured, else Zenoh's on loopback).
-    pub fn for_run(&self, config: &ScenarioConfig) -> &FloorRow {
-        let remote = PlantChoice::of(config) == PlantChoice::Remote;
-        let zenoh = config.run.transport == TransportKind::Zenoh;
-        let network = self.zenoh_peer.as_ref().filter(|_| remote);
-        let loopback = self.zenoh.as_ref().filter(|_| zenoh);
-        network.or(loopback).unwrap_or(&self.paced)
+    /// The floor of `path` ([`path_of`] a run), the iceoryx2 one when that
+    /// path was not measured.
+    pub fn of_path(&self, path: &FloorTransport) -> &FloorRow {
+        let row = match path {
+            FloorTransport::Iceoryx2 => None,
+            FloorTransport::ZenohLoopback => self.zenoh.as_ref(),
+            FloorTransport::ZenohPeer(_) => self.zenoh_peer.as_ref(),
+        };
+        row.unwrap_or(&self.paced)
     }
 
     /// Every floor measured, in table order.
@@ -87,6 +88,62 @@ impl FloorPair {
 
 /// How long the paced floor runs at most, s.
 pub const PACED_FLOOR_MAX_S: f64 = 5.0;
+
+/// The paced floor's setup: one round trip per period of `rate_hz` for
+/// `paced_s` (at most [`PACED_FLOOR_MAX_S`]) between `cores`.
+fn paced_config(cores: (usize, usize), rate_hz: f64, paced_s: f64) -> FloorConfig {
+    FloorConfig {
+        payload_bytes: state_payload_bytes(),
+        iterations: ((rate_hz * paced_s.min(PACED_FLOOR_MAX_S)) as usize).max(100),
+        warmup: 100,
+        core_a: cores.0,
+        core_b: cores.1,
+        period_ns: (1e9 / rate_hz).round() as u64,
+    }
+}
+
+fn floor_row(transport: &str, cfg: &FloorConfig, h: &hdrhistogram::Histogram<u64>) -> FloorRow {
+    FloorRow {
+        transport: transport.into(),
+        payload_bytes: cfg.payload_bytes,
+        period_ns: cfg.period_ns,
+        iterations: cfg.iterations,
+        round_trip: LatencySummary::of(h),
+    }
+}
+
+/// The path a run of `config` takes, as a floor measures it: iceoryx2, or
+/// Zenoh on loopback, or (to a remote plant, with a floor `peer`) Zenoh
+/// to the peer's `mannhil floor-echo`.
+pub fn path_of(config: &ScenarioConfig, peer: Option<&str>) -> FloorTransport {
+    let remote = PlantChoice::of(config) == PlantChoice::Remote;
+    match (config.run.transport, peer) {
+        (TransportKind::Iceoryx2, _) => FloorTransport::Iceoryx2,
+        (TransportKind::Zenoh, Some(peer)) if remote => FloorTransport::ZenohPeer(peer.into()),
+        (TransportKind::Zenoh, _) => FloorTransport::ZenohLoopback,
+    }
+}
+
+/// The name of `path`'s floor row.
+fn path_row_name(path: &FloorTransport) -> &'static str {
+    match path {
+        FloorTransport::Iceoryx2 => "run_path",
+        FloorTransport::ZenohLoopback => "zenoh_run_path",
+        FloorTransport::ZenohPeer(_) => "zenoh_peer_run_path",
+    }
+}
+
+/// The paced floor of one `path` alone (the one right after a run).
+pub fn measure_path_floor(
+    cores: (usize, usize),
+    (rate_hz, spin_ns): (f64, u64),
+    paced_s: f64,
+    path: &FloorTransport,
+) -> Result<FloorRow, FloorError> {
+    let paced = paced_config(cores, rate_hz, paced_s);
+    let h = run_path_ping_pong(&paced, spin_ns, path)?;
+    Ok(floor_row(path_row_name(path), &paced, &h))
+}
 
 /// Measures the floors between `cores`: iceoryx2 and UDP with `iterations`
 /// round trips back to back, and the runs' path paced at `rate_hz`, spinning
@@ -109,36 +166,19 @@ pub fn measure_floor(
         core_b: cores.1,
         period_ns: 0,
     };
-    let paced = FloorConfig {
-        iterations: ((rate_hz * paced_s.min(PACED_FLOOR_MAX_S)) as usize).max(100),
-        warmup: 100,
-        period_ns: (1e9 / rate_hz).round() as u64,
-        ..back_to_back
-    };
     let measured_at_s = started.elapsed().as_secs_f64();
-    let row = |transport: &str, cfg: &FloorConfig, h: &hdrhistogram::Histogram<u64>| FloorRow {
-        transport: transport.into(),
-        payload_bytes: cfg.payload_bytes,
-        period_ns: cfg.period_ns,
-        iterations: cfg.iterations,
-        round_trip: LatencySummary::of(h),
-    };
     let iox = iceoryx2_ping_pong(&back_to_back)?;
     let udp = udp_ping_pong(&back_to_back)?;
-    let run_path = run_path_ping_pong(&paced, spin_ns, &FloorTransport::Iceoryx2)?;
-    let zenoh = zenoh
-        .then(|| run_path_ping_pong(&paced, spin_ns, &FloorTransport::ZenohLoopback))
-        .transpose()?;
-    let zenoh_peer = peer
-        .map(|p| run_path_ping_pong(&paced, spin_ns, &FloorTransport::ZenohPeer(p.into())))
-        .transpose()?;
+    let paced = |path: FloorTransport| measure_path_floor(cores, (rate_hz, spin_ns), paced_s, &path);
     Ok(FloorPair {
         measured_at_s,
-        iceoryx2: row("iceoryx2", &back_to_back, &iox),
-        udp: row("udp", &back_to_back, &udp),
-        paced: row("run_path", &paced, &run_path),
-        zenoh: zenoh.map(|h| row("zenoh_run_path", &paced, &h)),
-        zenoh_peer: zenoh_peer.map(|h| row("zenoh_peer_run_path", &paced, &h)),
+        iceoryx2: floor_row("iceoryx2", &back_to_back, &iox),
+        udp: floor_row("udp", &back_to_back, &udp),
+        paced: paced(FloorTransport::Iceoryx2)?,
+        zenoh: zenoh.then(|| paced(FloorTransport::ZenohLoopback)).transpose()?,
+        zenoh_peer: peer
+            .map(|p| paced(FloorTransport::ZenohPeer(p.into())))
+            .transpose()?,
         spin_ns,
     })
 }

@@ -1,7 +1,10 @@
 //! The sweep: every matrix point as a real run in its own directory, with
 //! the floor re-measured right before each run (whenever it is older than
-//! [`FLOOR_MAX_AGE_S`]), so every row's ratio uses a floor of the same
-//! moment: on a shared VM the floor's own p50 moves 2–3× within minutes.
+//! [`FLOOR_MAX_AGE_S`]) and the run's own path floored again right after
+//! it, so every row's ratio divides by floors of the same moment: on a
+//! shared VM the floor's own p50 moves 2–3× within minutes. The ratio takes
+//! the lower of the two floors, percentile by percentile: a floor bounds
+//! the path from below, and the faster measurement is the tighter bound.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -11,7 +14,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::floor_rows::{FloorPair, measure_floor};
+use super::floor_rows::{FloorPair, FloorRow, measure_floor, measure_path_floor, path_of};
 use super::matrix::{BenchScenario, kind_name, wait_name};
 use super::plant_peer::ask_remote_plant;
 use crate::config::{ConfigError, ScenarioConfig};
@@ -186,11 +189,15 @@ pub struct SweepRow {
     pub unexplained: u64,
     /// Seconds between this run's start and its floor's measurement.
     pub floor_age_s: f64,
-    /// `transport_legs.p50 / paced floor p50`: the run's two one-way legs
-    /// (its round trip less its turnaround, tick by tick) over the same legs
-    /// of its path with nothing computed.
+    /// The run's path floored again right after the run.
+    #[serde(default)]
+    pub floor_after: Option<FloorRow>,
+    /// `transport_legs.p50 / floor p50`: the run's two one-way legs (its
+    /// round trip less its turnaround, tick by tick) over the same legs of
+    /// its path with nothing computed, the lower of the floors before and
+    /// after the run.
     pub overhead_p50: f64,
-    /// `transport_legs.p99 / paced floor p99`.
+    /// `transport_legs.p99 / floor p99`, the same way.
     pub overhead_p99: f64,
 }
 
@@ -203,12 +210,13 @@ fn builtin_plant() -> String {
 }
 
 impl SweepRow {
-    /// The row of `report`, with ratios over `floor`.
+    /// The row of `report`, with ratios over the lower of its path's floor
+    /// in `floor` (before) and `after`.
     pub fn new(
         planned: &PlannedRun,
         dir: PathBuf,
         report: &RunReport,
-        floor: &FloorPair,
+        (floor, after): (&FloorRow, Option<FloorRow>),
         floor_age_s: f64,
     ) -> SweepRow {
         let s = planned.scenario;
@@ -216,7 +224,10 @@ impl SweepRow {
         let row = |r: Row| report.latency_ns.map_or(LatencySummary::EMPTY, |l| l[r]);
         let (round_trip, compute) = (row(Row::RoundTrip), row(Row::Compute));
         let legs = row(Row::TransportLegs);
-        let f = &floor.for_run(&planned.config).round_trip;
+        let lower = |q: fn(&LatencySummary) -> u64| {
+            let after = after.as_ref().map_or(u64::MAX, |a| q(&a.round_trip));
+            q(&floor.round_trip).min(after)
+        };
         // Tick by tick, not percentiles added: the p50 of a sum is not the
         // sum of the p50s.
         let ratio = |legs: u64, fl: u64| legs as f64 / fl.max(1) as f64;
@@ -243,8 +254,9 @@ impl SweepRow {
             host_stall: d.map_or(0, |d| d.explained_by_host_stall),
             unexplained: d.map_or(0, |d| d.unexplained),
             floor_age_s,
-            overhead_p50: ratio(legs.p50, f.p50),
-            overhead_p99: ratio(legs.p99, f.p99),
+            overhead_p50: ratio(legs.p50, lower(|q| q.p50)),
+            overhead_p99: ratio(legs.p99, lower(|q| q.p99)),
+            floor_after: after,
             round_trip,
             compute,
         }
@@ -343,13 +355,18 @@ pub fn run_sweep(
             scenario: label,
             source,
         })?;
-        group.rows.push(SweepRow::new(
-            planned,
-            dir,
-            &report,
-            &group.floor,
-            floor_age_s,
-        ));
+        progress(&format!("floor after {}", planned.label()), done);
+        let path = path_of(&planned.config, plan.floor_peer.as_deref());
+        let run = &planned.config.run;
+        let after = measure_path_floor(
+            (run.plant_core, run.controller_core),
+            (rate, group.floor.spin_ns),
+            run.duration_s,
+            &path,
+        )?;
+        let before = group.floor.of_path(&path);
+        let row = SweepRow::new(planned, dir, &report, (before, Some(after)), floor_age_s);
+        group.rows.push(row);
     }
     Ok(groups)
 }

@@ -39,24 +39,32 @@ const CSV_HEADER: [&str; 27] = [
     "overhead_p99",
 ];
 
-fn floor_label(f: &FloorRow) -> String {
+/// Where a floor row stands: before its group's runs, or right after one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FloorWhen {
+    Before,
+    After,
+}
+
+fn floor_label(f: &FloorRow, when: FloorWhen) -> String {
+    let after = if when == FloorWhen::After { " after" } else { "" };
     if f.period_ns == 0 {
-        format!("floor {} {} B", f.transport, f.payload_bytes)
+        format!("floor {} {} B{after}", f.transport, f.payload_bytes)
     } else {
         format!(
-            "floor {} paced {:.0} Hz",
+            "floor {} paced {:.0} Hz{after}",
             f.transport,
             1e9 / f.period_ns as f64
         )
     }
 }
 
-fn floor_line(s: &mut String, f: &FloorRow) {
+fn floor_line(s: &mut String, f: &FloorRow, when: FloorWhen) {
     let r = &f.round_trip;
     let _ = writeln!(
         s,
         "{:<44} {:>8} {:>8} {:>8} {:>8} | {:^35} | {:^35} | {:^17} | {:^w$} | {:>8} | {:^13}",
-        floor_label(f),
+        floor_label(f, when),
         r.p50,
         r.p99,
         r.p999,
@@ -136,8 +144,9 @@ pub const FLOOR_RATIO_FLAG: f64 = 0.9;
 
 /// The table as text: values in ns, misses by cause (one column per
 /// [`MissCause`], labelled by [`short`]), and the overhead
-/// `transport_legs / paced run-path floor` at p50 and p99, flagged when the
-/// p50 falls below [`FLOOR_RATIO_FLAG`].
+/// `transport_legs / paced run-path floor` at p50 and p99 (the lower of the
+/// floors before the group and right after the run, the latter on the line
+/// below the run), flagged when the p50 falls below [`FLOOR_RATIO_FLAG`].
 pub fn format_table(groups: &[FloorGroup]) -> String {
     let mut s = String::new();
     let _ = writeln!(
@@ -178,24 +187,28 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
     );
     for g in groups {
         for f in g.floor.rows() {
-            floor_line(&mut s, f);
+            floor_line(&mut s, f, FloorWhen::Before);
         }
         for r in &g.rows {
             run_line(&mut s, r);
+            if let Some(f) = &r.floor_after {
+                floor_line(&mut s, f, FloorWhen::After);
+            }
         }
     }
     s
 }
 
-fn floor_record(f: &FloorRow, rate_hz: f64) -> Vec<String> {
+fn floor_record(f: &FloorRow, rate_hz: f64, when: FloorWhen) -> Vec<String> {
     let r = &f.round_trip;
+    let after = if when == FloorWhen::After { "_after" } else { "" };
     let mut v = vec![
         if f.period_ns == 0 {
-            format!("floor_{}", f.transport)
+            format!("floor_{}{after}", f.transport)
         } else {
-            format!("floor_{}_paced", f.transport)
+            format!("floor_{}_paced{after}", f.transport)
         },
-        floor_label(f),
+        floor_label(f, when),
         String::new(),
         rate_hz.to_string(),
         String::new(),
@@ -236,10 +249,13 @@ pub fn write_csv(groups: &[FloorGroup], path: &Path) -> Result<(), csv::Error> {
     w.write_record(CSV_HEADER)?;
     for g in groups {
         for f in g.floor.rows() {
-            w.write_record(floor_record(f, g.rate_hz))?;
+            w.write_record(floor_record(f, g.rate_hz, FloorWhen::Before))?;
         }
         for r in &g.rows {
             w.write_record(run_record(r))?;
+            if let Some(f) = &r.floor_after {
+                w.write_record(floor_record(f, g.rate_hz, FloorWhen::After))?;
+            }
         }
     }
     w.flush()?;

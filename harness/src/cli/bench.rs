@@ -226,7 +226,7 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
         out: args.out.clone(),
     };
     println!(
-        "mannhil bench  {} points × {duration_s} s from {}; floor: {} B iceoryx2 and UDP ping-pong, {floor_iterations} round trips back to back, and the runs' own path (their services, messages, pacing and waits, nothing computed) paced at the rate for up to 5 s (over Zenoh too with --zenoh), right before each run",
+        "mannhil bench  {} points × {duration_s} s from {}; floor: {} B iceoryx2 and UDP ping-pong, {floor_iterations} round trips back to back, and the runs' own path (their services, messages, pacing and waits, nothing computed) paced at the rate for up to 5 s (over Zenoh too with --zenoh), right before each run, and the run's own path again right after it",
         plan.runs.len(),
         args.config.display(),
         state_payload_bytes()
@@ -244,7 +244,7 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
     })?;
     bar.finish_and_clear();
     println!(
-        "(ns; misses by cause as the columns say, docs/timing.md; the ratio is the runs' transport legs (round trip less turnaround, tick by tick) over the paced run-path floor's, flagged BELOW THE FLOOR under 0.9 at p50)"
+        "(ns; misses by cause as the columns say, docs/timing.md; the ratio is the runs' transport legs (round trip less turnaround, tick by tick) over the lower of their path's paced floors right before and right after the run, flagged BELOW THE FLOOR under 0.9 at p50)"
     );
     print!("{}", format_table(&groups));
     write_sweep(args, &groups, duration_s, &host)?;
