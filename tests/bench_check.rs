@@ -148,7 +148,9 @@ fn json_legs_p50(out: &std::path::Path, row: &serde_json::Value) -> f64 {
     let dir = out.join(row["dir"].as_str().unwrap().rsplit('/').next().unwrap());
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
-    report["latency_ns"]["transport_legs"]["p50"].as_f64().unwrap()
+    report["latency_ns"]["transport_legs"]["p50"]
+        .as_f64()
+        .unwrap()
 }
 
 #[test]
@@ -211,13 +213,20 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
     for g in json["groups"].as_array().unwrap() {
         let (row, before) = (&g["rows"][0], &g["floor"]);
         let after = &row["floor_after"];
-        let path = if row["plant"] == "zenoh" { "zenoh" } else { "paced" };
+        let path = if row["plant"] == "zenoh" {
+            "zenoh"
+        } else {
+            "paced"
+        };
         assert_eq!(after["transport"], before[path]["transport"], "{row}");
         let p50 = |f: &serde_json::Value| f["round_trip"]["p50"].as_u64().unwrap();
         let lower = p50(after).min(p50(&before[path])) as f64;
         let legs = json_legs_p50(&out, row);
         let ratio = row["overhead_p50"].as_f64().unwrap();
-        assert!((ratio - legs / lower).abs() < 1e-9, "{ratio} vs {legs}/{lower}: {row}");
+        assert!(
+            (ratio - legs / lower).abs() < 1e-9,
+            "{ratio} vs {legs}/{lower}: {row}"
+        );
     }
     // A floor right before each run: the Zenoh run has its own group.
     assert_eq!(json["groups"][1]["rows"][0]["plant"], "zenoh");

@@ -120,7 +120,10 @@ fn served_run_checks(json: &serde_json::Value, node_out: &std::path::Path) {
     assert_eq!(plants, ["builtin", "zenoh", "zenoh-peer"], "{json}");
     let peer = rows[2];
     assert_eq!(peer["complete"], true, "{peer}");
-    assert_eq!(peer["floor_after"]["transport"], "zenoh_peer_run_path", "{peer}");
+    assert_eq!(
+        peer["floor_after"]["transport"], "zenoh_peer_run_path",
+        "{peer}"
+    );
     let runs: Vec<_> = std::fs::read_dir(node_out)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -133,5 +136,9 @@ fn served_run_checks(json: &serde_json::Value, node_out: &std::path::Path) {
     let steps = peer["steps"].as_u64().unwrap();
     assert!(steps > 1800 && steps <= 2000, "{peer}");
     let rt = |r: &serde_json::Value| r["round_trip"]["p50"].as_u64().unwrap();
-    assert!(rt(peer) > rt(rows[0]), "network {peer} vs shared memory {}", rows[0]);
+    assert!(
+        rt(peer) > rt(rows[0]),
+        "network {peer} vs shared memory {}",
+        rows[0]
+    );
 }

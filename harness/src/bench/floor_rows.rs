@@ -169,13 +169,16 @@ pub fn measure_floor(
     let measured_at_s = started.elapsed().as_secs_f64();
     let iox = iceoryx2_ping_pong(&back_to_back)?;
     let udp = udp_ping_pong(&back_to_back)?;
-    let paced = |path: FloorTransport| measure_path_floor(cores, (rate_hz, spin_ns), paced_s, &path);
+    let paced =
+        |path: FloorTransport| measure_path_floor(cores, (rate_hz, spin_ns), paced_s, &path);
     Ok(FloorPair {
         measured_at_s,
         iceoryx2: floor_row("iceoryx2", &back_to_back, &iox),
         udp: floor_row("udp", &back_to_back, &udp),
         paced: paced(FloorTransport::Iceoryx2)?,
-        zenoh: zenoh.then(|| paced(FloorTransport::ZenohLoopback)).transpose()?,
+        zenoh: zenoh
+            .then(|| paced(FloorTransport::ZenohLoopback))
+            .transpose()?,
         zenoh_peer: peer
             .map(|p| paced(FloorTransport::ZenohPeer(p.into())))
             .transpose()?,

@@ -5,8 +5,9 @@
 //! its own directory, and measures the transport's floor ([`measure_floor`]:
 //! a bare iceoryx2 ping-pong of one state message between the same cores, and
 //! UDP loopback for contrast, and the runs' own path paced at their rate)
-//! right before each run, so every row's overhead ratio divides by a floor
-//! of the same moment. The scaling
+//! right before each run, and the run's own path again right after it, so
+//! every row's overhead ratio divides by floors of the same moment (the
+//! lower of the two). The scaling
 //! bench ([`run_scaling`]) times the controller step in process over `N` and
 //! `n_s` and fits its growth ([`fit_scaling`]). Either can be saved as a
 //! [`Baseline`] and compared with one later ([`compare`]).

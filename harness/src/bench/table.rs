@@ -47,7 +47,11 @@ enum FloorWhen {
 }
 
 fn floor_label(f: &FloorRow, when: FloorWhen) -> String {
-    let after = if when == FloorWhen::After { " after" } else { "" };
+    let after = if when == FloorWhen::After {
+        " after"
+    } else {
+        ""
+    };
     if f.period_ns == 0 {
         format!("floor {} {} B{after}", f.transport, f.payload_bytes)
     } else {
@@ -201,7 +205,11 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
 
 fn floor_record(f: &FloorRow, rate_hz: f64, when: FloorWhen) -> Vec<String> {
     let r = &f.round_trip;
-    let after = if when == FloorWhen::After { "_after" } else { "" };
+    let after = if when == FloorWhen::After {
+        "_after"
+    } else {
+        ""
+    };
     let mut v = vec![
         if f.period_ns == 0 {
             format!("floor_{}{after}", f.transport)

@@ -208,7 +208,10 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
             .with_context(|| format!("bench point {}", run.label()))
             .map_err(CliError::input)?;
     }
-    for (flag, peer) in [("floor-peer", &args.floor_peer), ("plant-peer", &args.plant_peer)] {
+    for (flag, peer) in [
+        ("floor-peer", &args.floor_peer),
+        ("plant-peer", &args.plant_peer),
+    ] {
         let Some(peer) = peer else { continue };
         let settings = crate::transport::zenoh::ZenohSettings {
             connect: vec![peer.clone()],

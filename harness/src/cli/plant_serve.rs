@@ -22,9 +22,9 @@ use crate::output::write_json;
 use crate::run::run_plant;
 use crate::transport::zenoh::ZenohSettings;
 use crate::transport::zenoh::serve::{
-    PendingRun, SERVE_WAIT_EVENT, SERVE_WAIT_POLL, ServeDesk, ServeRequest, check_request,
+    SERVE_WAIT_EVENT, SERVE_WAIT_POLL, ServeDesk, ServeRequest, check_request,
 };
-use crate::transport::{RunId, Transport};
+use crate::transport::{RunId, Transport, WireError};
 
 /// How long the desk waits for the last run's session to free the endpoints.
 const REOPEN_WITHIN: Duration = Duration::from_secs(5);
@@ -49,18 +49,29 @@ pub fn serve(args: &PlantNodeArgs, transport: Transport) -> Result<ExitCode, Cli
     eprintln!(
         "mannhil plant-node --serve  on {:?} for `mannhil bench --plant-peer {}` ({})",
         settings.listen,
-        settings.listen.first().or(settings.connect.first()).map_or("", |e| e.as_str()),
-        args.runs.map_or("Ctrl-C ends".into(), |r| format!("{r} runs")),
+        settings
+            .listen
+            .first()
+            .or(settings.connect.first())
+            .map_or("", |e| e.as_str()),
+        args.runs
+            .map_or("Ctrl-C ends".into(), |r| format!("{r} runs")),
     );
     let (mut served, mut code) = (0u64, 0u8);
     while args.runs.is_none_or(|r| served < r) {
         let Some((config, run_id)) = take_request(args, &settings, &stop)? else {
             break;
         };
-        let result = run_plant(&config, run_id, Transport::Zenoh(settings.clone()), stop.clone());
+        let result = run_plant(
+            &config,
+            run_id,
+            Transport::Zenoh(settings.clone()),
+            stop.clone(),
+        );
         let dir = claimed.path().join(run_id.to_string());
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| CliError::harness(anyhow::Error::new(e).context(dir.display().to_string())))?;
+        std::fs::create_dir_all(&dir).map_err(|e| {
+            CliError::harness(anyhow::Error::new(e).context(dir.display().to_string()))
+        })?;
         let path = dir.join("plant.json");
         write_json(&path, &result).map_err(CliError::harness)?;
         served += 1;
@@ -86,14 +97,13 @@ fn take_request(
     settings: &ZenohSettings,
     stop: &Arc<AtomicBool>,
 ) -> Result<Option<(ScenarioConfig, RunId)>, CliError> {
-    let desk = ServeDesk::open(settings, REOPEN_WITHIN).map_err(|e| {
-        CliError::harness(anyhow::Error::new(e).context("opening the serve desk"))
-    })?;
+    let desk = ServeDesk::open(settings, REOPEN_WITHIN)
+        .map_err(|e| CliError::harness(anyhow::Error::new(e).context("opening the serve desk")))?;
     while !stop.load(Ordering::Relaxed) {
         let Some(pending) = desk.next(POLL) else {
             continue;
         };
-        match planned(&args.config, &args.overrides, &pending) {
+        match planned(&args.config, &args.overrides, &pending.request) {
             Ok(run) => {
                 answer(pending.accept())?;
                 desk.close();
@@ -118,9 +128,9 @@ fn answer(sent: Result<(), crate::transport::OpenError>) -> Result<(), CliError>
 fn planned(
     config: &Path,
     overrides: &[String],
-    pending: &PendingRun,
+    request: &Result<ServeRequest, WireError>,
 ) -> Result<(ScenarioConfig, RunId), String> {
-    let request: &ServeRequest = pending.request.as_ref().map_err(|e| e.to_string())?;
+    let request = request.as_ref().map_err(|e| e.to_string())?;
     check_request(request)?;
     let wait = match request.wait_mode {
         SERVE_WAIT_POLL => "poll",
@@ -136,4 +146,47 @@ fn planned(
     ]);
     let config = ScenarioConfig::load(config, &all).map_err(|e| e.to_string())?;
     Ok((config.resolved(), RunId(request.run_id)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::transport::wire::PROTOCOL_VERSION;
+
+    fn config() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/ex1_mann_n4.toml")
+    }
+
+    fn request(rate_hz: f64, wait_mode: u32) -> Result<ServeRequest, WireError> {
+        Ok(ServeRequest {
+            protocol_version: PROTOCOL_VERSION,
+            wait_mode,
+            run_id: 0xabc,
+            rate_hz,
+            duration_s: 3.0,
+        })
+    }
+
+    #[test]
+    fn a_request_sets_the_four_values_over_the_nodes_own_config() {
+        let node_sets = ["controller.seed=7".to_string()];
+        let (config, run_id) =
+            planned(&config(), &node_sets, &request(2000.0, SERVE_WAIT_EVENT)).unwrap();
+        assert_eq!(run_id, RunId(0xabc));
+        assert_eq!(config.run.rate_hz, 2000.0);
+        assert_eq!(config.run.duration_s, 3.0);
+        assert_eq!(config.run.wait, crate::config::WaitMode::Event);
+        assert_eq!(config.run.clock, crate::config::ClockMode::Realtime);
+        assert_eq!(config.controller.seed, 7);
+    }
+
+    #[test]
+    fn a_bad_request_is_refused_naming_the_key_and_the_value() {
+        let why = planned(&config(), &[], &request(-5.0, SERVE_WAIT_POLL)).unwrap_err();
+        assert!(why.contains("run.rate_hz") && why.contains("-5"), "{why}");
+        let why = planned(&config(), &[], &request(1000.0, 9)).unwrap_err();
+        assert!(why.contains("wait_mode 9"), "{why}");
+        let short = crate::transport::from_bytes::<ServeRequest>(&[0; 5]);
+        assert!(planned(&config(), &[], &short).is_err());
+    }
 }

@@ -155,7 +155,9 @@ impl ServeDesk {
             .declare_queryable(SERVE_KEY)
             .with(FifoChannel::new(8))
             .wait()
-            .map_err(declare_error(format!("declaring the queryable {SERVE_KEY}")))?;
+            .map_err(declare_error(format!(
+                "declaring the queryable {SERVE_KEY}"
+            )))?;
         Ok(ServeDesk { session, queryable })
     }
 
@@ -230,11 +232,13 @@ mod tests {
         };
         let why = check_request(&request).unwrap_err();
         assert!(why.contains("protocol_version"), "{why}");
-        assert!(check_request(&ServeRequest {
-            protocol_version: PROTOCOL_VERSION,
-            ..request
-        })
-        .is_ok());
+        assert!(
+            check_request(&ServeRequest {
+                protocol_version: PROTOCOL_VERSION,
+                ..request
+            })
+            .is_ok()
+        );
     }
 
     fn loopback_port() -> u16 {
@@ -268,10 +272,14 @@ mod tests {
             let second = request_run(&asker, &request, Duration::from_secs(10));
             (first, second)
         });
-        let taken = desk.next(Duration::from_secs(10)).expect("the first request");
+        let taken = desk
+            .next(Duration::from_secs(10))
+            .expect("the first request");
         assert_eq!(taken.request.as_ref().unwrap(), &request);
         taken.accept().unwrap();
-        let refused = desk.next(Duration::from_secs(10)).expect("the second request");
+        let refused = desk
+            .next(Duration::from_secs(10))
+            .expect("the second request");
         refused.refuse("rate_hz 500 is too slow here").unwrap();
         let (first, second) = asking.join().unwrap();
         assert!(first.is_ok(), "{first:?}");
