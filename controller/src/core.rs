@@ -21,14 +21,12 @@ pub(crate) struct NnCore {
     /// `Γ_u` row-major (`n × m`), when the reference model is hedged.
     gamma_u_rows: Option<Vec<f64>>,
     pub(crate) weights: Weights,
-    gamma_w: f64,
-    gamma_v: f64,
-    kappa: f64,
-    k_z: f64,
-    z_m: f64,
+    /// The gains and options it was built with (docs/model.md §2).
+    gains: ControllerParams,
+    /// `u_min`, or −∞ without a clamp.
     u_lo: f64,
+    /// `u_max`, or +∞ without a clamp.
     u_hi: f64,
-    regressor: WRegressor,
     /// `x_ref` (start-of-tick value until `nn_update`).
     pub(crate) x_ref: Vec<f64>,
     /// `x_k` held for the tick.
@@ -94,14 +92,9 @@ impl NnCore {
                 .then(|| design.gamma_u.transpose().as_slice().to_vec()),
             design,
             weights,
-            gamma_w: params.gamma_w,
-            gamma_v: params.gamma_v,
-            kappa: params.kappa,
-            k_z: params.k_z,
-            z_m: params.z_m,
+            gains: params.clone(),
             u_lo: params.u_min.unwrap_or(f64::NEG_INFINITY),
             u_hi: params.u_max.unwrap_or(f64::INFINITY),
-            regressor: params.w_regressor,
             x_ref: x_ref0.to_vec(),
             x: vec![0.0; n],
             s: 0.0,
@@ -180,10 +173,12 @@ impl NnCore {
             *u_ad = -(dot(col, &self.a_m) + bw);
         }
         // docs/model.md §2.5: v = −k_z (‖Ŵ‖_F + ‖V̂‖_F + Z_m) ‖e‖ (paper eq. robterm); exactly 0 when k_z = 0.
-        let v = if self.k_z == 0.0 {
+        let v = if self.gains.k_z == 0.0 {
             0.0
         } else {
-            -self.k_z * (self.weights.w.norm() + self.weights.v.norm() + self.z_m) * self.e_norm
+            -self.gains.k_z
+                * (self.weights.w.norm() + self.weights.v.norm() + self.gains.z_m)
+                * self.e_norm
         };
         // docs/model.md §2.5–2.6: u_bl = −K x_k, u = clamp(u_bl + u_ad + v) (paper eq. claw).
         for (((u, u_cmd), u_ad), k) in self
@@ -229,13 +224,13 @@ impl NnCore {
         let h = self.design.h;
         let n = self.x.len();
         let nh = self.a.len();
-        let sigma = match self.regressor {
+        let sigma = match self.gains.w_regressor {
             WRegressor::Sigma => &self.a,
             WRegressor::SigmaPlusMemory => &self.a_m,
         };
         // docs/model.md §2.8 (paper eq. NNupdate, first line):
         // [Ŵ; b̂_wᵀ]˙ = γ_w (σ̂ − σ̂' p) q_μ − κ γ_w ‖e‖ [Ŵ; b̂_wᵀ], σ̂ = [σ; 1], σ̂' p = [d ⊙ p; 0].
-        let decay_w = self.kappa * self.gamma_w * self.e_norm;
+        let decay_w = self.gains.kappa * self.gains.gamma_w * self.e_norm;
         let w = self.weights.w.as_mut_slice();
         for ((col, q), bw) in w
             .chunks_exact_mut(nh)
@@ -243,13 +238,13 @@ impl NnCore {
             .zip(self.weights.b_w.iter_mut())
         {
             for (((wjk, s), d), p) in col.iter_mut().zip(sigma).zip(&self.d).zip(&self.p) {
-                *wjk += h * (self.gamma_w * (s - d * p) * q - decay_w * *wjk);
+                *wjk += h * (self.gains.gamma_w * (s - d * p) * q - decay_w * *wjk);
             }
-            *bw += h * (self.gamma_w * q - decay_w * *bw);
+            *bw += h * (self.gains.gamma_w * q - decay_w * *bw);
         }
         // docs/model.md §2.8 (paper eq. NNupdate, second line), with q_μ [Ŵ; b̂_wᵀ]ᵀ σ̂' = gᵀ:
         // [V̂; b̂_vᵀ]˙ = γ_v [x; 1] gᵀ − κ γ_v ‖e‖ [V̂; b̂_vᵀ].
-        let decay_v = self.kappa * self.gamma_v * self.e_norm;
+        let decay_v = self.gains.kappa * self.gains.gamma_v * self.e_norm;
         let v = self.weights.v.as_mut_slice();
         for ((col, g), bv) in v
             .chunks_exact_mut(n)
@@ -257,9 +252,9 @@ impl NnCore {
             .zip(self.weights.b_v.iter_mut())
         {
             for (vij, xi) in col.iter_mut().zip(&self.x) {
-                *vij += h * (self.gamma_v * xi * g - decay_v * *vij);
+                *vij += h * (self.gains.gamma_v * xi * g - decay_v * *vij);
             }
-            *bv += h * (self.gamma_v * g - decay_v * *bv);
+            *bv += h * (self.gains.gamma_v * g - decay_v * *bv);
         }
         // docs/model.md §2.8: x_ref ← Φ x_ref + Γ s_k (exact ZOH of ẋ_ref = A_ref x_ref + B_r s).
         let rows = self.phi_rows.chunks_exact(n);

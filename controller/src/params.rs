@@ -24,12 +24,17 @@ pub enum WRegressor {
     SigmaPlusMemory,
 }
 
-/// Gains and options of the adaptive controller; `Default` gives the paper's values.
-#[derive(Debug, Clone, PartialEq)]
+/// Gains and options of the adaptive controller; `Default` gives the paper's
+/// values. Its serde names are the `[controller]` config keys of
+/// docs/model.md §5 (`N`, `Z_m` as the paper writes them); every key is
+/// optional and an unknown one is refused.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct ControllerParams {
     /// MANN or plain NN.
     pub kind: ControllerKind,
     /// Number of hidden neurons `N`.
+    #[serde(rename = "N")]
     pub n_hidden: usize,
     /// Number of memory locations `n_s` (MANN only).
     pub n_s: usize,
@@ -48,6 +53,7 @@ pub struct ControllerParams {
     /// Robustifying gain `k_z`.
     pub k_z: f64,
     /// Bound `Z_m` on the ideal weights used by the robustifying term.
+    #[serde(rename = "Z_m")]
     pub z_m: f64,
     /// Lower clamp of every control component, if any.
     pub u_min: Option<f64>,

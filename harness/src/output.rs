@@ -43,7 +43,7 @@ pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
 
 /// The controller as the paper names it, e.g. `MANN N=4 n_s=1`.
 pub fn controller_label(config: &ScenarioConfig) -> String {
-    let c = &config.controller;
+    let c = &config.controller.params;
     match c.kind {
         ControllerKind::Mann => format!("MANN N={} n_s={}", c.n_hidden, c.n_s),
         ControllerKind::Nn => format!("NN N={}", c.n_hidden),
@@ -52,7 +52,7 @@ pub fn controller_label(config: &ScenarioConfig) -> String {
 
 /// Two lines describing what a config runs.
 pub fn describe_scenario(config: &ScenarioConfig) -> String {
-    let c = &config.controller;
+    let c = &config.controller.params;
     let extras = match c.kind {
         ControllerKind::Mann => format!(
             ", c_w={}, w_q={}, w_regressor={:?}",
@@ -73,7 +73,7 @@ pub fn describe_scenario(config: &ScenarioConfig) -> String {
         controller_label(config),
         c.gamma_w,
         c.gamma_v,
-        c.seed,
+        config.controller.options.seed,
         config.run.rate_hz,
         config.run.duration_s,
     )

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use controller::{Controller, ControllerParams, Design, Weights};
+use controller::{Controller, Design, Weights};
 use nalgebra::{DMatrix, DVector};
 use plant::{Command, LinearModel, Plant, Uncertainty};
 
@@ -120,7 +120,7 @@ impl Scenario {
                 value: config.plant.output_index.to_string(),
             });
         }
-        if config.controller.integrate_error {
+        if config.controller.options.integrate_error {
             integrator_row(&model, config.plant.output_index)?;
         }
         let design = design(config, &model, h)?;
@@ -146,7 +146,7 @@ impl Scenario {
                 PlantSim::Linear(plant)
             }
         };
-        let params = controller_params(config);
+        let params = config.controller.params.clone();
         let weights = initial_weights(config, n, m)?;
         let controller = Controller::new(&params, design, weights, &x0)?;
         let command = command(config)?;
@@ -155,7 +155,7 @@ impl Scenario {
             plant,
             controller,
             command,
-            u_ad_limit: config.controller.u_ad_limit,
+            u_ad_limit: config.controller.options.u_ad_limit,
         })
     }
 }
@@ -184,7 +184,7 @@ fn integrator_row(model: &LinearModel, output_index: usize) -> Result<(), Scenar
 /// (the design succeeds with `K_v = K_r = 1`) names `controller.K_v` and `controller.K_r`.
 fn design(config: &ScenarioConfig, model: &LinearModel, h: f64) -> Result<Design, ScenarioError> {
     let b_r = DMatrix::from_column_slice(model.n(), 1, model.b_r.as_slice());
-    let (k_v, k_r) = (config.controller.k_v, config.controller.k_r);
+    let (k_v, k_r) = (config.controller.options.k_v, config.controller.options.k_r);
     match Design::new(&model.a, &model.b, &b_r, k_v, k_r, h) {
         Ok(design) => Ok(design),
         Err(source @ controller::DesignError::NotStabilisable)
@@ -236,31 +236,10 @@ fn rows_to_matrix(key: &'static str, rows: &[Vec<f64>]) -> Result<DMatrix<f64>, 
     ))
 }
 
-/// The controller gains of a config.
-pub fn controller_params(config: &ScenarioConfig) -> ControllerParams {
-    let c = &config.controller;
-    ControllerParams {
-        kind: c.kind,
-        n_hidden: c.n_hidden,
-        n_s: c.n_s,
-        c_w: c.c_w,
-        w_q: c.w_q,
-        w_regressor: c.w_regressor,
-        gamma_w: c.gamma_w,
-        gamma_v: c.gamma_v,
-        kappa: c.kappa,
-        k_z: c.k_z,
-        z_m: c.z_m,
-        u_min: c.u_min,
-        u_max: c.u_max,
-        hedge: c.hedge,
-    }
-}
-
 fn initial_weights(config: &ScenarioConfig, n: usize, m: usize) -> Result<Weights, ScenarioError> {
-    let c = &config.controller;
-    match &c.init_weights {
-        None => Ok(Weights::seeded(n, m, c.n_hidden, c.n_s, c.seed)),
+    let (c, options) = (&config.controller.params, &config.controller.options);
+    match &options.init_weights {
+        None => Ok(Weights::seeded(n, m, c.n_hidden, c.n_s, options.seed)),
         Some(file) => {
             let path = config.resolve(file);
             let text = std::fs::read_to_string(&path).map_err(|e| ScenarioError::Weights {

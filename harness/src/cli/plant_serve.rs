@@ -177,7 +177,7 @@ mod tests {
         assert_eq!(config.run.duration_s, 3.0);
         assert_eq!(config.run.wait, crate::config::WaitMode::Event);
         assert_eq!(config.run.clock, crate::config::ClockMode::Realtime);
-        assert_eq!(config.controller.seed, 7);
+        assert_eq!(config.controller.options.seed, 7);
     }
 
     #[test]

@@ -98,8 +98,8 @@ impl ScenarioConfig {
     /// controller that keeps a working copy of its vectors).
     pub fn controller_bytes(&self, n: usize, m: usize) -> u128 {
         let (nh, ns) = (
-            self.controller.n_hidden as u128,
-            self.controller.n_s as u128,
+            self.controller.params.n_hidden as u128,
+            self.controller.params.n_s as u128,
         );
         let (n, m) = (n as u128, m as u128);
         let matrices = nh.saturating_mul(n + m + 1) + nh.saturating_mul(ns);
@@ -115,7 +115,7 @@ impl ScenarioConfig {
         );
         let controller = self.controller_bytes(n, m);
         if controller > u128::from(host.mem_available_bytes) {
-            let c = &self.controller;
+            let c = &self.controller.params;
             let (key, value) = if c.n_s > c.n_hidden {
                 ("controller.n_s", c.n_s)
             } else {
@@ -203,15 +203,15 @@ mod tests {
     fn the_controller_memory_grows_with_n_and_n_s() {
         let mut c = ScenarioConfig::default();
         let small = c.controller_bytes(4, 1);
-        c.controller.n_s = 1_000_000;
-        c.controller.n_hidden = 1_000_000;
+        c.controller.params.n_s = 1_000_000;
+        c.controller.params.n_hidden = 1_000_000;
         let big = c.controller_bytes(4, 1);
         assert!(big > small * 1_000_000, "{small} {big}");
         let err = c.check_memory(4, 1, &host(small as u64 * 4, &[0, 1]));
         let text = err.unwrap_err().to_string();
         assert!(text.contains("controller.N = 1000000"), "{text}");
         assert!(text.contains("available on this machine"), "{text}");
-        c.controller.n_hidden = 4;
+        c.controller.params.n_hidden = 4;
         let text = c
             .check_memory(4, 1, &host(small as u64 * 4, &[0, 1]))
             .unwrap_err()

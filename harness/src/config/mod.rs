@@ -6,6 +6,7 @@
 //! range checks ([`ScenarioConfig::validate`]).
 
 mod budget;
+mod controller_section;
 mod limits;
 mod overrides;
 mod sections;
@@ -14,11 +15,12 @@ mod validate;
 use std::path::{Path, PathBuf};
 
 pub use budget::{BudgetSection, LatencyLimits, cause_key, latency_key};
+pub use controller_section::{ControllerOptions, ControllerSection};
 pub use limits::{HostLimits, MAX_TIME_S, human_bytes, show_f64};
 pub use overrides::apply_override;
 pub use sections::{
-    ClockMode, CommandKind, CommandSection, ControllerSection, PlantModel, PlantSection,
-    RunSection, StallPolicy, TransportKind, WaitMode,
+    ClockMode, CommandKind, CommandSection, PlantModel, PlantSection, RunSection, StallPolicy,
+    TransportKind, WaitMode,
 };
 
 /// The first line of every `config.toml` mannhil writes into an output
@@ -236,8 +238,9 @@ impl ScenarioConfig {
     /// records as `config.toml`.
     pub fn resolved(&self) -> ScenarioConfig {
         let mut config = self.clone();
-        config.controller.init_weights = self
+        config.controller.options.init_weights = self
             .controller
+            .options
             .init_weights
             .as_deref()
             .map(|p| self.absolute(p));
@@ -292,7 +295,7 @@ mod tests {
             assert_eq!(back.run, resolved.run, "{}", path.display());
             assert_eq!(back.command, resolved.command, "{}", path.display());
             assert_eq!(back.budget, resolved.budget, "{}", path.display());
-            let weights = back.controller.init_weights.unwrap();
+            let weights = back.controller.options.init_weights.unwrap();
             assert!(weights.is_absolute(), "{}", weights.display());
             seen += 1;
         }

@@ -3,7 +3,6 @@
 
 use std::path::PathBuf;
 
-use controller::{ControllerKind, ControllerParams, WRegressor};
 use mannhil_sdk::transport::zenoh::ZenohSettings;
 use serde::{Deserialize, Serialize};
 
@@ -127,90 +126,6 @@ impl Default for CommandSection {
             period_s: 10.0,
             frequency_hz: 0.1,
             file: None,
-        }
-    }
-}
-
-/// `[controller]`: docs/model.md §2's knobs.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ControllerSection {
-    /// `"mann"` or `"nn"`.
-    pub kind: ControllerKind,
-    /// Hidden neurons `N`.
-    #[serde(rename = "N")]
-    pub n_hidden: usize,
-    /// Memory locations `n_s` (MANN only).
-    pub n_s: usize,
-    /// Weight of the write vector in Memory Write (`0` = the paper's ablation).
-    pub c_w: f64,
-    /// Weight of the third (error) term in Memory Write (`0` = the ablation).
-    pub w_q: f64,
-    /// Regressor of the `Ŵ` update: `"sigma"` (the paper) or `"sigma_plus_memory"`.
-    pub w_regressor: WRegressor,
-    /// Learning rate of `Ŵ`, `b̂_w`.
-    pub gamma_w: f64,
-    /// Learning rate of `V̂`, `b̂_v`.
-    pub gamma_v: f64,
-    /// e-modification gain `κ`.
-    pub kappa: f64,
-    /// Robustifying gain `k_z`.
-    pub k_z: f64,
-    /// Bound `Z_m` in the robustifying term.
-    #[serde(rename = "Z_m")]
-    pub z_m: f64,
-    /// LQR state weight: `Q = K_v I`.
-    #[serde(rename = "K_v")]
-    pub k_v: f64,
-    /// LQR input weight: `R = K_r I`.
-    #[serde(rename = "K_r")]
-    pub k_r: f64,
-    /// Lower clamp of `u`, when set.
-    pub u_min: Option<f64>,
-    /// Upper clamp of `u`, when set.
-    pub u_max: Option<f64>,
-    /// Seed of the initial weights.
-    pub seed: u64,
-    /// Initial weights in the docs/model.md §2 JSON schema, replacing the seeded ones.
-    pub init_weights: Option<PathBuf>,
-    /// The controller integrates the tracking error `e_I` (state 0 of the
-    /// model) itself from the plant's tracked output; the plant sends the
-    /// other states only (docs/protocol.md §4).
-    pub integrate_error: bool,
-    /// The run ends as diverged when any `|u_ad|` exceeds this (the adaptive
-    /// term winding up, e.g. against the plant's input limits). Absent: never.
-    pub u_ad_limit: Option<f64>,
-    /// Hedge the reference model with the input the plant applied
-    /// (docs/model.md §2.9), so that input limits do not wind the adaptive
-    /// law up.
-    pub hedge: bool,
-}
-
-impl Default for ControllerSection {
-    /// The paper's controller: [`ControllerParams::default`], `K_v = K_r = 1`, seed 0.
-    fn default() -> ControllerSection {
-        let p = ControllerParams::default();
-        ControllerSection {
-            kind: p.kind,
-            n_hidden: p.n_hidden,
-            n_s: p.n_s,
-            c_w: p.c_w,
-            w_q: p.w_q,
-            w_regressor: p.w_regressor,
-            gamma_w: p.gamma_w,
-            gamma_v: p.gamma_v,
-            kappa: p.kappa,
-            k_z: p.k_z,
-            z_m: p.z_m,
-            k_v: 1.0,
-            k_r: 1.0,
-            u_min: p.u_min,
-            u_max: p.u_max,
-            seed: 0,
-            init_weights: None,
-            integrate_error: false,
-            u_ad_limit: None,
-            hedge: p.hedge,
         }
     }
 }

@@ -169,7 +169,7 @@ impl ScenarioConfig {
     }
 
     fn validate_controller(&self) -> Result<(), ConfigError> {
-        let c = &self.controller;
+        let (c, options) = (&self.controller.params, &self.controller.options);
         at_least_one("controller.N", c.n_hidden)?;
         at_least_one("controller.n_s", c.n_s)?;
         for (key, value) in [
@@ -183,14 +183,14 @@ impl ScenarioConfig {
         ] {
             non_negative(key, value)?;
         }
-        positive("controller.K_v", c.k_v)?;
-        positive("controller.K_r", c.k_r)?;
+        positive("controller.K_v", options.k_v)?;
+        positive("controller.K_r", options.k_r)?;
         for (key, value) in [("controller.u_min", c.u_min), ("controller.u_max", c.u_max)] {
             if let Some(v) = value {
                 finite(key, v)?;
             }
         }
-        if let Some(limit) = c.u_ad_limit {
+        if let Some(limit) = options.u_ad_limit {
             positive("controller.u_ad_limit", limit)?;
         }
         if let (Some(lo), Some(hi)) = (c.u_min, c.u_max)

@@ -144,7 +144,10 @@ fn config_html(run: &RunDir) -> String {
             "controller",
             format!(
                 "{:?} N={} n_s={} seed {}",
-                c.controller.kind, c.controller.n_hidden, c.controller.n_s, c.controller.seed
+                c.controller.params.kind,
+                c.controller.params.n_hidden,
+                c.controller.params.n_s,
+                c.controller.options.seed
             ),
         ));
         pairs.push((
@@ -245,10 +248,10 @@ const IN_PROCESS_BUDGET_NS: f64 = 1e9;
 /// controller so slow that those would take more than about a second.
 fn in_process_step_ns(run: &RunDir) -> Option<(f64, f64, f64)> {
     let c = run.config.as_ref()?;
-    let kind = format!("{:?}", c.controller.kind).to_lowercase();
+    let kind = format!("{:?}", c.controller.params.kind).to_lowercase();
     let grid = |repetitions, batch| ScalingGrid {
-        hidden: vec![c.controller.n_hidden],
-        slots: vec![c.controller.n_s.max(1)],
+        hidden: vec![c.controller.params.n_hidden],
+        slots: vec![c.controller.params.n_s.max(1)],
         repetitions,
         batch,
     };

@@ -169,7 +169,7 @@ pub fn run_experiments(
             .collect();
         seeds_metrics.sort_by_key(|r| r.0);
         let metrics: Vec<Metrics> = seeds_metrics.into_iter().map(|r| r.1).collect();
-        let n_hidden = scenario_config(scenario, 0)?.controller.n_hidden;
+        let n_hidden = scenario_config(scenario, 0)?.controller.params.n_hidden;
         results.push(ScenarioResult {
             example: scenario.example,
             role: scenario.role,

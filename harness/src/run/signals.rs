@@ -44,8 +44,8 @@ impl SignalRecorder {
             &model.a,
             &model.b,
             &DMatrix::from_column_slice(n, 1, model.b_r.as_slice()),
-            config.controller.k_v,
-            config.controller.k_r,
+            config.controller.options.k_v,
+            config.controller.options.k_r,
             config.period(),
         )?;
         let n_s = attention(ctrl).len().min(MAX_SIGNAL_LOCATIONS);
@@ -132,7 +132,7 @@ mod tests {
     #[test]
     fn the_mann_records_one_norm_and_one_weight_per_location_and_e_pe_is_zero_on_track() {
         let mut config = ScenarioConfig::default();
-        config.controller.n_s = 3;
+        config.controller.params.n_s = 3;
         config.run.duration_s = 0.01;
         let scenario = Scenario::build(&config).unwrap();
         let mut rec = SignalRecorder::new(&config, &scenario.controller)
@@ -163,7 +163,7 @@ mod tests {
     #[test]
     fn a_huge_memory_records_only_the_first_locations() {
         let mut config = ScenarioConfig::default();
-        config.controller.n_s = 1000;
+        config.controller.params.n_s = 1000;
         config.run.duration_s = 0.01;
         let scenario = Scenario::build(&config).unwrap();
         let mut rec = SignalRecorder::new(&config, &scenario.controller)

@@ -88,6 +88,7 @@ fn plant_view(config: &ScenarioConfig, scenario: &Scenario) -> PlantView {
     let n = scenario.plant.model().n();
     let e_i0 = config
         .controller
+        .options
         .integrate_error
         .then(|| config.plant.x0.as_ref().map_or(0.0, |x0| x0[0]));
     PlantView::new(scenario.command.clone(), n, config.plant.output_index, e_i0)
