@@ -144,8 +144,12 @@ fn datagrams_lost_on_the_way_are_counted_and_blamed_on_the_network() {
     let states = &report["transport"]["state_seq"];
     let d = &report["deadline"];
     eprintln!(
-        "UDP, every 50th datagram dropped and every 37th doubled after 2 s: states {states}; controls lost at the plant {}; misses {} ({}); complete {}",
-        report["transport"]["controls_lost"], d["misses"], d["by_cause"], report["complete"]
+        "UDP, every 50th datagram dropped and every 37th doubled after 2 s: states {states}; controls lost at the plant {}, discarded there {}; misses {} ({}); complete {}",
+        report["transport"]["controls_lost"],
+        report["transport"]["controls_discarded"],
+        d["misses"],
+        d["by_cause"],
+        report["complete"]
     );
     let lost_states = count(&states["lost"]);
     let lost_controls = count(&report["transport"]["controls_lost"]);
@@ -154,6 +158,13 @@ fn datagrams_lost_on_the_way_are_counted_and_blamed_on_the_network() {
     // Zenoh numbers its own frames and drops repeats and stragglers before
     // they reach us: the doubled datagrams never show as duplicates.
     assert_eq!(count(&states["duplicates"]), 0, "{states}");
+    // The plant on the other host counts the controls it threw away (a
+    // repeat or a straggler); the controller's report carries its count.
+    assert_eq!(
+        report["transport"]["controls_discarded"], d["late_discarded"],
+        "{}",
+        report["transport"]
+    );
     let network = count(&d["by_cause"]["network"]);
     assert!(
         network >= lost_states,

@@ -34,6 +34,12 @@ pub struct TransportCounts {
     pub control_seq: Option<SeqCounts>,
     /// Controls any plant reported never seeing (`StateMsg.controls_lost`).
     pub controls_lost: Option<u64>,
+    /// Controls any plant reported discarding because the state they
+    /// answer was already past (`StateMsg.late_discarded`): repeated and
+    /// out-of-date ones alike, the control direction's counts that reach
+    /// the controller from a plant on another host (`control_seq` splits
+    /// them, for the built-in plant on this one).
+    pub controls_discarded: Option<u64>,
     /// `iceoryx2` or `zenoh`.
     pub kind: Option<String>,
     /// The controller's clock against the plant's (NTP-style, from the
@@ -51,17 +57,20 @@ impl TransportCounts {
         let controls = self.control_seq.unwrap_or_default();
         let lost_controls = self.controls_lost.unwrap_or(controls.lost);
         let irregular = states.lost + states.duplicates + states.stale;
-        let irregular = irregular + lost_controls + controls.duplicates + controls.stale;
+        let discarded = self.controls_discarded.unwrap_or(0);
+        let irregular =
+            irregular + lost_controls + discarded + controls.duplicates + controls.stale;
         let zenoh = self.kind.as_deref() == Some("zenoh");
         (zenoh || irregular > 0).then(|| {
             format!(
-                "messages ({}): states received {}, lost {}, repeated {}, out of date {}; controls lost {}",
+                "messages ({}): states received {}, lost {}, repeated {}, out of date {}; controls lost {}, discarded by the plant {} (repeated or out of date)",
                 self.kind.as_deref().unwrap_or("iceoryx2"),
                 states.received,
                 states.lost,
                 states.duplicates,
                 states.stale,
-                lost_controls
+                lost_controls,
+                discarded
             )
         })
     }
@@ -271,6 +280,7 @@ impl RunReport {
                 state_seq: c.controller.as_ref().map(|r| r.state_seq),
                 control_seq: c.plant.as_ref().map(|p| p.control_seq),
                 controls_lost: c.controller.as_ref().and_then(|r| r.controls_lost_at_plant),
+                controls_discarded: c.controller.as_ref().map(|r| r.deadline.late_discarded),
                 kind: c.controller.as_ref().and_then(|r| r.transport.clone()),
                 clock_offset: c.controller.as_ref().and_then(|r| r.clock_offset.clone()),
             },
