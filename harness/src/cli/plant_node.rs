@@ -32,7 +32,7 @@ pub struct PlantNodeArgs {
     #[arg(long, conflicts_with = "run_id")]
     pub serve: bool,
     /// With --serve: end after this many runs.
-    #[arg(long, requires = "serve", value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub runs: Option<u64>,
     /// Listen on this Zenoh endpoint for the controller, e.g. tcp/10.0.0.1:7447 (repeatable).
     #[arg(long, value_name = "ENDPOINT")]
@@ -48,6 +48,14 @@ pub struct PlantNodeArgs {
 
 /// Runs the plant until the controller ends the run.
 pub fn run(args: PlantNodeArgs) -> Result<ExitCode, CliError> {
+    // A bool flag is always "present" to clap's `requires`: check by hand.
+    if let (Some(runs), false) = (args.runs, args.serve) {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--runs {runs} needs --serve (a node for one run ends with it)"
+        )));
+    }
+    // The iceoryx2 notice that no config file was found says nothing here.
+    iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     let config = ScenarioConfig::load(&args.config, &args.overrides)
         .map_err(CliError::input)?
         .resolved();
