@@ -221,6 +221,9 @@ fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> 
             return Err(CliError::input(anyhow::anyhow!("--{flag} {value}: {why}")));
         }
     }
+    if let Some(peer) = &args.plant_peer {
+        probe_plant_peer(peer)?;
+    }
     let _claimed = create_out(&args.out)?;
     let plan = SweepPlan {
         runs,
@@ -329,6 +332,9 @@ fn scaling(args: &BenchArgs) -> Result<Measured, CliError> {
     } else {
         ScalingGrid::full()
     };
+    if let Some(peer) = &args.plant_peer {
+        probe_plant_peer(peer)?;
+    }
     let _claimed = create_out(&args.out)?;
     let total = grid.hidden.len() * (grid.slots.len() + 1);
     println!(
@@ -445,4 +451,15 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
 /// `text` as a TOML string literal (for a `--set` value).
 fn toml_string(text: &str) -> String {
     toml::Value::String(text.to_owned()).to_string()
+}
+
+/// Fails fast (exit 3) when no `mannhil plant-node --serve` answers at `peer`.
+fn probe_plant_peer(peer: &str) -> Result<(), CliError> {
+    let settings = crate::transport::zenoh::ZenohSettings {
+        connect: vec![peer.to_owned()],
+        ..Default::default()
+    };
+    crate::transport::zenoh::serve::probe(&settings, std::time::Duration::from_secs(10)).map_err(
+        |e| CliError::harness(anyhow::Error::new(e).context(format!("--plant-peer {peer}"))),
+    )
 }

@@ -8,7 +8,8 @@
 //! The request is a Zenoh query, so the asker knows it was taken (an empty
 //! reply) or refused (an error reply with the reason in words) before it
 //! starts its controller. Only these four values cross: a remote asker
-//! cannot set any other key of the node's config.
+//! cannot set any other key of the node's config. A query without a
+//! payload is a probe ([`probe`]): answered at once, nothing run.
 
 use core::time::Duration;
 use std::time::Instant;
@@ -88,10 +89,20 @@ pub fn request_run(
     request: &ServeRequest,
     within: Duration,
 ) -> Result<(), ServeError> {
+    ask(settings, &request.to_bytes(), within)
+}
+
+/// Whether a node serves at `settings`' `connect` endpoints, asked as
+/// [`request_run`] asks, with an empty payload.
+pub fn probe(settings: &ZenohSettings, within: Duration) -> Result<(), ServeError> {
+    ask(settings, &[], within)
+}
+
+fn ask(settings: &ZenohSettings, payload: &[u8], within: Duration) -> Result<(), ServeError> {
     let session = open_session(settings)?;
     let started = Instant::now();
     let answer = loop {
-        if let Some(answer) = ask_once(&session, request)? {
+        if let Some(answer) = ask_once(&session, payload)? {
             break answer;
         }
         if started.elapsed() >= within {
@@ -109,11 +120,11 @@ pub fn request_run(
 /// One query; `None` when no node answered.
 fn ask_once(
     session: &Session,
-    request: &ServeRequest,
+    payload: &[u8],
 ) -> Result<Option<Result<(), ServeError>>, ServeError> {
     let replies = session
         .get(SERVE_KEY)
-        .payload(request.to_bytes())
+        .payload(payload.to_vec())
         .timeout(Duration::from_millis(500))
         .wait()
         .map_err(declare_error(format!("querying {SERVE_KEY}")))?;
@@ -161,12 +172,21 @@ impl ServeDesk {
         Ok(ServeDesk { session, queryable })
     }
 
-    /// The next request, waiting at most `timeout`.
+    /// The next request, waiting at most `timeout`; probes are answered
+    /// on the way.
     pub fn next(&self, timeout: Duration) -> Option<PendingRun> {
-        let query = self.queryable.recv_timeout(timeout).ok().flatten()?;
-        let bytes = query.payload().map(|p| p.to_bytes().into_owned());
-        let request = from_bytes::<ServeRequest>(bytes.as_deref().unwrap_or(&[]));
-        Some(PendingRun { query, request })
+        let until = Instant::now() + timeout;
+        loop {
+            let query = self.queryable.recv_deadline(until).ok().flatten()?;
+            let bytes = query.payload().map(|p| p.to_bytes().into_owned());
+            let bytes = bytes.unwrap_or_default();
+            if bytes.is_empty() {
+                let _ = query.reply(SERVE_KEY, Vec::<u8>::new()).wait();
+                continue;
+            }
+            let request = from_bytes::<ServeRequest>(&bytes);
+            return Some(PendingRun { query, request });
+        }
     }
 
     /// Closes the desk's session, freeing its endpoints for the run.
@@ -268,6 +288,7 @@ mod tests {
             duration_s: 1.0,
         };
         let asking = std::thread::spawn(move || {
+            probe(&asker, Duration::from_secs(10)).expect("the probe is answered");
             let first = request_run(&asker, &request, Duration::from_secs(10));
             let second = request_run(&asker, &request, Duration::from_secs(10));
             (first, second)
@@ -298,7 +319,7 @@ mod tests {
             ..ZenohSettings::default()
         };
         let started = Instant::now();
-        let answer = request_run(&asker, &ServeRequest::default(), Duration::from_millis(600));
+        let answer = probe(&asker, Duration::from_millis(600));
         match answer {
             Err(ServeError::Unreachable { endpoints, .. }) => assert_eq!(endpoints, [endpoint]),
             other => panic!("expected unreachable, got {other:?}"),
