@@ -211,12 +211,12 @@ fn builtin_plant() -> String {
 
 impl SweepRow {
     /// The row of `report`, with ratios over the lower of its path's floor
-    /// in `floor` (before) and `after`.
+    /// `before` the run and `after` it.
     pub fn new(
         planned: &PlannedRun,
         dir: PathBuf,
         report: &RunReport,
-        (floor, after): (&FloorRow, Option<FloorRow>),
+        (before, after): (&FloorRow, FloorRow),
         floor_age_s: f64,
     ) -> SweepRow {
         let s = planned.scenario;
@@ -224,10 +224,7 @@ impl SweepRow {
         let row = |r: Row| report.latency_ns.map_or(LatencySummary::EMPTY, |l| l[r]);
         let (round_trip, compute) = (row(Row::RoundTrip), row(Row::Compute));
         let legs = row(Row::TransportLegs);
-        let lower = |q: fn(&LatencySummary) -> u64| {
-            let after = after.as_ref().map_or(u64::MAX, |a| q(&a.round_trip));
-            q(&floor.round_trip).min(after)
-        };
+        let lower = |q: fn(&LatencySummary) -> u64| q(&before.round_trip).min(q(&after.round_trip));
         // Tick by tick, not percentiles added: the p50 of a sum is not the
         // sum of the p50s.
         let ratio = |legs: u64, fl: u64| legs as f64 / fl.max(1) as f64;
@@ -256,7 +253,7 @@ impl SweepRow {
             floor_age_s,
             overhead_p50: ratio(legs.p50, lower(|q| q.p50)),
             overhead_p99: ratio(legs.p99, lower(|q| q.p99)),
-            floor_after: after,
+            floor_after: Some(after),
             round_trip,
             compute,
         }
@@ -355,6 +352,9 @@ pub fn run_sweep(
             scenario: label,
             source,
         })?;
+        if stop.load(Ordering::Relaxed) {
+            return Err(SweepError::Interrupted);
+        }
         progress(&format!("floor after {}", planned.label()), done);
         let path = path_of(&planned.config, plan.floor_peer.as_deref());
         let run = &planned.config.run;
@@ -365,7 +365,7 @@ pub fn run_sweep(
             &path,
         )?;
         let before = group.floor.of_path(&path);
-        let row = SweepRow::new(planned, dir, &report, (before, Some(after)), floor_age_s);
+        let row = SweepRow::new(planned, dir, &report, (before, after), floor_age_s);
         group.rows.push(row);
     }
     Ok(groups)
