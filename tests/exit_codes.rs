@@ -176,51 +176,15 @@ fn bench_and_paper_refuse_bad_input_with_2() {
 #[test]
 fn plant_node_refuses_bad_input_with_2() {
     let config = mannhil_e2e::config("ex1_mann_n4.toml");
-    let c = config.to_str().unwrap();
-    let zenoh = "run.transport=zenoh";
-    let listen = "tcp/127.0.0.1:7999";
-    expect(2, &["plant-node", c, "--serve", "--listen", listen]);
-    expect(
-        2,
-        &[
-            "plant-node",
-            c,
-            "--set",
-            zenoh,
-            "--serve",
-            "--run-id",
-            "2a",
-            "--listen",
-            listen,
-        ],
-    );
-    expect(
-        2,
-        &[
-            "plant-node",
-            c,
-            "--set",
-            zenoh,
-            "--runs",
-            "2",
-            "--run-id",
-            "2a",
-            "--listen",
-            listen,
-        ],
-    );
-    expect(
-        2,
-        &[
-            "plant-node",
-            c,
-            "--set",
-            zenoh,
-            "--serve",
-            "--runs",
-            "0",
-            "--listen",
-            listen,
-        ],
-    );
+    let node = |args: &[&str]| {
+        let mut all = vec!["plant-node", config.to_str().unwrap()];
+        all.extend_from_slice(args);
+        all.extend(["--listen", "tcp/127.0.0.1:7999"]);
+        expect(2, &all);
+    };
+    let zenoh = ["--set", "run.transport=zenoh"];
+    node(&["--serve"]);
+    node(&[&zenoh[..], &["--serve", "--run-id", "2a"]].concat());
+    node(&[&zenoh[..], &["--runs", "2", "--run-id", "2a"]].concat());
+    node(&[&zenoh[..], &["--serve", "--runs", "0"]].concat());
 }
