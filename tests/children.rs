@@ -48,6 +48,39 @@ fn the_children_die_with_a_killed_parent() {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
+    remove_what_the_killed_children_left();
+}
+
+/// The children were SIGKILLed at any point of their start, perhaps between
+/// creating an iceoryx2 `.dynamic` file and sizing it; such a file stays
+/// empty and every later run refuses to start until it is removed (the
+/// harness names it and the fix, `rm`). A file still empty after 3 s is
+/// this test's leftover, not a run starting (that fills it within
+/// microseconds), so the test removes it for the tests after it.
+fn remove_what_the_killed_children_left() {
+    let empty = || -> Vec<std::path::PathBuf> {
+        let Ok(entries) = std::fs::read_dir("/dev/shm") else {
+            return Vec::new();
+        };
+        entries
+            .flatten()
+            .filter(|e| {
+                let name = e.file_name().to_string_lossy().into_owned();
+                name.starts_with("iox2_") && name.ends_with(".dynamic")
+            })
+            .filter(|e| e.metadata().is_ok_and(|m| m.is_file() && m.len() == 0))
+            .map(|e| e.path())
+            .collect()
+    };
+    let first = empty();
+    if first.is_empty() {
+        return;
+    }
+    std::thread::sleep(Duration::from_secs(3));
+    for left in empty().into_iter().filter(|p| first.contains(p)) {
+        eprintln!("removing {} (empty since the kill)", left.display());
+        let _ = std::fs::remove_file(left);
+    }
 }
 
 #[test]
