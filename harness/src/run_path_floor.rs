@@ -51,6 +51,16 @@ impl FloorTransport {
         }
     }
 
+    /// The name of its floor row in the bench: `run_path`,
+    /// `zenoh_run_path` or `zenoh_peer_run_path`.
+    pub fn row_name(&self) -> &'static str {
+        match self {
+            FloorTransport::Iceoryx2 => "run_path",
+            FloorTransport::ZenohLoopback => "zenoh_run_path",
+            FloorTransport::ZenohPeer(_) => "zenoh_peer_run_path",
+        }
+    }
+
     /// The controller's transport (none: the echo runs elsewhere) and the
     /// plant's.
     fn sides(&self) -> Result<(Option<Transport>, Transport), FloorError> {

@@ -124,15 +124,6 @@ pub fn path_of(config: &ScenarioConfig, peer: Option<&str>) -> FloorTransport {
     }
 }
 
-/// The name of `path`'s floor row.
-fn path_row_name(path: &FloorTransport) -> &'static str {
-    match path {
-        FloorTransport::Iceoryx2 => "run_path",
-        FloorTransport::ZenohLoopback => "zenoh_run_path",
-        FloorTransport::ZenohPeer(_) => "zenoh_peer_run_path",
-    }
-}
-
 /// The paced floor of one `path` alone (the one right after a run).
 pub fn measure_path_floor(
     cores: (usize, usize),
@@ -142,7 +133,7 @@ pub fn measure_path_floor(
 ) -> Result<FloorRow, FloorError> {
     let paced = paced_config(cores, rate_hz, paced_s);
     let h = run_path_ping_pong(&paced, spin_ns, path)?;
-    Ok(floor_row(path_row_name(path), &paced, &h))
+    Ok(floor_row(path.row_name(), &paced, &h))
 }
 
 /// Measures the floors between `cores`: iceoryx2 and UDP with `iterations`

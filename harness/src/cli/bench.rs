@@ -160,7 +160,7 @@ fn bench_plants(args: &BenchArgs) -> Vec<BenchPlant> {
                 "run.transport=zenoh".into(),
                 "plant.remote=true".into(),
                 "run.zenoh.listen=[]".into(),
-                format!("run.zenoh.connect=[{}]", toml_string(peer)),
+                format!("run.zenoh.connect=[{}]", toml::Value::String(peer.clone())),
             ],
         });
     }
@@ -446,11 +446,6 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
         )));
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// `text` as a TOML string literal (for a `--set` value).
-fn toml_string(text: &str) -> String {
-    toml::Value::String(text.to_owned()).to_string()
 }
 
 /// Fails fast (exit 3) when no `mannhil plant-node --serve` answers at `peer`.
