@@ -7,7 +7,7 @@
 //! the path from below, and the faster measurement is the tighter bound.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -298,60 +298,16 @@ pub fn run_sweep(
             return Err(SweepError::Interrupted);
         }
         let rate = planned.scenario.rate_hz;
-        let stale = groups.last().is_none_or(|g| {
-            g.rate_hz != rate
-                || started.elapsed().as_secs_f64() - g.floor.measured_at_s > FLOOR_MAX_AGE_S
-        });
-        if stale {
+        if floor_is_stale(groups.last(), rate, started) {
             progress(&format!("floor before the {rate} Hz runs"), done);
-            let run = &planned.config.run;
-            let spin = RunTiming::resolve(run)
-                .map_err(|e| SweepError::Run {
-                    scenario: planned.label(),
-                    source: e.into(),
-                })?
-                .spin
-                .0;
-            let zenoh = plan.runs.iter().any(|r| {
-                r.scenario.rate_hz == rate
-                    && r.config.run.transport == crate::config::TransportKind::Zenoh
-            });
-            let floor = measure_floor(
-                plan.floor_iterations,
-                (run.plant_core, run.controller_core),
-                (rate, spin),
-                (run.duration_s, zenoh),
-                plan.floor_peer.as_deref(),
-                started,
-            )?;
-            groups.push(FloorGroup {
-                rate_hz: rate,
-                floor,
-                rows: Vec::new(),
-            });
+            groups.push(floor_group(plan, planned, started)?);
         }
         let label = planned.label();
         progress(&label, done);
         let group = groups.last_mut().expect("a floor group was just ensured");
         let floor_age_s = started.elapsed().as_secs_f64() - group.floor.measured_at_s;
         let dir = plan.out.join(planned.slug());
-        let run_id = ask_remote_plant(&planned.config).map_err(|e| SweepError::Run {
-            scenario: label.clone(),
-            source: e.into(),
-        })?;
-        let report = run_in_dir(&RunRequest {
-            config_path: &planned.base,
-            overrides: &planned.overrides,
-            config: &planned.config,
-            out: &dir,
-            plant: PlantChoice::of(&planned.config),
-            stop: stop.clone(),
-            run_id,
-        })
-        .map_err(|source| SweepError::Run {
-            scenario: label,
-            source,
-        })?;
+        let report = run_point(planned, &dir, &stop, label)?;
         if stop.load(Ordering::Relaxed) {
             return Err(SweepError::Interrupted);
         }
@@ -369,4 +325,74 @@ pub fn run_sweep(
         group.rows.push(row);
     }
     Ok(groups)
+}
+
+/// Whether a run at `rate` needs a new floor: the last group's is at
+/// another rate, older than [`FLOOR_MAX_AGE_S`], or there is none yet.
+fn floor_is_stale(last: Option<&FloorGroup>, rate: f64, started: Instant) -> bool {
+    last.is_none_or(|g| {
+        g.rate_hz != rate
+            || started.elapsed().as_secs_f64() - g.floor.measured_at_s > FLOOR_MAX_AGE_S
+    })
+}
+
+/// Measures the floor of `planned`'s rate (over Zenoh too when any run at
+/// that rate goes over Zenoh) and opens its group.
+fn floor_group(
+    plan: &SweepPlan,
+    planned: &PlannedRun,
+    started: Instant,
+) -> Result<FloorGroup, SweepError> {
+    let rate = planned.scenario.rate_hz;
+    let run = &planned.config.run;
+    let spin = RunTiming::resolve(run)
+        .map_err(|e| SweepError::Run {
+            scenario: planned.label(),
+            source: e.into(),
+        })?
+        .spin
+        .0;
+    let zenoh = plan.runs.iter().any(|r| {
+        r.scenario.rate_hz == rate && r.config.run.transport == crate::config::TransportKind::Zenoh
+    });
+    let floor = measure_floor(
+        plan.floor_iterations,
+        (run.plant_core, run.controller_core),
+        (rate, spin),
+        (run.duration_s, zenoh),
+        plan.floor_peer.as_deref(),
+        started,
+    )?;
+    Ok(FloorGroup {
+        rate_hz: rate,
+        floor,
+        rows: Vec::new(),
+    })
+}
+
+/// Runs `planned` in `dir` (asking a remote plant for its run id first),
+/// its errors under `label`.
+fn run_point(
+    planned: &PlannedRun,
+    dir: &Path,
+    stop: &Arc<AtomicBool>,
+    label: String,
+) -> Result<RunReport, SweepError> {
+    let run_id = ask_remote_plant(&planned.config).map_err(|e| SweepError::Run {
+        scenario: label.clone(),
+        source: e.into(),
+    })?;
+    run_in_dir(&RunRequest {
+        config_path: &planned.base,
+        overrides: &planned.overrides,
+        config: &planned.config,
+        out: dir,
+        plant: PlantChoice::of(&planned.config),
+        stop: stop.clone(),
+        run_id,
+    })
+    .map_err(|source| SweepError::Run {
+        scenario: label,
+        source,
+    })
 }

@@ -1,7 +1,7 @@
 //! The `[budget]` gates of a scenario evaluated against its `report.json`.
 
 use crate::config::{BudgetSection, cause_key, latency_key};
-use crate::run::{DeadlineSummary, LatencySummary, MissCause, Row, RunReport};
+use crate::run::{DeadlineSummary, LatencySummary, MissCause, PerRow, Row, RunReport};
 
 /// How a gate's value reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -125,75 +125,133 @@ pub fn evaluate(budget: &BudgetSection, report: &RunReport) -> Vec<Gate> {
     let (Some(d), Some(latency)) = (report.deadline.as_ref(), report.latency_ns.as_ref()) else {
         return Vec::new();
     };
-    // Every tick ends met or missed, the ticks the controller never saw included.
-    let ticks = (d.met + d.misses).max(1) as f64;
-    let why = miss_why(d);
-    let count = |key: &str, actual: u64, limit: Option<u64>| Gate {
+    let mut gates = miss_gates(budget, d);
+    gates.push(rss_gate(budget, report));
+    gates.push(overrun_gate(
+        budget,
+        d,
+        &latency[Row::StepTotal],
+        report.rate_hz,
+    ));
+    gates.extend(latency_gates(budget, latency, d));
+    gates
+}
+
+/// A gate on a number of ticks or steps.
+fn count_gate(key: &str, actual: u64, limit: Option<u64>, why: &str) -> Gate {
+    Gate {
         key: key.to_string(),
         actual: actual as f64,
         limit: limit.map(|l| l as f64),
         unit: Unit::Count,
-        why: why.clone(),
-    };
-    let rate = |key: &str, actual: f64, limit: Option<f64>| Gate {
+        why: why.to_string(),
+    }
+}
+
+/// A gate on a fraction of the ticks.
+fn rate_gate(key: &str, actual: f64, limit: Option<f64>, why: &str) -> Gate {
+    Gate {
         key: key.to_string(),
         actual,
         limit,
         unit: Unit::Rate,
-        why: why.clone(),
-    };
-    let b = budget;
+        why: why.to_string(),
+    }
+}
+
+/// The gates on the misses: in all, unexplained, by host stalls, by cause,
+/// as rates of the ticks, and the longest streak.
+fn miss_gates(b: &BudgetSection, d: &DeadlineSummary) -> Vec<Gate> {
+    // Every tick ends met or missed, the ticks the controller never saw included.
+    let ticks = (d.met + d.misses).max(1) as f64;
+    let why = miss_why(d);
     let mut gates = vec![
-        count("misses", d.misses, b.misses),
-        count("unexplained_misses", d.unexplained, b.unexplained_misses),
-        count(
+        count_gate("misses", d.misses, b.misses, &why),
+        count_gate(
+            "unexplained_misses",
+            d.unexplained,
+            b.unexplained_misses,
+            &why,
+        ),
+        count_gate(
             "host_stall_misses",
             d.explained_by_host_stall,
             b.host_stall_misses,
+            &why,
         ),
     ];
     for &cause in MissCause::ALL {
-        gates.push(count(
+        gates.push(count_gate(
             &cause_key(cause),
             d.by_cause[cause],
             b.by_cause[cause],
+            &why,
         ));
     }
     gates.extend([
-        rate("max_miss_rate", d.misses as f64 / ticks, b.max_miss_rate),
-        rate(
+        rate_gate(
+            "max_miss_rate",
+            d.misses as f64 / ticks,
+            b.max_miss_rate,
+            &why,
+        ),
+        rate_gate(
             "max_unexplained_rate",
             d.unexplained as f64 / ticks,
             b.max_unexplained_rate,
+            &why,
         ),
-        count("max_streak", d.max_streak, b.max_streak),
+        count_gate("max_streak", d.max_streak, b.max_streak, &why),
     ]);
+    gates
+}
+
+/// The gate on the growth of the resident sets after the warm-up; not
+/// measured without `resources.csv`.
+fn rss_gate(b: &BudgetSection, report: &RunReport) -> Gate {
     let growth = report.resources.as_ref().and_then(|r| r.growth_kb());
-    gates.push(Gate {
+    let why = report.resources.as_ref().map_or_else(
+        || "no resources.csv".to_string(),
+        |r| {
+            format!(
+                "largest growth of a resident set after the {} s warm-up (parent {} kB, controller {} kB settled)",
+                crate::run::RSS_WARM_UP.as_secs(),
+                r.parent.settled_kb,
+                r.controller.settled_kb
+            )
+        },
+    );
+    Gate {
         actual: growth.map_or(f64::NAN, |g| g as f64),
-        why: report.resources.as_ref().map_or_else(
-            || "no resources.csv".to_string(),
-            |r| {
-                format!(
-                    "largest growth of a resident set after the {} s warm-up (parent {} kB, controller {} kB settled)",
-                    crate::run::RSS_WARM_UP.as_secs(),
-                    r.parent.settled_kb,
-                    r.controller.settled_kb
-                )
-            },
-        ),
-        ..count("rss_growth_kb", 0, b.rss_growth_kb)
-    });
-    let step_total = &latency[Row::StepTotal];
-    gates.push(Gate {
-        why: format!(
-            "step_total p99.9 {} ns, max {} ns against run.budget_periods of the {:.0} ns period",
-            step_total.p999,
-            step_total.max,
-            1e9 / report.rate_hz
-        ),
-        ..count("overruns", d.overruns, b.overruns)
-    });
+        ..count_gate("rss_growth_kb", 0, b.rss_growth_kb, &why)
+    }
+}
+
+/// The gate on the overruns, explained by the `step_total` row against the
+/// period of `rate_hz`.
+fn overrun_gate(
+    b: &BudgetSection,
+    d: &DeadlineSummary,
+    step_total: &LatencySummary,
+    rate_hz: f64,
+) -> Gate {
+    let why = format!(
+        "step_total p99.9 {} ns, max {} ns against run.budget_periods of the {:.0} ns period",
+        step_total.p999,
+        step_total.max,
+        1e9 / rate_hz
+    );
+    count_gate("overruns", d.overruns, b.overruns, &why)
+}
+
+/// The p99 and p99.9 gates of every latency row; a row without samples is
+/// not measured.
+fn latency_gates(
+    b: &BudgetSection,
+    latency: &PerRow<LatencySummary>,
+    d: &DeadlineSummary,
+) -> Vec<Gate> {
+    let mut gates = Vec::new();
     for (row, s) in latency {
         let limits = b.latency[row];
         for (q, shown, value, limit) in [

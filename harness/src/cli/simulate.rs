@@ -1,10 +1,10 @@
 //! `mannhil simulate`: one scenario's closed loop, offline.
 
 use std::fs::File;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::Ordering;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use clap::Args;
@@ -15,7 +15,7 @@ use super::outdir::{OutDir, protect_inputs};
 use crate::closed_loop::run_closed_loop;
 use crate::config::ScenarioConfig;
 use crate::output::{self, describe_scenario, progress_bar};
-use crate::record::TrajectoryWriter;
+use crate::record::{Metrics, TrajectoryWriter};
 use crate::scenario::Scenario;
 
 /// The files `simulate` writes into its `--out`.
@@ -37,6 +37,45 @@ pub struct SimulateArgs {
     pub no_report: bool,
 }
 
+/// Writes the resolved `config.toml` into `out` and opens its
+/// `trajectory.csv` for the scenario's plant.
+fn open_outputs(
+    out: &Path,
+    config: &ScenarioConfig,
+    scenario: &Scenario,
+) -> Result<TrajectoryWriter<File>, CliError> {
+    std::fs::write(out.join("config.toml"), config.resolved().to_toml_string())
+        .with_context(|| format!("cannot write {}", out.join("config.toml").display()))
+        .map_err(CliError::harness)?;
+    let trajectory_path = out.join("trajectory.csv");
+    let file = File::create(&trajectory_path)
+        .with_context(|| format!("cannot create {}", trajectory_path.display()))
+        .map_err(CliError::harness)?;
+    let (n, m) = (scenario.plant.model().n(), scenario.plant.model().m());
+    TrajectoryWriter::new(file, n, m).map_err(CliError::harness)
+}
+
+/// Prints the scenario (its config at `path`), its metrics, the speed of the
+/// run and the files written into `out`.
+fn print_summary(
+    path: &Path,
+    config: &ScenarioConfig,
+    metrics: &Metrics,
+    elapsed: Duration,
+    out: &Path,
+) {
+    println!("mannhil simulate  {}", path.display());
+    println!("{}", describe_scenario(config));
+    println!("{}", output::metrics_summary(metrics));
+    println!(
+        "  {} steps in {:.2} s ({:.0} steps/s); {}",
+        metrics.steps,
+        elapsed.as_secs_f64(),
+        metrics.steps as f64 / elapsed.as_secs_f64(),
+        output::wrote(out, &OUTPUTS)
+    );
+}
+
 /// Runs the subcommand.
 pub fn run(args: SimulateArgs) -> Result<ExitCode, CliError> {
     let config: ScenarioConfig = load_scenario(&args.config, &args.overrides, Use::Offline)?;
@@ -46,15 +85,7 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CliError> {
         .unwrap_or_else(|| output::default_dir("simulate", &args.config));
     let claimed = OutDir::claim(&out)?;
     protect_inputs(claimed.path(), &[&args.config], &OUTPUTS)?;
-    std::fs::write(out.join("config.toml"), config.resolved().to_toml_string())
-        .with_context(|| format!("cannot write {}", out.join("config.toml").display()))
-        .map_err(CliError::harness)?;
-    let trajectory_path = out.join("trajectory.csv");
-    let file = File::create(&trajectory_path)
-        .with_context(|| format!("cannot create {}", trajectory_path.display()))
-        .map_err(CliError::harness)?;
-    let (n, m) = (scenario.plant.model().n(), scenario.plant.model().m());
-    let mut writer = TrajectoryWriter::new(file, n, m).map_err(CliError::harness)?;
+    let mut writer = open_outputs(&out, &config, &scenario)?;
 
     let interrupted = crate::signals::stop_flag().map_err(CliError::harness)?;
 
@@ -82,16 +113,7 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CliError> {
     writer.flush().map_err(CliError::harness)?;
     output::write_json(&out.join("metrics.json"), &metrics).map_err(CliError::harness)?;
 
-    println!("mannhil simulate  {}", args.config.display());
-    println!("{}", describe_scenario(&config));
-    println!("{}", output::metrics_summary(&metrics));
-    println!(
-        "  {} steps in {:.2} s ({:.0} steps/s); {}",
-        metrics.steps,
-        elapsed.as_secs_f64(),
-        metrics.steps as f64 / elapsed.as_secs_f64(),
-        output::wrote(&out, &OUTPUTS)
-    );
+    print_summary(&args.config, &config, &metrics, elapsed, &out);
     crate::html::finish_with_report(&out, args.no_report);
     outcome.map_err(CliError::failed)?;
     if metrics.diverged {

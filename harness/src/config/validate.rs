@@ -66,6 +66,25 @@ impl ScenarioConfig {
             ));
         }
         at_least_one("plant.substeps", p.substeps)?;
+        self.validate_model_keys()?;
+        for (key, values) in [("plant.a", p.a.as_ref()), ("plant.b", p.b.as_ref())] {
+            for v in values.into_iter().flatten().flatten() {
+                finite(key, *v)?;
+            }
+        }
+        for (key, values) in [("plant.b_r", p.b_r.as_ref()), ("plant.x0", p.x0.as_ref())] {
+            for v in values.into_iter().flatten() {
+                finite(key, *v)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// `a`, `b`, `b_r` as `plant.model` wants them: all three for a linear
+    /// plant, none for the B747, all or none for an external plant; an FMU
+    /// plant is checked by `validate_fmu`.
+    fn validate_model_keys(&self) -> Result<(), ConfigError> {
+        let p = &self.plant;
         let linear_keys = [
             ("plant.a", p.a.is_some()),
             ("plant.b", p.b.is_some()),
@@ -104,16 +123,6 @@ impl ScenarioConfig {
                         format!("{given} of the 3"),
                     ));
                 }
-            }
-        }
-        for (key, values) in [("plant.a", p.a.as_ref()), ("plant.b", p.b.as_ref())] {
-            for v in values.into_iter().flatten().flatten() {
-                finite(key, *v)?;
-            }
-        }
-        for (key, values) in [("plant.b_r", p.b_r.as_ref()), ("plant.x0", p.x0.as_ref())] {
-            for v in values.into_iter().flatten() {
-                finite(key, *v)?;
             }
         }
         Ok(())

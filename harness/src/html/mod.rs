@@ -6,6 +6,7 @@
 //! page can be written at the end of a command, after Ctrl-C or a failure,
 //! or later on demand.
 
+mod axis;
 mod compare;
 mod data;
 mod law;

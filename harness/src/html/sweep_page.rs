@@ -171,6 +171,44 @@ pub fn write_check_json(out: &Path, outcomes: &[ScenarioOutcome]) -> anyhow::Res
     )
 }
 
+/// One budget line of a check scenario as table cells: key, value, limit,
+/// whether it was exceeded, and why it is gated.
+fn gate_cells(g: &Value) -> Vec<String> {
+    vec![
+        escape(g["key"].as_str().unwrap_or("")),
+        format!("{}", f(g.get("actual"))),
+        g.get("limit")
+            .and_then(Value::as_f64)
+            .map_or("not gated".into(), |l| l.to_string()),
+        if g["exceeded"] == json!(true) {
+            "OVER".into()
+        } else {
+            "ok".into()
+        },
+        escape(g["why"].as_str().unwrap_or("")),
+    ]
+}
+
+/// One scenario of a check page: its heading linked to its own page, its
+/// verdict and its budget lines.
+fn scenario_html(s: &Value, dir: &Path) -> String {
+    let name = s.get("name").and_then(Value::as_str).unwrap_or("?");
+    let ok = s["passed"] == json!(true);
+    let mut o = format!("<h3>{} · {}</h3>", escape(name), link(&dir.join(name), dir));
+    o += &verdict(
+        if ok { "ok" } else { "bad" },
+        s["verdict"].as_str().unwrap_or(""),
+    );
+    let gates = s
+        .get("gates")
+        .and_then(Value::as_array)
+        .cloned()
+        .unwrap_or_default();
+    let body: Vec<Vec<String>> = gates.iter().map(gate_cells).collect();
+    o += &table(&["budget key", "value", "limit", "", "why"], &body);
+    o
+}
+
 /// The page of a check directory (`check.json`).
 pub fn check_page(dir: &Path) -> anyhow::Result<String> {
     let check = json_in(dir, "check.json")?.ok_or_else(|| anyhow::anyhow!("no check.json"))?;
@@ -199,37 +237,7 @@ pub fn check_page(dir: &Path) -> anyhow::Result<String> {
     );
     let mut o = String::new();
     for s in &scenarios {
-        let name = s.get("name").and_then(Value::as_str).unwrap_or("?");
-        let ok = s["passed"] == json!(true);
-        o += &format!("<h3>{} · {}</h3>", escape(name), link(&dir.join(name), dir));
-        o += &verdict(
-            if ok { "ok" } else { "bad" },
-            s["verdict"].as_str().unwrap_or(""),
-        );
-        let gates = s
-            .get("gates")
-            .and_then(Value::as_array)
-            .cloned()
-            .unwrap_or_default();
-        let body: Vec<Vec<String>> = gates
-            .iter()
-            .map(|g| {
-                vec![
-                    escape(g["key"].as_str().unwrap_or("")),
-                    format!("{}", f(g.get("actual"))),
-                    g.get("limit")
-                        .and_then(Value::as_f64)
-                        .map_or("not gated".into(), |l| l.to_string()),
-                    if g["exceeded"] == json!(true) {
-                        "OVER".into()
-                    } else {
-                        "ok".into()
-                    },
-                    escape(g["why"].as_str().unwrap_or("")),
-                ]
-            })
-            .collect();
-        o += &table(&["budget key", "value", "limit", "", "why"], &body);
+        o += &scenario_html(s, dir);
     }
     page.section("budget", "Scenarios and their budget lines", &o);
     Ok(page.finish())

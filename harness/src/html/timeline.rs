@@ -183,6 +183,34 @@ fn worst_events(misses: &[Miss]) -> Vec<&Miss> {
     picked
 }
 
+/// The pre-zoomed panel of `ZOOM_TICKS` ticks on either side of the miss `m`,
+/// with its marks (all titled) and the stall bands it overlaps.
+fn zoom_panel(ticks: &Csv, misses: &[Miss], bands: &[(f64, f64)], period: f64, m: &Miss) -> String {
+    let range = (m.tick.saturating_sub(ZOOM_TICKS), m.tick + ZOOM_TICKS);
+    let x = Axis::new(
+        range.0 as f64 * period,
+        (range.1 + 1) as f64 * period,
+        Scale::Linear,
+        "t (s)",
+    );
+    let [top, _] = lines(ticks, period, Some(range), false);
+    let title = format!(
+        "zoom: tick {} ({}, {:.0} µs late), ±{ZOOM_TICKS} ticks",
+        m.tick,
+        m.cause,
+        m.late_ns / 1e3
+    );
+    let mut z = chart(&title, top, x);
+    z.size = (1240, 200);
+    z.marks = marks(misses, period, "zmiss", Some(range));
+    z.bands = bands
+        .iter()
+        .copied()
+        .filter(|(a, b)| *b >= range.0 as f64 * period && *a <= range.1 as f64 * period)
+        .collect();
+    z.render()
+}
+
 /// The timeline section of `run`.
 pub fn timeline_section(run: &RunDir) -> String {
     let Some(ticks) = run.ticks.as_ref().filter(|t| !t.is_empty()) else {
@@ -220,29 +248,7 @@ pub fn timeline_section(run: &RunDir) -> String {
         misses.len()
     ));
     for m in worst_events(&misses) {
-        let range = (m.tick.saturating_sub(ZOOM_TICKS), m.tick + ZOOM_TICKS);
-        let x = Axis::new(
-            range.0 as f64 * period,
-            (range.1 + 1) as f64 * period,
-            Scale::Linear,
-            "t (s)",
-        );
-        let [top, _] = lines(ticks, period, Some(range), false);
-        let title = format!(
-            "zoom: tick {} ({}, {:.0} µs late), ±{ZOOM_TICKS} ticks",
-            m.tick,
-            m.cause,
-            m.late_ns / 1e3
-        );
-        let mut z = chart(&title, top, x);
-        z.size = (1240, 200);
-        z.marks = marks(&misses, period, "zmiss", Some(range));
-        z.bands = bands
-            .iter()
-            .copied()
-            .filter(|(a, b)| *b >= range.0 as f64 * period && *a <= range.1 as f64 * period)
-            .collect();
-        o += &z.render();
+        o += &zoom_panel(ticks, &misses, &bands, period, m);
     }
     o
 }

@@ -116,6 +116,71 @@ fn scenario_config(scenario: &PaperScenario, seed: u64) -> Result<ScenarioConfig
     .map_err(|e| fail(e.to_string()))
 }
 
+/// One finished run: the scenario's index in `SCENARIOS`, the seed, its
+/// metrics and, when kept for the plots, its α(t) series.
+type SeedRun = (usize, u64, Metrics, Option<AlphaSeries>);
+
+/// Runs scenario `i` of `SCENARIOS` with `seed`, keeping the α(t) series of
+/// seed 0 for NN (I), NN (II) and MANN, then calls `progress`.
+fn run_seed(i: usize, seed: u64, progress: &impl Fn()) -> Result<SeedRun, PaperError> {
+    let scenario = &SCENARIOS[i];
+    let config = scenario_config(scenario, seed)?;
+    let mut built = Scenario::build(&config).map_err(|e| PaperError::Config {
+        name: scenario.name,
+        message: e.to_string(),
+    })?;
+    let keep = seed == 0 && matches!(scenario.role, Role::NnI | Role::NnII | Role::Mann);
+    let mut points = Vec::new();
+    let (metrics, _) = run_closed_loop(
+        &mut built,
+        config.steps(),
+        config.plant.output_index,
+        |row| -> Result<(), crate::fmu::StepFailure> {
+            if keep {
+                points.push((
+                    row.t,
+                    (row.x[config.plant.output_index] - row.s).to_degrees(),
+                ));
+            }
+            Ok(())
+        },
+    );
+    progress();
+    let series = keep.then_some(AlphaSeries {
+        example: scenario.example,
+        role: scenario.role,
+        points,
+    });
+    Ok((i, seed, metrics, series))
+}
+
+/// The result of scenario `i` of `SCENARIOS`: its runs' metrics in seed order
+/// and their medians and IQRs.
+fn scenario_result(
+    i: usize,
+    scenario: &PaperScenario,
+    runs: &[SeedRun],
+) -> Result<ScenarioResult, PaperError> {
+    let mut seeds_metrics: Vec<(u64, Metrics)> = runs
+        .iter()
+        .filter(|r| r.0 == i)
+        .map(|r| (r.1, r.2.clone()))
+        .collect();
+    seeds_metrics.sort_by_key(|r| r.0);
+    let metrics: Vec<Metrics> = seeds_metrics.into_iter().map(|r| r.1).collect();
+    let n_hidden = scenario_config(scenario, 0)?.controller.params.n_hidden;
+    Ok(ScenarioResult {
+        example: scenario.example,
+        role: scenario.role,
+        config: scenario.name,
+        n_hidden,
+        peak_deviation_deg: Summary::of(metrics.iter().map(|m| m.peak_deviation_deg)),
+        settling_time_s: Summary::of(metrics.iter().map(|m| m.settling_time_s)),
+        settling_time_2_s: Summary::of(metrics.iter().map(|m| m.settling_time_2_s)),
+        seeds: metrics,
+    })
+}
+
 /// Runs every scenario of `SCENARIOS` for seeds `0..seeds` on all cores,
 /// calling `progress` after each finished run. Returns the per-scenario
 /// results and the seed-0 α(t) series of NN (I), NN (II) and MANN.
@@ -126,60 +191,13 @@ pub fn run_experiments(
     let jobs: Vec<(usize, u64)> = (0..SCENARIOS.len())
         .flat_map(|i| (0..seeds).map(move |seed| (i, seed)))
         .collect();
-    let runs: Vec<(usize, u64, Metrics, Option<AlphaSeries>)> = jobs
+    let runs: Vec<SeedRun> = jobs
         .par_iter()
-        .map(|&(i, seed)| {
-            let scenario = &SCENARIOS[i];
-            let config = scenario_config(scenario, seed)?;
-            let mut built = Scenario::build(&config).map_err(|e| PaperError::Config {
-                name: scenario.name,
-                message: e.to_string(),
-            })?;
-            let keep = seed == 0 && matches!(scenario.role, Role::NnI | Role::NnII | Role::Mann);
-            let mut points = Vec::new();
-            let (metrics, _) = run_closed_loop(
-                &mut built,
-                config.steps(),
-                config.plant.output_index,
-                |row| -> Result<(), crate::fmu::StepFailure> {
-                    if keep {
-                        points.push((
-                            row.t,
-                            (row.x[config.plant.output_index] - row.s).to_degrees(),
-                        ));
-                    }
-                    Ok(())
-                },
-            );
-            progress();
-            let series = keep.then_some(AlphaSeries {
-                example: scenario.example,
-                role: scenario.role,
-                points,
-            });
-            Ok((i, seed, metrics, series))
-        })
+        .map(|&(i, seed)| run_seed(i, seed, &progress))
         .collect::<Result<_, PaperError>>()?;
     let mut results: Vec<ScenarioResult> = Vec::with_capacity(SCENARIOS.len());
     for (i, scenario) in SCENARIOS.iter().enumerate() {
-        let mut seeds_metrics: Vec<(u64, Metrics)> = runs
-            .iter()
-            .filter(|r| r.0 == i)
-            .map(|r| (r.1, r.2.clone()))
-            .collect();
-        seeds_metrics.sort_by_key(|r| r.0);
-        let metrics: Vec<Metrics> = seeds_metrics.into_iter().map(|r| r.1).collect();
-        let n_hidden = scenario_config(scenario, 0)?.controller.params.n_hidden;
-        results.push(ScenarioResult {
-            example: scenario.example,
-            role: scenario.role,
-            config: scenario.name,
-            n_hidden,
-            peak_deviation_deg: Summary::of(metrics.iter().map(|m| m.peak_deviation_deg)),
-            settling_time_s: Summary::of(metrics.iter().map(|m| m.settling_time_s)),
-            settling_time_2_s: Summary::of(metrics.iter().map(|m| m.settling_time_2_s)),
-            seeds: metrics,
-        });
+        results.push(scenario_result(i, scenario, &runs)?);
     }
     let series = runs.into_iter().filter_map(|r| r.3).collect();
     Ok((results, series))

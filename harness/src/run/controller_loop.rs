@@ -5,12 +5,9 @@
 //! since each state message also reports how the plant fared with the
 //! previous control.
 
+use controller::{AdaptiveControl, Controller};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
-use std::time::Duration;
-
-use anyhow::Context;
-use controller::{AdaptiveControl, Controller};
 
 use super::accounting::TickAccounts;
 use super::ends::{plant_end, send_end};
@@ -27,14 +24,14 @@ use super::stepper::{StepTimes, timed_step};
 use super::tick_log::{TickTiming, sat32};
 use super::tick_stream::{MISS_BATCH, MISSES_PER_STEP, StepValues, TickStream};
 use super::timing::RunTiming;
-use crate::clock::{ClockCost, calibrate_clock_cost};
+use crate::clock::calibrate_clock_cost;
 use crate::config::ScenarioConfig;
-use crate::output::write_json;
 use crate::record::MetricsAccumulator;
 use crate::scenario::Scenario;
 use crate::transport::wire::{EndCode, FLAG_END, MAX_STATE};
 use crate::transport::{ControllerEndpoint, RunId};
 
+mod finish;
 mod start;
 use start::start;
 
@@ -158,39 +155,10 @@ impl ControllerLoop {
             let Some(mut r) = received? else {
                 return Ok(Ending::Interrupted);
             };
-            self.controls_lost = r.msg.controls_lost;
-            if !r.hdr.is_end() {
-                let mut x = [0.0; MAX_STATE];
-                r.s = self.view.resolve(&r.msg, &mut x);
-                r.msg.x = x;
-            }
-            if self.first_ns == 0 {
-                self.first_ns = r.received_ns;
-            }
-            let own_gap = self.own_pause_since_last(&r);
-            self.last_ns = r.received_ns;
-            if let Some(round_trip) = self.accounts.settle(&r, own_gap) {
-                self.recorder.on_round_trip(round_trip);
-                if let Some(stream) = self.stream.as_mut() {
-                    stream.round_trip(r.hdr.tick.saturating_sub(1), round_trip.total_ns);
-                }
-            }
+            self.read_state(&mut r);
+            self.settle_previous(&r);
             if r.hdr.is_end() {
-                if let Some(stream) = self.stream.as_mut() {
-                    stream.misses(&mut self.accounts, usize::MAX);
-                    stream.settled(self.accounts.misses());
-                }
-                let end = plant_end(&r, self.timing.steps);
-                if let Err(LoopError::PlantEnded {
-                    code: EndCode::Diverged,
-                    text,
-                    ..
-                }) = &end
-                {
-                    let why = format!("the plant: {text}");
-                    self.recorder.metrics.mark_diverged(r.msg.t, why);
-                }
-                return end;
+                return self.plant_ended(&r);
             }
             let times = timed_step(
                 &mut self.controller,
@@ -200,46 +168,118 @@ impl ControllerLoop {
                 &self.previous,
                 &mut x_ref,
             )?;
-            self.receiver.pauses.note(times.end_ns, times.off_cpu);
-            self.account_step(&r, &times);
-            let n = self.controller.n();
-            self.recorder.on_step(&StepRecord {
-                received: &r,
-                times: &times,
-                x_ref: &x_ref[..n],
-                u_ad: self.controller.u_ad(),
-                clock_offset_ns: if self.one_clock {
-                    Some(0.0)
-                } else {
-                    self.accounts.offset.current_ns()
-                },
-            });
-            self.log_tick(&r, &times, &x_ref[..n]);
-            self.previous = times;
-            self.steps += 1;
+            self.record_step(&r, &times, &x_ref);
             if self.recorder.diverged {
-                let why = self.recorder.metrics.finish().diverged_reason;
-                let text = format!(
-                    "the closed loop diverged at tick {}: {}",
-                    r.hdr.tick,
-                    why.unwrap_or_default()
-                );
-                endpoint.publish_control(|h, c| {
-                    h.flags = FLAG_END;
-                    c.set_end(EndCode::Diverged, &text);
-                })?;
-                return Ok(Ending::Diverged);
+                return self.end_diverged(endpoint, r.hdr.tick);
             }
             if let Some(p) = progress.as_mut() {
-                let elapsed = self.last_ns - self.first_ns;
-                p.update(
-                    self.steps,
-                    elapsed,
-                    self.accounts.misses(),
-                    &self.recorder.latency,
-                );
+                self.show_progress(p);
             }
         }
+    }
+
+    /// Takes the plant's latest `controls_lost` from `r` and, unless it is an
+    /// END, reads its state as the controller sees it (with its command).
+    #[inline]
+    fn read_state(&mut self, r: &mut Received) {
+        self.controls_lost = r.msg.controls_lost;
+        if !r.hdr.is_end() {
+            let mut x = [0.0; MAX_STATE];
+            r.s = self.view.resolve(&r.msg, &mut x);
+            r.msg.x = x;
+        }
+    }
+
+    /// Notes `r`'s receipt as the loop's first and last, and settles the
+    /// tick held for the plant's verdict with it, recording its round trip.
+    #[inline]
+    fn settle_previous(&mut self, r: &Received) {
+        if self.first_ns == 0 {
+            self.first_ns = r.received_ns;
+        }
+        let own_gap = self.own_pause_since_last(r);
+        self.last_ns = r.received_ns;
+        if let Some(round_trip) = self.accounts.settle(r, own_gap) {
+            self.recorder.on_round_trip(round_trip);
+            if let Some(stream) = self.stream.as_mut() {
+                stream.round_trip(r.hdr.tick.saturating_sub(1), round_trip.total_ns);
+            }
+        }
+    }
+
+    /// The plant's END `r`: every miss so far goes to the recording, a plant
+    /// that diverged marks the metrics, and the END says how the run ended.
+    fn plant_ended(&mut self, r: &Received) -> Result<Ending, LoopError> {
+        if let Some(stream) = self.stream.as_mut() {
+            stream.misses(&mut self.accounts, usize::MAX);
+            stream.settled(self.accounts.misses());
+        }
+        let end = plant_end(r, self.timing.steps);
+        if let Err(LoopError::PlantEnded {
+            code: EndCode::Diverged,
+            text,
+            ..
+        }) = &end
+        {
+            let why = format!("the plant: {text}");
+            self.recorder.metrics.mark_diverged(r.msg.t, why);
+        }
+        end
+    }
+
+    /// Notes the step's pause, holds its tick, records its rows and logs
+    /// the tick; the step becomes the previous one.
+    #[inline]
+    fn record_step(&mut self, r: &Received, times: &StepTimes, x_ref: &[f64; MAX_STATE]) {
+        self.receiver.pauses.note(times.end_ns, times.off_cpu);
+        self.account_step(r, times);
+        let n = self.controller.n();
+        self.recorder.on_step(&StepRecord {
+            received: r,
+            times,
+            x_ref: &x_ref[..n],
+            u_ad: self.controller.u_ad(),
+            clock_offset_ns: if self.one_clock {
+                Some(0.0)
+            } else {
+                self.accounts.offset.current_ns()
+            },
+        });
+        self.log_tick(r, times, &x_ref[..n]);
+        self.previous = *times;
+        self.steps += 1;
+    }
+
+    /// Ends a closed loop that diverged at `tick`: an END control telling
+    /// the plant why.
+    fn end_diverged(
+        &mut self,
+        endpoint: &mut ControllerEndpoint,
+        tick: u64,
+    ) -> Result<Ending, LoopError> {
+        let why = self.recorder.metrics.finish().diverged_reason;
+        let text = format!(
+            "the closed loop diverged at tick {tick}: {}",
+            why.unwrap_or_default()
+        );
+        endpoint.publish_control(|h, c| {
+            h.flags = FLAG_END;
+            c.set_end(EndCode::Diverged, &text);
+        })?;
+        Ok(Ending::Diverged)
+    }
+
+    /// Updates the live progress line `p` with the steps, time, misses and
+    /// latencies so far.
+    #[inline]
+    fn show_progress(&self, p: &mut Progress) {
+        let elapsed = self.last_ns - self.first_ns;
+        p.update(
+            self.steps,
+            elapsed,
+            self.accounts.misses(),
+            &self.recorder.latency,
+        );
     }
 
     /// A plant across a network may still be ticking when its messages
@@ -331,49 +371,5 @@ impl ControllerLoop {
             };
             stream.step(r, &values, self.accounts.misses());
         }
-    }
-
-    fn finish(&self, outcome: Result<Ending, LoopError>, clock: ClockCost) -> ControllerResult {
-        let (ending, error) = match outcome {
-            Ok(ending) => (ending, None),
-            Err(e) => (e.ending(), Some(e.to_string())),
-        };
-        ControllerResult {
-            process: ProcessInfo::current(0, &Default::default()),
-            ending,
-            steps: self.steps,
-            loop_ns: self.last_ns.saturating_sub(self.first_ns),
-            deadline: self.accounts.summary(self.overruns),
-            latency_ns: self.recorder.latency.summaries(),
-            state_seq: self.receiver.seq_counts(),
-            max_gap_ns: self.receiver.max_gap_ns,
-            stalls: self.receiver.stalls,
-            clock_read_ns: (clock.p50_ns, clock.p99_ns),
-            records_sent: self.stream.as_ref().map(TickStream::sent),
-            plant_offer: Some(self.offer.clone()),
-            controls_lost_at_plant: Some(self.controls_lost),
-            clock_offset: self.accounts.offset.summary(),
-            transport: Some(self.transport.into()),
-            error,
-        }
-    }
-
-    fn write_files(&self, out: &Path) -> anyhow::Result<()> {
-        write_json(&out.join("metrics.json"), &self.recorder.metrics.finish())?;
-        let mut log =
-            std::fs::File::create(out.join("latency.hlog")).context("creating latency.hlog")?;
-        let elapsed = Duration::from_nanos(self.last_ns.saturating_sub(self.first_ns));
-        self.recorder
-            .latency
-            .write_interval_log(&mut log, elapsed)?;
-        let create = |name: &str| {
-            std::fs::File::create(out.join(name))
-                .map(std::io::BufWriter::new)
-                .with_context(|| format!("creating {name}"))
-        };
-        if let Some(rec) = &self.signals {
-            rec.write_csv(create("signals.csv")?)?;
-        }
-        Ok(())
     }
 }

@@ -188,6 +188,44 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
         .then(|| Recording::start(request.config, run_id, request.out))
         .transpose()?;
     let started = Instant::now();
+    let mut children = spawn_children(request, run_id, progress)?;
+    let mut errors = Vec::new();
+    let mut resources = ResourceLog::create(request.out, children.len() > 1)
+        .map_err(|e| errors.push(format!("resources.csv: {e}")))
+        .ok();
+    supervise(request, &mut children, started, &mut resources, &mut errors);
+    let wall_time_s = started.elapsed().as_secs_f64();
+    for child in children {
+        child.finish(&mut errors);
+    }
+    let (plant, controller) = read_results(request, &mut errors);
+    let sent = controller.as_ref().and_then(|c| c.records_sent);
+    let recording = recording.map(|r| r.finish(sent));
+    if request.stop.load(Ordering::Relaxed) {
+        errors.push(crate::signals::interrupted());
+    }
+    Ok(RunReport::merge(Collected {
+        run_id: run_id.to_string(),
+        clock: format!("{:?}", request.config.run.clock).to_lowercase(),
+        wait: format!("{:?}", request.config.run.wait).to_lowercase(),
+        rate_hz: request.config.run.rate_hz,
+        wall_time_s,
+        plant,
+        external_plant: request.plant != PlantChoice::Builtin,
+        controller,
+        recording,
+        resources: resources.map(ResourceLog::finish),
+        errors,
+    }))
+}
+
+/// Spawns the controller process and, unless the plant attaches by hand
+/// (then telling the user how), the plant's.
+fn spawn_children(
+    request: &RunRequest<'_>,
+    run_id: RunId,
+    progress: bool,
+) -> anyhow::Result<Vec<Supervised>> {
     let mut children = vec![Supervised::spawn("controller", request, run_id, progress)?];
     match (request.plant, &request.config.plant.cmd) {
         (PlantChoice::Builtin, _) => {
@@ -199,23 +237,27 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
         (PlantChoice::External, None) => print_attach_instructions(request, run_id),
         (PlantChoice::Remote, _) => print_node_instructions(request, run_id),
     }
+    Ok(children)
+}
+
+/// Waits for the children to end, sampling their resources and forwarding
+/// a stop signal once; gives up (saying why in `errors`) when one outlives
+/// its peer by the grace period or the run exceeds its time limit.
+fn supervise(
+    request: &RunRequest<'_>,
+    children: &mut [Supervised],
+    started: Instant,
+    resources: &mut Option<ResourceLog>,
+    errors: &mut Vec<String>,
+) {
     let limit = time_limit(request.config);
     let grace =
         Duration::from_millis(request.config.run.peer_timeout_ms as u64) + Duration::from_secs(3);
-    let mut errors = Vec::new();
-    let mut resources = ResourceLog::create(request.out, children.len() > 1)
-        .map_err(|e| errors.push(format!("resources.csv: {e}")))
-        .ok();
     let pids: Vec<u32> = children.iter().map(|c| c.child.id()).collect();
     let mut forwarded = false;
     let mut first_exit: Option<Instant> = None;
     loop {
-        if let Some(log) = resources.as_mut()
-            && let Err(e) = log.sample_if_due(pids[0], pids.get(1).copied())
-        {
-            errors.push(format!("resources.csv: {e}"));
-            resources = None;
-        }
+        sample_resources(resources, &pids, errors);
         let done: Vec<bool> = children.iter_mut().map(Supervised::poll).collect();
         if done.iter().all(|d| *d) {
             break;
@@ -241,35 +283,33 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
         }
         std::thread::sleep(Duration::from_millis(10));
     }
-    let wall_time_s = started.elapsed().as_secs_f64();
-    for child in children {
-        child.finish(&mut errors);
+}
+
+/// Samples the resources of the children `pids` into `resources` when due;
+/// a failure goes to `errors` and ends the log.
+fn sample_resources(resources: &mut Option<ResourceLog>, pids: &[u32], errors: &mut Vec<String>) {
+    if let Some(log) = resources.as_mut()
+        && let Err(e) = log.sample_if_due(pids[0], pids.get(1).copied())
+    {
+        errors.push(format!("resources.csv: {e}"));
+        *resources = None;
     }
+}
+
+/// The plant's (only the built-in plant's) and the controller's result
+/// files, each one missing or unreadable noted in `errors`.
+fn read_results(
+    request: &RunRequest<'_>,
+    errors: &mut Vec<String>,
+) -> (Option<PlantResult>, Option<ControllerResult>) {
     let plant: Option<PlantResult> = read_result(
         &request.out.join("plant.json"),
-        &mut errors,
+        errors,
         request.plant == PlantChoice::Builtin,
     );
     let controller: Option<ControllerResult> =
-        read_result(&request.out.join("controller.json"), &mut errors, true);
-    let sent = controller.as_ref().and_then(|c| c.records_sent);
-    let recording = recording.map(|r| r.finish(sent));
-    if request.stop.load(Ordering::Relaxed) {
-        errors.push(crate::signals::interrupted());
-    }
-    Ok(RunReport::merge(Collected {
-        run_id: run_id.to_string(),
-        clock: format!("{:?}", request.config.run.clock).to_lowercase(),
-        wait: format!("{:?}", request.config.run.wait).to_lowercase(),
-        rate_hz: request.config.run.rate_hz,
-        wall_time_s,
-        plant,
-        external_plant: request.plant != PlantChoice::Builtin,
-        controller,
-        recording,
-        resources: resources.map(ResourceLog::finish),
-        errors,
-    }))
+        read_result(&request.out.join("controller.json"), errors, true);
+    (plant, controller)
 }
 
 fn read_result<T: serde::de::DeserializeOwned>(

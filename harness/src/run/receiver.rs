@@ -97,24 +97,11 @@ impl StateReceiver {
         stop: &AtomicBool,
     ) -> Result<Option<Received>, LoopError> {
         let peer_timeout = self.timing.peer_timeout.0;
-        let mut last = now_ns();
-        if step_end.0 > 0 {
-            // Recording the step is the loop's own work; the rest of the
-            // time since the step ended it did not run.
-            let off_cpu = (last - step_end.0).saturating_sub(thread_cpu_ns() - step_end.1);
-            self.pauses.note(last, off_cpu);
+        let mut last = self.note_since_step(step_end);
+        if let Some(woke_ns) = self.sleep_before_tick() {
+            last = woke_ns;
         }
-        if let Some(next_tick) = self.next_tick_ns {
-            let wake = next_tick.saturating_sub(self.timing.spin.0);
-            if now_ns() < wake {
-                let woke = sleep_until_then_spin(wake, 0);
-                self.pauses.note(woke.at_ns, woke.max_gap_ns);
-                last = woke.at_ns;
-            }
-        }
-        let mut started = now_ns();
-        let mut silent_since = started;
-        let mut stop_seen: Option<u64> = None;
+        let mut wait = WaitTimes::new(now_ns());
         loop {
             let received = match endpoint.wait_mode() {
                 WaitMode::Poll => endpoint.try_receive_state()?,
@@ -124,15 +111,7 @@ impl StateReceiver {
             let gap = now - last;
             last = now;
             if endpoint.wait_mode() == WaitMode::Poll {
-                self.max_gap_ns = self.max_gap_ns.max(gap);
-                if gap >= self.timing.stall.0 {
-                    // Time this process did not run is not the plant's silence
-                    // (a SIGSTOP or a host stall of the controller itself).
-                    self.stalls += 1;
-                    self.pauses.note(now, gap);
-                    started = (started + gap).min(now);
-                    silent_since = (silent_since + gap).min(now);
-                }
+                self.note_poll_gap(now, gap, &mut wait);
             }
             if let Some((hdr, msg)) = received {
                 let cpu = thread_cpu_ns();
@@ -141,33 +120,55 @@ impl StateReceiver {
                     .check(hdr, msg, (now, cpu), gap, endpoint.run_id().0)
                     .map(Some);
             }
-            if now - silent_since >= peer_timeout {
-                let silent_ms = (now - started) as f64 / 1e6;
-                if !endpoint.peer_alive() {
-                    let (peer, tick) = (Peer::Plant, ticks_done);
-                    return Err(LoopError::PeerGone {
-                        peer,
-                        tick,
-                        silent_ms,
-                    });
-                }
-                if now - started >= HANG_PEER_TIMEOUTS * peer_timeout {
-                    let (peer, tick) = (Peer::Plant, ticks_done);
-                    return Err(LoopError::PeerHung {
-                        peer,
-                        tick,
-                        silent_ms,
-                    });
-                }
-                silent_since = now;
-            }
-            if stop.load(Ordering::Relaxed) {
-                let seen = *stop_seen.get_or_insert(now);
-                if now - seen >= STOP_GRACE_NS {
-                    return Ok(None);
-                }
+            wait.check_silence(endpoint, now, peer_timeout, ticks_done)?;
+            if wait.stop_over(stop, now) {
+                return Ok(None);
             }
             core::hint::spin_loop();
+        }
+    }
+
+    /// Notes the time since the step that ended at `step_end` (wall and
+    /// thread CPU time, ns; zeros before the first) that the controller did
+    /// not run, and returns the time now.
+    #[inline]
+    fn note_since_step(&mut self, step_end: (u64, u64)) -> u64 {
+        let now = now_ns();
+        if step_end.0 > 0 {
+            // Recording the step is the loop's own work; the rest of the
+            // time since the step ended it did not run.
+            let off_cpu = (now - step_end.0).saturating_sub(thread_cpu_ns() - step_end.1);
+            self.pauses.note(now, off_cpu);
+        }
+        now
+    }
+
+    /// Sleeps until shortly (`timing.spin`) before the next tick when one is
+    /// expected and not yet that close, noting the sleep's pauses; when it
+    /// woke, if it slept.
+    #[inline]
+    fn sleep_before_tick(&mut self) -> Option<u64> {
+        let next_tick = self.next_tick_ns?;
+        let wake = next_tick.saturating_sub(self.timing.spin.0);
+        if now_ns() < wake {
+            let woke = sleep_until_then_spin(wake, 0);
+            self.pauses.note(woke.at_ns, woke.max_gap_ns);
+            return Some(woke.at_ns);
+        }
+        None
+    }
+
+    /// Notes the `gap` between two polls that ended at `now`: the longest
+    /// so far, and a stall when it reaches the stall threshold.
+    #[inline]
+    fn note_poll_gap(&mut self, now: u64, gap: u64, wait: &mut WaitTimes) {
+        self.max_gap_ns = self.max_gap_ns.max(gap);
+        if gap >= self.timing.stall.0 {
+            // Time this process did not run is not the plant's silence
+            // (a SIGSTOP or a host stall of the controller itself).
+            self.stalls += 1;
+            self.pauses.note(now, gap);
+            wait.skip_pause(now, gap);
         }
     }
 
@@ -184,11 +185,6 @@ impl StateReceiver {
         wait_gap_ns: u64,
         run_id: u64,
     ) -> Result<Received, LoopError> {
-        let violation = |field, detail: String| LoopError::Protocol {
-            peer: Peer::Plant,
-            field,
-            detail,
-        };
         if hdr.run_id != run_id {
             let detail = format!(
                 "a state of run {:016x} (header run_id) on the services of run {run_id:016x}",
@@ -196,6 +192,30 @@ impl StateReceiver {
             );
             return Err(violation("header.run_id", detail));
         }
+        let class = self.check_seq(&hdr)?;
+        if !hdr.is_end() {
+            self.check_payload(&hdr, &msg)?;
+        }
+        if self.timing.realtime() && self.timing.wait == ConfigWait::Poll {
+            self.next_tick_ns = Some(hdr.tick_time_ns + self.timing.period.0);
+        }
+        Ok(Received {
+            hdr,
+            msg,
+            received_ns,
+            received_cpu_ns,
+            wait_gap_ns,
+            class,
+            s: 0.0,
+            states_lost: self.seq.counts().lost,
+            n_extra: self.n_extra,
+        })
+    }
+
+    /// Observes the state's sequence number and checks it: it counts up by 1
+    /// per state (a gap only in real time) and never exceeds its tick; how it
+    /// continued the previous one.
+    fn check_seq(&mut self, hdr: &StepHeader) -> Result<SeqClass, LoopError> {
         let expected = self.seq.expected();
         let class = self.seq.observe(hdr.seq);
         let lockstep = self.timing.clock == ClockMode::Lockstep;
@@ -219,23 +239,7 @@ impl StateReceiver {
             );
             return Err(violation("header.seq", detail));
         }
-        if !hdr.is_end() {
-            self.check_payload(&hdr, &msg)?;
-        }
-        if self.timing.realtime() && self.timing.wait == ConfigWait::Poll {
-            self.next_tick_ns = Some(hdr.tick_time_ns + self.timing.period.0);
-        }
-        Ok(Received {
-            hdr,
-            msg,
-            received_ns,
-            received_cpu_ns,
-            wait_gap_ns,
-            class,
-            s: 0.0,
-            states_lost: self.seq.counts().lost,
-            n_extra: self.n_extra,
-        })
+        Ok(class)
     }
 
     fn check_payload(&self, hdr: &StepHeader, msg: &StateMsg) -> Result<(), LoopError> {
@@ -267,5 +271,89 @@ impl StateReceiver {
             }
         }
         Ok(())
+    }
+}
+
+/// A protocol violation by the plant in the state's `field`.
+fn violation(field: &'static str, detail: String) -> LoopError {
+    LoopError::Protocol {
+        peer: Peer::Plant,
+        field,
+        detail,
+    }
+}
+
+/// The times of one wait for a state: when it started and since when the
+/// plant was silent (both moved past the controller's own pauses), and when
+/// it first saw a stop signal.
+struct WaitTimes {
+    started: u64,
+    silent_since: u64,
+    stop_seen: Option<u64>,
+}
+
+impl WaitTimes {
+    /// A wait that started at `started`.
+    #[inline]
+    fn new(started: u64) -> WaitTimes {
+        WaitTimes {
+            started,
+            silent_since: started,
+            stop_seen: None,
+        }
+    }
+
+    /// Moves the wait's start and the plant's silence past a pause `gap` of
+    /// the controller's own that ended at `now`.
+    #[inline]
+    fn skip_pause(&mut self, now: u64, gap: u64) {
+        self.started = (self.started + gap).min(now);
+        self.silent_since = (self.silent_since + gap).min(now);
+    }
+
+    /// After a peer time-out of silence as of `now`, the plant is gone if its
+    /// process is, hung after [`HANG_PEER_TIMEOUTS`] of them, else the next
+    /// time-out starts; `ticks_done` is the tick the error names.
+    #[inline]
+    fn check_silence(
+        &mut self,
+        endpoint: &mut ControllerEndpoint,
+        now: u64,
+        peer_timeout: u64,
+        ticks_done: u64,
+    ) -> Result<(), LoopError> {
+        if now - self.silent_since >= peer_timeout {
+            let silent_ms = (now - self.started) as f64 / 1e6;
+            if !endpoint.peer_alive() {
+                let (peer, tick) = (Peer::Plant, ticks_done);
+                return Err(LoopError::PeerGone {
+                    peer,
+                    tick,
+                    silent_ms,
+                });
+            }
+            if now - self.started >= HANG_PEER_TIMEOUTS * peer_timeout {
+                let (peer, tick) = (Peer::Plant, ticks_done);
+                return Err(LoopError::PeerHung {
+                    peer,
+                    tick,
+                    silent_ms,
+                });
+            }
+            self.silent_since = now;
+        }
+        Ok(())
+    }
+
+    /// Whether a stop signal has been seen for the grace period as of `now`.
+    #[inline]
+    fn stop_over(&mut self, stop: &AtomicBool, now: u64) -> bool {
+        if stop.load(Ordering::Relaxed) {
+            let seen = *self.stop_seen.get_or_insert(now);
+            if now - seen >= STOP_GRACE_NS {
+                return true;
+            }
+        }
+        false
     }
 }

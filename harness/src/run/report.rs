@@ -1,8 +1,6 @@
 //! `report.json` of a real-time run (docs/files.md), merged by the parent from the
 //! children's results, and its one-screen summary.
 
-use std::fmt::Write as _;
-
 use serde::Serialize;
 
 use super::latency::{LatencySummary, PerRow, Row};
@@ -12,6 +10,8 @@ use super::resources::ResourceSummary;
 use super::results::{ControllerResult, Ending, PlantResult, ProcessInfo, Verdict};
 use crate::host::HostFingerprint;
 use crate::transport::SeqCounts;
+
+mod summary;
 
 /// How the sub-µs parts are timed, stated in every report.
 pub const MEASUREMENT_NOTE: &str = "Every part of the step is bracketed by CLOCK_MONOTONIC reads (vDSO clock_gettime) in the controller process; each part's figure therefore includes one clock read (clock_read_ns gives its cost, measured at start-up), so parts below ~100 ns are upper bounds. Cross-process rows (state_one_way, round_trip, transport_legs, wake_jitter) compare CLOCK_MONOTONIC stamps taken in the two processes, which share one clock on one host. The criterion benchmarks (cargo bench -p controller) time the parts without clock reads.";
@@ -191,6 +191,87 @@ pub struct Collected {
     pub errors: Vec<String>,
 }
 
+impl Collected {
+    /// This host's fingerprint, with the scheduler each process was granted.
+    fn host(&self) -> serde_json::Value {
+        let host = HostFingerprint::read();
+        let mut host = serde_json::to_value(host).expect("plain struct");
+        let schedulers = serde_json::json!({
+            "plant": self.plant.as_ref().map(|p| p.process.scheduler.clone()),
+            "controller": self.controller.as_ref().map(|p| p.process.scheduler.clone()),
+        });
+        host["scheduler"] = schedulers;
+        host
+    }
+
+    /// The errors the plant and the controller reported, in that order,
+    /// each prefixed with its side.
+    fn side_errors(&self) -> Vec<String> {
+        let plant = self
+            .plant
+            .as_ref()
+            .and_then(|p| p.error.clone())
+            .map(|e| format!("plant: {e}"));
+        let controller = self
+            .controller
+            .as_ref()
+            .and_then(|p| p.error.clone())
+            .map(|e| format!("controller: {e}"));
+        plant.into_iter().chain(controller).collect()
+    }
+
+    /// Whether both sides ran to the end (an external plant counts as having
+    /// done so).
+    fn sides_complete(&self) -> bool {
+        let plant_ok = self.external_plant
+            || self
+                .plant
+                .as_ref()
+                .is_some_and(|p| p.ending == Ending::Complete);
+        let controller_ok = self
+            .controller
+            .as_ref()
+            .is_some_and(|p| p.ending == Ending::Complete);
+        plant_ok && controller_ok
+    }
+
+    /// How each side ended, as `report.json` says it.
+    fn endings(&self) -> Endings {
+        Endings {
+            plant: if self.external_plant {
+                Some(PlantEnding::External)
+            } else {
+                self.plant.as_ref().map(|p| PlantEnding::Ended(p.ending))
+            },
+            controller: self.controller.as_ref().map(|p| p.ending),
+        }
+    }
+
+    /// The sequence-number accounting of both directions.
+    fn transport_counts(&self) -> TransportCounts {
+        let controller = self.controller.as_ref();
+        TransportCounts {
+            state_seq: controller.map(|r| r.state_seq),
+            control_seq: self.plant.as_ref().map(|p| p.control_seq),
+            controls_lost: controller.and_then(|r| r.controls_lost_at_plant),
+            controls_discarded: controller.map(|r| r.deadline.late_discarded),
+            kind: controller.and_then(|r| r.transport.clone()),
+            clock_offset: controller.and_then(|r| r.clock_offset.clone()),
+        }
+    }
+
+    /// The built-in plant's own counters, as `report.json`'s `plant` object.
+    fn plant_counters(&self) -> Option<serde_json::Value> {
+        self.plant.as_ref().map(|p| {
+            serde_json::json!({
+                "ticks": p.ticks, "misses": p.misses, "late_discarded": p.late_discarded,
+                "skipped": p.skipped, "max_gap_ns": p.max_gap_ns,
+                "fmu_warnings": p.fmu_warnings,
+            })
+        })
+    }
+}
+
 /// The controller's rows, with the rows the plant process timed itself.
 /// The controller's rows with the plant's own `plant_step` row.
 fn merged_latency(
@@ -220,45 +301,18 @@ impl RunReport {
 
     /// Merges what was collected.
     pub fn merge(c: Collected) -> RunReport {
-        let host = HostFingerprint::read();
-        let mut host = serde_json::to_value(host).expect("plain struct");
-        let schedulers = serde_json::json!({
-            "plant": c.plant.as_ref().map(|p| p.process.scheduler.clone()),
-            "controller": c.controller.as_ref().map(|p| p.process.scheduler.clone()),
-        });
-        host["scheduler"] = schedulers;
+        let host = c.host();
+        let sides_complete = c.sides_complete();
+        let ending = c.endings();
+        let transport = c.transport_counts();
+        let plant = c.plant_counters();
+        let side_errors = c.side_errors();
         let mut errors = c.errors;
-        errors.extend(
-            c.plant
-                .as_ref()
-                .and_then(|p| p.error.clone())
-                .map(|e| format!("plant: {e}")),
-        );
-        errors.extend(
-            c.controller
-                .as_ref()
-                .and_then(|p| p.error.clone())
-                .map(|e| format!("controller: {e}")),
-        );
-        let plant_ok = c.external_plant
-            || c.plant
-                .as_ref()
-                .is_some_and(|p| p.ending == Ending::Complete);
-        let controller_ok = c
-            .controller
-            .as_ref()
-            .is_some_and(|p| p.ending == Ending::Complete);
+        errors.extend(side_errors);
         let steps = c.controller.as_ref().map_or(0, |r| r.steps);
         RunReport {
-            complete: plant_ok && controller_ok && errors.is_empty(),
-            ending: Endings {
-                plant: if c.external_plant {
-                    Some(PlantEnding::External)
-                } else {
-                    c.plant.as_ref().map(|p| PlantEnding::Ended(p.ending))
-                },
-                controller: c.controller.as_ref().map(|p| p.ending),
-            },
+            complete: sides_complete && errors.is_empty(),
+            ending,
             errors,
             run_id: c.run_id,
             clock: c.clock,
@@ -276,125 +330,12 @@ impl RunReport {
             },
             host,
             clock_read_ns: c.controller.as_ref().map(|r| r.clock_read_ns),
-            transport: TransportCounts {
-                state_seq: c.controller.as_ref().map(|r| r.state_seq),
-                control_seq: c.plant.as_ref().map(|p| p.control_seq),
-                controls_lost: c.controller.as_ref().and_then(|r| r.controls_lost_at_plant),
-                controls_discarded: c.controller.as_ref().map(|r| r.deadline.late_discarded),
-                kind: c.controller.as_ref().and_then(|r| r.transport.clone()),
-                clock_offset: c.controller.as_ref().and_then(|r| r.clock_offset.clone()),
-            },
-            plant: c.plant.as_ref().map(|p| {
-                serde_json::json!({
-                    "ticks": p.ticks, "misses": p.misses, "late_discarded": p.late_discarded,
-                    "skipped": p.skipped, "max_gap_ns": p.max_gap_ns,
-                    "fmu_warnings": p.fmu_warnings,
-                })
-            }),
+            transport,
+            plant,
             plant_offer: c.controller.as_ref().and_then(|r| r.plant_offer.clone()),
             recording: c.recording,
             resources: c.resources,
             measurement: MEASUREMENT_NOTE,
         }
-    }
-
-    /// The summary table printed at the end of a run.
-    pub fn summary(&self) -> String {
-        let mut s = String::new();
-        let _ = writeln!(
-            s,
-            "  {} steps, {} clock, {} wait, {} Hz: {:.0} steps/s over {:.3} s of loop ({:.2} s in all){}",
-            self.steps,
-            self.clock,
-            self.wait,
-            self.rate_hz,
-            self.steps_per_s,
-            self.loop_time_s,
-            self.wall_time_s,
-            if self.complete { "" } else { "  [INCOMPLETE]" }
-        );
-        let _ = writeln!(
-            s,
-            "  {:<14} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10}",
-            "ns", "count", "p50", "p99", "p99.9", "max", "mean"
-        );
-        for (row, v) in self.latency_ns.iter().flatten() {
-            if v.count == 0 {
-                continue;
-            }
-            let _ = writeln!(
-                s,
-                "  {:<14} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10.1}",
-                row.name(),
-                v.count,
-                v.p50,
-                v.p99,
-                v.p999,
-                v.max,
-                v.mean
-            );
-        }
-        if let Some(d) = &self.deadline {
-            let _ = writeln!(
-                s,
-                "  deadline misses {} (host stalls explain {}, unexplained {}; {}), longest streak {}, overruns {}, late discarded {}",
-                d.misses,
-                d.explained_by_host_stall,
-                d.unexplained,
-                d.causes_text(),
-                d.max_streak,
-                d.overruns,
-                d.late_discarded
-            );
-            if let Some(w) = d.worst.first() {
-                let _ = writeln!(
-                    s,
-                    "  worst miss: tick {} ({}, {} µs late{})",
-                    w.tick,
-                    w.cause.name(),
-                    w.late_ns / 1000,
-                    if w.host_stall { ", host stall" } else { "" }
-                );
-            }
-        }
-        if let Some(line) = self.transport.summary_line() {
-            let _ = writeln!(s, "  {line}");
-        }
-        if let Some(r) = &self.recording {
-            let _ = writeln!(
-                s,
-                "  recording: {} steps, {} misses in {} ({} chunks); lost records {}, misses not recorded {}{}",
-                r.steps,
-                r.misses,
-                r.file,
-                r.chunks,
-                r.lost,
-                r.misses_unrecorded,
-                r.error
-                    .as_ref()
-                    .map_or(String::new(), |e| format!("; stopped: {e}"))
-            );
-        }
-        if let Some(r) = &self.resources {
-            let mb = |kb: u64| kb as f64 / 1024.0;
-            let plant = r
-                .plant
-                .map_or(String::new(), |p| format!(", plant {:.1}", mb(p.max_kb)));
-            let growth = r
-                .growth_kb()
-                .map_or("– (shorter than the warm-up)".into(), |g| {
-                    format!("{g} kB")
-                });
-            let _ = writeln!(
-                s,
-                "  memory (largest RSS, MB): parent {:.1}, controller {:.1}{plant}; growth after warm-up {growth}",
-                mb(r.parent.max_kb),
-                mb(r.controller.max_kb),
-            );
-        }
-        for e in &self.errors {
-            let _ = writeln!(s, "  error: {e}");
-        }
-        s
     }
 }

@@ -116,11 +116,28 @@ pub struct HelloMismatch {
 /// both values. A plant may leave the clock (`CLOCK_ANY`) and the rate (0)
 /// to the controller.
 pub fn check_hello(hello: &Hello, expected: &Expected) -> Result<(), HelloMismatch> {
-    let mismatch = |field, plant: String, controller: String| HelloMismatch {
+    check_versions(hello)?;
+    match field_checks(hello, expected)
+        .into_iter()
+        .find(|(_, ok, _, _)| !ok)
+    {
+        None => Ok(()),
+        Some((field, _, plant, controller)) => Err(mismatch(field, plant, controller)),
+    }
+}
+
+/// The mismatch of `field`, with the plant's and the controller's values.
+fn mismatch(field: &'static str, plant: String, controller: String) -> HelloMismatch {
+    HelloMismatch {
         field,
         plant,
         controller,
-    };
+    }
+}
+
+/// Checks that the plant speaks the controller's iceoryx2 and protocol
+/// versions and that its offer is valid in itself.
+fn check_versions(hello: &Hello) -> Result<(), HelloMismatch> {
     if hello.iceoryx2_version_str() != ICEORYX2_VERSION {
         let plant = format!("{:?}", hello.iceoryx2_version_str());
         return Err(mismatch(
@@ -143,10 +160,20 @@ pub fn check_hello(hello: &Hello, expected: &Expected) -> Result<(), HelloMismat
             "a valid offer".to_string(),
         ));
     }
+    Ok(())
+}
+
+/// One check of an offer's field: its name, whether it matches, and the
+/// plant's and the controller's values.
+type FieldCheck = (&'static str, bool, String, String);
+
+/// The checks of the offer's fields against the run's, in the order they
+/// are reported.
+fn field_checks(hello: &Hello, expected: &Expected) -> [FieldCheck; 6] {
     let t = &expected.timing;
     let clock = clock_code(t.clock);
     let rate_ok = hello.rate_hz == 0.0 || hello.rate_hz == t.rate_hz;
-    let checks: [(&'static str, bool, String, String); 6] = [
+    [
         (
             "run_id",
             hello.run_id == expected.run_id.0,
@@ -186,9 +213,5 @@ pub fn check_hello(hello: &Hello, expected: &Expected) -> Result<(), HelloMismat
             format!("{:?}", hello.plant_id_str()),
             format!("{:?}", expected.plant_id.as_deref().unwrap_or("")),
         ),
-    ];
-    match checks.into_iter().find(|(_, ok, _, _)| !ok) {
-        None => Ok(()),
-        Some((field, _, plant, controller)) => Err(mismatch(field, plant, controller)),
-    }
+    ]
 }

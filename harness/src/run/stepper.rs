@@ -11,7 +11,7 @@ use super::offer::InputClamp;
 use super::receiver::Received;
 use crate::clock::{now_ns, thread_cpu_ns};
 use crate::transport::ControllerEndpoint;
-use crate::transport::wire::MAX_STATE;
+use crate::transport::wire::{ControlMsg, MAX_STATE};
 
 /// The timings of one step, ns.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -87,23 +87,7 @@ pub fn timed_step(
     let t3 = now_ns();
     let (u, u_ad) = (controller.u(), controller.u_ad());
     let published = endpoint.publish_control(|_, c| {
-        c.state_seq = r.hdr.seq;
-        c.state_publish_ns = r.hdr.publish_ns;
-        c.state_receive_ns = r.received_ns;
-        c.prev_step_total_ns = previous.step_total;
-        c.prev_mem_read_ns = previous.mem_read;
-        c.prev_forward_ns = previous.forward;
-        c.prev_mem_write_ns = previous.mem_write;
-        c.prev_nn_grad_ns = previous.nn_grad;
-        c.n = n as u32;
-        c.m = m as u32;
-        c.s = r.s;
-        c.states_lost = r.states_lost;
-        for (i, (wire, &u)) in c.u[..m].iter_mut().zip(u).enumerate() {
-            *wire = clamp.apply(i, u);
-        }
-        c.u_ad[..m].copy_from_slice(u_ad);
-        c.x_ref[..n].copy_from_slice(&x_ref[..n]);
+        fill_control(c, r, previous, clamp, (u, u_ad), &x_ref[..n], m);
     })?;
     let cpu4 = thread_cpu_ns();
     let t4 = now_ns();
@@ -127,4 +111,37 @@ pub fn timed_step(
         end_ns: t6,
         end_cpu_ns,
     })
+}
+
+/// Fills the control `c` answering the state `r`: its stamps echoed, the
+/// previous step's part timings, and the `m` inputs `u` (clamped to the
+/// plant's input limits) and `u_ad` with the reference state `x_ref`.
+#[inline]
+fn fill_control(
+    c: &mut ControlMsg,
+    r: &Received,
+    previous: &StepTimes,
+    clamp: &InputClamp,
+    (u, u_ad): (&[f64], &[f64]),
+    x_ref: &[f64],
+    m: usize,
+) {
+    let n = x_ref.len();
+    c.state_seq = r.hdr.seq;
+    c.state_publish_ns = r.hdr.publish_ns;
+    c.state_receive_ns = r.received_ns;
+    c.prev_step_total_ns = previous.step_total;
+    c.prev_mem_read_ns = previous.mem_read;
+    c.prev_forward_ns = previous.forward;
+    c.prev_mem_write_ns = previous.mem_write;
+    c.prev_nn_grad_ns = previous.nn_grad;
+    c.n = n as u32;
+    c.m = m as u32;
+    c.s = r.s;
+    c.states_lost = r.states_lost;
+    for (i, (wire, &u)) in c.u[..m].iter_mut().zip(u).enumerate() {
+        *wire = clamp.apply(i, u);
+    }
+    c.u_ad[..m].copy_from_slice(u_ad);
+    c.x_ref[..n].copy_from_slice(x_ref);
 }

@@ -9,7 +9,7 @@ use super::PlantMonitor;
 use super::info::{PlantInfo, RunParams, Simulator};
 use super::report::{PlantEnding, PlantReport};
 use super::tick::TickLoop;
-use crate::transport::{PlantEndpoint, RunId, Transport, WaitMode, cleanup_dead_nodes};
+use crate::transport::{HelloAck, PlantEndpoint, RunId, Transport, WaitMode, cleanup_dead_nodes};
 
 /// What the plant does with a tick it wakes for after its deadline passed
 /// (it stalled through the whole deadline).
@@ -122,25 +122,32 @@ impl PlantRunner {
         TickLoop::new(self, endpoint, params, &info).run(sim, monitor)
     }
 
+    /// Opens the plant's endpoint, offers the run and waits for the
+    /// controller's answer: the endpoint and the parameters it agreed to.
     fn connect(
         &self,
         info: &PlantInfo,
     ) -> Result<(PlantEndpoint, RunParams), (PlantEnding, String)> {
-        let setup = |e: String| (PlantEnding::SetupFailed, e);
+        let mut endpoint = self.open_endpoint()?;
+        let ack = self.offer(&endpoint, info)?;
+        let params = agreed_params(&ack, info)?;
+        // The controller's control publisher exists before it answers: find
+        // it now, so that its vanishing is noticed however fast it answers.
+        await_controller_publisher(&mut endpoint);
+        Ok((endpoint, params))
+    }
+
+    /// Opens (or creates) the plant's services of the run over the chosen
+    /// transport, first cleaning up dead iceoryx2 nodes if it is iceoryx2.
+    fn open_endpoint(&self) -> Result<PlantEndpoint, (PlantEnding, String)> {
         // iceoryx2's notices (e.g. "no config file") are not the plant's output.
         iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
-        let transport = match &self.transport {
-            Some(t) => t.clone(),
-            None => match Transport::from_env() {
-                None => Transport::Iceoryx2,
-                Some(found) => found.map_err(setup)?,
-            },
-        };
+        let transport = self.chosen_transport()?;
         if transport == Transport::Iceoryx2 {
             cleanup_dead_nodes()
                 .map_err(|e| setup(format!("cleaning up dead iceoryx2 nodes: {e}")))?;
         }
-        let endpoint = PlantEndpoint::builder(self.run_id)
+        PlantEndpoint::builder(self.run_id)
             .wait(self.wait)
             .transport(transport.clone())
             .open_or_create()
@@ -149,7 +156,28 @@ impl PlantRunner {
                     "opening the plant's {} services: {e}",
                     transport.name()
                 ))
-            })?;
+            })
+    }
+
+    /// The transport set on the runner, else the one the environment names,
+    /// else iceoryx2.
+    fn chosen_transport(&self) -> Result<Transport, (PlantEnding, String)> {
+        Ok(match &self.transport {
+            Some(t) => t.clone(),
+            None => match Transport::from_env() {
+                None => Transport::Iceoryx2,
+                Some(found) => found.map_err(setup)?,
+            },
+        })
+    }
+
+    /// Offers the run on `endpoint` and waits for the controller's answer,
+    /// which must accept it.
+    fn offer(
+        &self,
+        endpoint: &PlantEndpoint,
+        info: &PlantInfo,
+    ) -> Result<HelloAck, (PlantEnding, String)> {
         let hello = info.hello(self.run_id);
         if let Err(e) = hello.check() {
             return Err(setup(format!("the plant's own offer is invalid: {e}")));
@@ -171,25 +199,35 @@ impl PlantRunner {
             let reason = format!("the controller refused the plant: {}", ack.reason_str());
             return Err((PlantEnding::Refused, reason));
         }
-        let violation = |e: String| (PlantEnding::ProtocolViolation, e);
-        ack.check().map_err(|e| violation(e.to_string()))?;
-        if (ack.n as usize, ack.m as usize) != (info.n, info.m) {
-            return Err(violation(format!(
-                "HelloAck says n = {}, m = {} but the plant offered n = {}, m = {}",
-                ack.n, ack.m, info.n, info.m
-            )));
-        }
-        let params =
-            RunParams::from_ack(&ack).ok_or_else(|| violation("HelloAck.clock_mode".into()))?;
-        // The controller's control publisher exists before it answers: find
-        // it now, so that its vanishing is noticed however fast it answers.
-        let mut endpoint = endpoint;
-        let found_by = crate::clock::now_ns() + 1_000_000_000;
-        while endpoint.peer_status() == crate::transport::PeerStatus::NotSeen
-            && crate::clock::now_ns() < found_by
-        {
-            std::thread::sleep(Duration::from_millis(1));
-        }
-        Ok((endpoint, params))
+        Ok(ack)
+    }
+}
+
+/// A failure to set the run up, with its error.
+fn setup(e: String) -> (PlantEnding, String) {
+    (PlantEnding::SetupFailed, e)
+}
+
+/// The run's parameters from the controller's accepting `ack`, which must be
+/// valid and agree with the plant's `info`.
+fn agreed_params(ack: &HelloAck, info: &PlantInfo) -> Result<RunParams, (PlantEnding, String)> {
+    let violation = |e: String| (PlantEnding::ProtocolViolation, e);
+    ack.check().map_err(|e| violation(e.to_string()))?;
+    if (ack.n as usize, ack.m as usize) != (info.n, info.m) {
+        return Err(violation(format!(
+            "HelloAck says n = {}, m = {} but the plant offered n = {}, m = {}",
+            ack.n, ack.m, info.n, info.m
+        )));
+    }
+    RunParams::from_ack(ack).ok_or_else(|| violation("HelloAck.clock_mode".into()))
+}
+
+/// Waits up to a second for `endpoint` to see the controller's publisher.
+fn await_controller_publisher(endpoint: &mut PlantEndpoint) {
+    let found_by = crate::clock::now_ns() + 1_000_000_000;
+    while endpoint.peer_status() == crate::transport::PeerStatus::NotSeen
+        && crate::clock::now_ns() < found_by
+    {
+        std::thread::sleep(Duration::from_millis(1));
     }
 }

@@ -57,9 +57,71 @@ pub(crate) struct Direction<'a> {
     pub(crate) event: &'a str,
 }
 
+/// The event pair of event mode: the notifier the sender rings after each
+/// publish and the listener the receiver blocks on.
 struct Events {
     notifier: EventNotifier,
     listener: EventListener,
+}
+
+impl Events {
+    /// Opens the event services of both directions on `node` and the pair's
+    /// ports on them; returns the pair and the services, to be kept open.
+    fn open(
+        node: &Node<ipc::Service>,
+        out: &Direction<'_>,
+        inbound: &Direction<'_>,
+    ) -> Result<(Events, Vec<EventService>), OpenError> {
+        let out_events = open_event(node, out.event)?;
+        let in_events = open_event(node, inbound.event)?;
+        let notifier =
+            out_events
+                .notifier_builder()
+                .create()
+                .map_err(|source| OpenError::Notifier {
+                    name: out.event.to_owned(),
+                    source,
+                })?;
+        let listener =
+            in_events
+                .listener_builder()
+                .create()
+                .map_err(|source| OpenError::Listener {
+                    name: inbound.event.to_owned(),
+                    source,
+                })?;
+        Ok((Events { notifier, listener }, vec![out_events, in_events]))
+    }
+}
+
+/// The publisher on the outbound step service `name` (one sample on loan at
+/// a time).
+fn create_publisher<T: Wire>(
+    service: &StepService<T>,
+    name: &str,
+) -> Result<StepPublisher<T>, OpenError> {
+    service
+        .publisher_builder()
+        .max_loaned_samples(1)
+        .create()
+        .map_err(|source| OpenError::Publisher {
+            name: name.to_owned(),
+            source,
+        })
+}
+
+/// The subscriber on the inbound step service `name`.
+fn create_subscriber<T: Wire>(
+    service: &StepService<T>,
+    name: &str,
+) -> Result<StepSubscriber<T>, OpenError> {
+    service
+        .subscriber_builder()
+        .create()
+        .map_err(|source| OpenError::Subscriber {
+            name: name.to_owned(),
+            source,
+        })
 }
 
 /// A bidirectional step link sending `Out` and receiving `In`.
@@ -95,43 +157,13 @@ where
     ) -> Result<Self, OpenError> {
         let out_service = open_step::<Out>(&node, out.step)?;
         let in_service = open_step::<In>(&node, inbound.step)?;
-        let publisher = out_service
-            .publisher_builder()
-            .max_loaned_samples(1)
-            .create()
-            .map_err(|source| OpenError::Publisher {
-                name: out.step.to_owned(),
-                source,
-            })?;
-        let subscriber =
-            in_service
-                .subscriber_builder()
-                .create()
-                .map_err(|source| OpenError::Subscriber {
-                    name: inbound.step.to_owned(),
-                    source,
-                })?;
+        let publisher = create_publisher(&out_service, out.step)?;
+        let subscriber = create_subscriber(&in_service, inbound.step)?;
         let (events, event_services) = match mode {
             WaitMode::Poll => (None, Vec::new()),
             WaitMode::Event => {
-                let out_events = open_event(&node, out.event)?;
-                let in_events = open_event(&node, inbound.event)?;
-                let notifier = out_events.notifier_builder().create().map_err(|source| {
-                    OpenError::Notifier {
-                        name: out.event.to_owned(),
-                        source,
-                    }
-                })?;
-                let listener = in_events.listener_builder().create().map_err(|source| {
-                    OpenError::Listener {
-                        name: inbound.event.to_owned(),
-                        source,
-                    }
-                })?;
-                (
-                    Some(Events { notifier, listener }),
-                    vec![out_events, in_events],
-                )
+                let (events, services) = Events::open(&node, &out, &inbound)?;
+                (Some(events), services)
             }
         };
         Ok(Self {

@@ -12,8 +12,9 @@ use crate::run::results::ProcessInfo;
 use crate::run::setup::{Expected, check_hello, enter_child};
 use crate::run::signals::SignalRecorder;
 use crate::run::tick_stream::TickStream;
+use crate::run::timing::RunTiming;
 use crate::scenario::Scenario;
-use crate::transport::wire::HelloAck;
+use crate::transport::wire::{Hello, HelloAck};
 use crate::transport::{ControllerEndpoint, RunId};
 
 /// Pins, opens the services and completes the handshake.
@@ -34,15 +35,7 @@ pub(super) fn start(
         .open_or_create()
         .with_context(|| format!("opening the controller's {name} services"))
         .map_err(LoopError::Setup)?;
-    let hello = endpoint
-        .wait_hello(timing.startup_timeout.duration())?
-        .ok_or_else(|| {
-            LoopError::setup(anyhow::anyhow!(
-                "no plant offered run {run_id} within {} ms (run.startup_timeout_s); \
-                 a plant built for an older protocol cannot open these services (docs/protocol.md)",
-                timing.startup_timeout.ms()
-            ))
-        })?;
+    let hello = wait_for_hello(&endpoint, &timing, run_id)?;
     let expected = Expected {
         run_id,
         n: view.plant_outputs() as u32,
@@ -50,27 +43,9 @@ pub(super) fn start(
         timing,
         plant_id: config.expected_plant_id(),
     };
-    if let Err(mismatch) = check_hello(&hello, &expected) {
-        endpoint.send_hello_ack(&HelloAck::reject(&mismatch.to_string()))?;
-        return Err(LoopError::Protocol {
-            peer: Peer::Plant,
-            field: mismatch.field,
-            detail: format!("refused the plant: {mismatch}"),
-        });
-    }
-    endpoint.send_hello_ack(&expected.accept())?;
+    answer_hello(&endpoint, &hello, &expected)?;
     let signals = SignalRecorder::new(config, &scenario.controller).map_err(LoopError::Setup)?;
-    let mut stream = config
-        .run
-        .record
-        .then(|| TickStream::open(run_id, config.run.clock))
-        .transpose()
-        .map_err(LoopError::Setup)?;
-    if config.run.transport != TransportKind::Iceoryx2
-        && let Some(s) = stream.as_mut()
-    {
-        s.relay_offer(run_id, &hello).map_err(LoopError::Setup)?;
-    }
+    let stream = open_stream(config, run_id, &hello)?;
     let mut run = ControllerLoop::new(timing, scenario, config.plant.output_index, signals);
     run.receiver.expect(view.plant_outputs(), m, hello.n_extra);
     run.offer = PlantOffer::of(&hello);
@@ -92,4 +67,62 @@ fn plant_view(config: &ScenarioConfig, scenario: &Scenario) -> PlantView {
         .integrate_error
         .then(|| config.plant.x0.as_ref().map_or(0.0, |x0| x0[0]));
     PlantView::new(scenario.command.clone(), n, config.plant.output_index, e_i0)
+}
+
+/// The plant's offer for run `run_id`, waited for up to the run's startup
+/// time-out.
+fn wait_for_hello(
+    endpoint: &ControllerEndpoint,
+    timing: &RunTiming,
+    run_id: RunId,
+) -> Result<Hello, LoopError> {
+    endpoint
+        .wait_hello(timing.startup_timeout.duration())?
+        .ok_or_else(|| {
+            LoopError::setup(anyhow::anyhow!(
+                "no plant offered run {run_id} within {} ms (run.startup_timeout_s); \
+                 a plant built for an older protocol cannot open these services (docs/protocol.md)",
+                timing.startup_timeout.ms()
+            ))
+        })
+}
+
+/// Accepts the plant's offer `hello` when it matches `expected`, else
+/// refuses it, telling the plant why.
+fn answer_hello(
+    endpoint: &ControllerEndpoint,
+    hello: &Hello,
+    expected: &Expected,
+) -> Result<(), LoopError> {
+    if let Err(mismatch) = check_hello(hello, expected) {
+        endpoint.send_hello_ack(&HelloAck::reject(&mismatch.to_string()))?;
+        return Err(LoopError::Protocol {
+            peer: Peer::Plant,
+            field: mismatch.field,
+            detail: format!("refused the plant: {mismatch}"),
+        });
+    }
+    endpoint.send_hello_ack(&expected.accept())?;
+    Ok(())
+}
+
+/// The stream of ticks to the parent's recording when `run.record`; over a
+/// network it first relays the plant's offer.
+fn open_stream(
+    config: &ScenarioConfig,
+    run_id: RunId,
+    hello: &Hello,
+) -> Result<Option<TickStream>, LoopError> {
+    let mut stream = config
+        .run
+        .record
+        .then(|| TickStream::open(run_id, config.run.clock))
+        .transpose()
+        .map_err(LoopError::Setup)?;
+    if config.run.transport != TransportKind::Iceoryx2
+        && let Some(s) = stream.as_mut()
+    {
+        s.relay_offer(run_id, hello).map_err(LoopError::Setup)?;
+    }
+    Ok(stream)
 }

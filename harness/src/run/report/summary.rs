@@ -1,0 +1,137 @@
+//! The one-screen summary of a run's `report.json`, printed at the end of a run.
+
+use std::fmt::Write as _;
+
+use super::RunReport;
+use crate::run::{DeadlineSummary, RecordingSummary, ResourceSummary};
+
+impl RunReport {
+    /// The summary table printed at the end of a run.
+    pub fn summary(&self) -> String {
+        let mut s = String::new();
+        self.write_headline(&mut s);
+        self.write_latency_table(&mut s);
+        if let Some(d) = &self.deadline {
+            write_deadline(&mut s, d);
+        }
+        if let Some(line) = self.transport.summary_line() {
+            let _ = writeln!(s, "  {line}");
+        }
+        if let Some(r) = &self.recording {
+            write_recording(&mut s, r);
+        }
+        if let Some(r) = &self.resources {
+            write_memory(&mut s, r);
+        }
+        for e in &self.errors {
+            let _ = writeln!(s, "  error: {e}");
+        }
+        s
+    }
+
+    /// The first line: steps, modes, rate, throughput and times, and whether
+    /// the run was incomplete.
+    fn write_headline(&self, s: &mut String) {
+        let _ = writeln!(
+            s,
+            "  {} steps, {} clock, {} wait, {} Hz: {:.0} steps/s over {:.3} s of loop ({:.2} s in all){}",
+            self.steps,
+            self.clock,
+            self.wait,
+            self.rate_hz,
+            self.steps_per_s,
+            self.loop_time_s,
+            self.wall_time_s,
+            if self.complete { "" } else { "  [INCOMPLETE]" }
+        );
+    }
+
+    /// The latency table: a header, then one line per row that has samples.
+    fn write_latency_table(&self, s: &mut String) {
+        let _ = writeln!(
+            s,
+            "  {:<14} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10}",
+            "ns", "count", "p50", "p99", "p99.9", "max", "mean"
+        );
+        for (row, v) in self.latency_ns.iter().flatten() {
+            if v.count == 0 {
+                continue;
+            }
+            let _ = writeln!(
+                s,
+                "  {:<14} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10.1}",
+                row.name(),
+                v.count,
+                v.p50,
+                v.p99,
+                v.p999,
+                v.max,
+                v.mean
+            );
+        }
+    }
+}
+
+/// The deadline line (misses, their explanations, streak, overruns, late
+/// discards) and the worst miss, if any.
+fn write_deadline(s: &mut String, d: &DeadlineSummary) {
+    let _ = writeln!(
+        s,
+        "  deadline misses {} (host stalls explain {}, unexplained {}; {}), longest streak {}, overruns {}, late discarded {}",
+        d.misses,
+        d.explained_by_host_stall,
+        d.unexplained,
+        d.causes_text(),
+        d.max_streak,
+        d.overruns,
+        d.late_discarded
+    );
+    if let Some(w) = d.worst.first() {
+        let _ = writeln!(
+            s,
+            "  worst miss: tick {} ({}, {} µs late{})",
+            w.tick,
+            w.cause.name(),
+            w.late_ns / 1000,
+            if w.host_stall { ", host stall" } else { "" }
+        );
+    }
+}
+
+/// The recording line: what was recorded where, what was lost, and why it
+/// stopped if it did.
+fn write_recording(s: &mut String, r: &RecordingSummary) {
+    let _ = writeln!(
+        s,
+        "  recording: {} steps, {} misses in {} ({} chunks); lost records {}, misses not recorded {}{}",
+        r.steps,
+        r.misses,
+        r.file,
+        r.chunks,
+        r.lost,
+        r.misses_unrecorded,
+        r.error
+            .as_ref()
+            .map_or(String::new(), |e| format!("; stopped: {e}"))
+    );
+}
+
+/// The memory line: each process's largest resident set and the growth
+/// after the warm-up.
+fn write_memory(s: &mut String, r: &ResourceSummary) {
+    let mb = |kb: u64| kb as f64 / 1024.0;
+    let plant = r
+        .plant
+        .map_or(String::new(), |p| format!(", plant {:.1}", mb(p.max_kb)));
+    let growth = r
+        .growth_kb()
+        .map_or("– (shorter than the warm-up)".into(), |g| {
+            format!("{g} kB")
+        });
+    let _ = writeln!(
+        s,
+        "  memory (largest RSS, MB): parent {:.1}, controller {:.1}{plant}; growth after warm-up {growth}",
+        mb(r.parent.max_kb),
+        mb(r.controller.max_kb),
+    );
+}
