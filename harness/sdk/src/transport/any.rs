@@ -55,11 +55,12 @@ impl Transport {
 
     /// The environment a spawned plant needs to open this transport.
     pub fn to_env(&self) -> Vec<(String, String)> {
-        let mut env = vec![(TRANSPORT_ENV.to_string(), self.name().to_string())];
+        let env = vec![(TRANSPORT_ENV.to_string(), self.name().to_string())];
         #[cfg(feature = "zenoh")]
-        if let Transport::Zenoh(settings) = self {
-            env.extend(settings.to_env());
-        }
+        let env = match self {
+            Transport::Zenoh(settings) => env.into_iter().chain(settings.to_env()).collect(),
+            Transport::Iceoryx2 => env,
+        };
         env
     }
 

@@ -143,6 +143,7 @@ where
     Ok((AnyHandshake::Zenoh(handshake), AnyLink::Zenoh(link)))
 }
 
+#[cfg(feature = "zenoh")]
 impl Side {
     /// The other end.
     pub(crate) fn peer(self) -> Side {
@@ -161,6 +162,7 @@ impl Side {
     }
 }
 
+#[cfg(feature = "zenoh")]
 impl ServiceNames {
     /// The liveliness token of `side` over Zenoh, `mannhil/<run_id>/alive/<side>`.
     pub(crate) fn alive(&self, side: Side) -> String {
