@@ -2,9 +2,23 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Which adaptive controller to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+/// Which adaptive controller to run; it prints (`Display`, `&str`) as the
+/// config spells it.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    Serialize,
+    Deserialize,
+    strum::Display,
+    strum::IntoStaticStr,
+    strum::VariantArray,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum ControllerKind {
     /// Memory-augmented NN controller (the paper's MANN; config key `"mann"`).
     #[default]
@@ -85,5 +99,20 @@ impl Default for ControllerParams {
             u_max: None,
             hedge: false,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ControllerKind;
+    use strum::VariantArray;
+
+    #[test]
+    fn a_kind_prints_as_the_config_spells_it() {
+        for kind in ControllerKind::VARIANTS {
+            let serde_name = serde_json::to_string(kind).unwrap();
+            assert_eq!(serde_name, format!("\"{kind}\""));
+        }
+        assert_eq!(ControllerKind::Mann.to_string(), "mann");
     }
 }

@@ -64,7 +64,7 @@ pub fn describe_scenario(config: &ScenarioConfig) -> String {
     let plant = match (&p.model, &p.fmu) {
         (crate::config::PlantModel::Fmu, Some(fmu)) => format!("FMU {}", fmu.display()),
         _ => format!(
-            "{:?}, example {}, {} RK4 sub-steps",
+            "{}, example {}, {} RK4 sub-steps",
             p.model, p.example, p.substeps
         ),
     };

@@ -123,25 +123,7 @@ pub fn run_path_ping_pong(
     let (period, spin) = (cfg.period_ns.max(1), spin_ns);
     let echo = controller_side.map(|side| {
         let (ready, cfg, name) = (ready.clone(), *cfg, transport.name());
-        thread::spawn(move || {
-            let pinned = pin_to_core(cfg.core_b);
-            let endpoint = ControllerEndpoint::builder(run_id)
-                .transport(side)
-                .open_or_create();
-            ready.wait();
-            pinned?;
-            let what = format!("the {name} controller endpoint");
-            let mut endpoint = endpoint.map_err(|e| setup(&what)(e.into()))?;
-            match endpoint.wait_hello(HANDSHAKE) {
-                Ok(Some(_)) => {}
-                Ok(None) => return Err(FloorError::Timeout(0)),
-                Err(e) => return Err(setup("hello")(e.into())),
-            }
-            endpoint
-                .send_hello_ack(&HelloAck::default())
-                .map_err(|e| setup("hello ack")(e.into()))?;
-            echo_states(&mut endpoint, Some((period, spin)))
-        })
+        thread::spawn(move || answer_pings(side, run_id, &cfg, name, &ready, (period, spin)))
     });
     let pinned = pin_to_core(cfg.core_a);
     let endpoint = PlantEndpoint::builder(run_id)
@@ -169,6 +151,36 @@ pub fn run_path_ping_pong(
         echo.join().map_err(|_| FloorError::EchoPanicked)??;
     }
     measured
+}
+
+/// The echo's thread: pins itself to `cfg.core_b`, opens the controller
+/// endpoint of `run_id` on `side`, answers the hello and then every state,
+/// paced as a run's controller (`pacing`: period and spin, ns).
+fn answer_pings(
+    side: Transport,
+    run_id: RunId,
+    cfg: &FloorConfig,
+    name: &str,
+    ready: &Barrier,
+    pacing: (u64, u64),
+) -> Result<(), FloorError> {
+    let pinned = pin_to_core(cfg.core_b);
+    let endpoint = ControllerEndpoint::builder(run_id)
+        .transport(side)
+        .open_or_create();
+    ready.wait();
+    pinned?;
+    let what = format!("the {name} controller endpoint");
+    let mut endpoint = endpoint.map_err(|e| setup(&what)(e.into()))?;
+    match endpoint.wait_hello(HANDSHAKE) {
+        Ok(Some(_)) => {}
+        Ok(None) => return Err(FloorError::Timeout(0)),
+        Err(e) => return Err(setup("hello")(e.into())),
+    }
+    endpoint
+        .send_hello_ack(&HelloAck::default())
+        .map_err(|e| setup("hello ack")(e.into()))?;
+    echo_states(&mut endpoint, Some(pacing))
 }
 
 /// `mannhil floor-echo`: answers the floor pings of benches on other hosts

@@ -74,22 +74,6 @@ pub fn rate_label(rate_hz: f64) -> String {
     }
 }
 
-/// `mann` or `nn`.
-pub fn kind_name(kind: ControllerKind) -> &'static str {
-    match kind {
-        ControllerKind::Mann => "mann",
-        ControllerKind::Nn => "nn",
-    }
-}
-
-/// `poll` or `event`.
-pub fn wait_name(wait: WaitMode) -> &'static str {
-    match wait {
-        WaitMode::Poll => "poll",
-        WaitMode::Event => "event",
-    }
-}
-
 /// One point of the sweep.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BenchScenario {
@@ -112,9 +96,9 @@ impl BenchScenario {
         };
         format!(
             "{} {size} @{} {}",
-            kind_name(self.kind),
+            self.kind,
             rate_label(self.rate_hz),
-            wait_name(self.wait)
+            self.wait
         )
     }
 
@@ -123,10 +107,10 @@ impl BenchScenario {
         format!(
             "{}_{}_N{}_ns{}_{}",
             rate_label(self.rate_hz),
-            kind_name(self.kind),
+            self.kind,
             self.size.n_hidden,
             self.size.n_s,
-            wait_name(self.wait)
+            self.wait
         )
     }
 
@@ -136,8 +120,8 @@ impl BenchScenario {
             "run.clock=realtime".into(),
             format!("run.rate_hz={}", self.rate_hz),
             format!("run.duration_s={duration_s}"),
-            format!("run.wait={}", wait_name(self.wait)),
-            format!("controller.kind={}", kind_name(self.kind)),
+            format!("run.wait={}", self.wait),
+            format!("controller.kind={}", self.kind),
             format!("controller.N={}", self.size.n_hidden),
             format!("controller.n_s={}", self.size.n_s),
         ]

@@ -11,7 +11,6 @@ use controller::{
 use serde::{Deserialize, Serialize};
 
 use super::fit::{LinearFit, least_squares};
-use super::matrix::kind_name;
 use crate::clock::now_ns;
 use crate::closed_loop::run_closed_loop;
 use crate::config::ScenarioConfig;
@@ -180,7 +179,7 @@ fn time_point(
     per_step.sort_by(f64::total_cmp);
     let n_s = if kind == ControllerKind::Mann { n_s } else { 0 };
     Ok(ScalingPoint {
-        controller: kind_name(kind).into(),
+        controller: kind.to_string(),
         n_hidden,
         n_s,
         terms: n_hidden * (design.n() + n_s),

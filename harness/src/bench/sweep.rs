@@ -15,7 +15,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::floor_rows::{FloorPair, FloorRow, measure_floor, measure_path_floor, path_of};
-use super::matrix::{BenchScenario, kind_name, wait_name};
+use super::matrix::BenchScenario;
 use super::plant_peer::ask_remote_plant;
 use crate::config::{ConfigError, ScenarioConfig};
 use crate::floor::FloorError;
@@ -233,11 +233,11 @@ impl SweepRow {
             scenario: planned.label(),
             plant: planned.plant.clone(),
             plant_step: row(Row::PlantStep),
-            controller: kind_name(s.kind).into(),
+            controller: s.kind.to_string(),
             rate_hz: s.rate_hz,
             n_hidden: s.size.n_hidden,
             n_s: s.size.n_s,
-            wait: wait_name(s.wait).into(),
+            wait: s.wait.to_string(),
             dir,
             complete: report.complete,
             steps: report.steps,

@@ -193,9 +193,7 @@ impl ScenarioConfig {
             }
             model => format!(
                 "mannhil-{} example={} substeps={}",
-                serde_plain_name(model),
-                p.example,
-                p.substeps
+                model, p.example, p.substeps
             ),
         }
     }
@@ -258,16 +256,6 @@ impl ScenarioConfig {
     /// [`ScenarioConfig::resolved`] config, as a child process receives it.
     pub fn from_resolved_toml(text: &str, origin: &Path) -> Result<ScenarioConfig, ConfigError> {
         Self::from_toml_str(text, &[], origin, PathBuf::from("/"))
-    }
-}
-
-/// A plant model's name as the config spells it.
-fn serde_plain_name(model: PlantModel) -> &'static str {
-    match model {
-        PlantModel::B747 => "b747",
-        PlantModel::Linear => "linear",
-        PlantModel::External => "external",
-        PlantModel::Fmu => "fmu",
     }
 }
 

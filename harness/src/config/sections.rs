@@ -6,9 +6,21 @@ use std::path::PathBuf;
 use mannhil_sdk::transport::zenoh::ZenohSettings;
 use serde::{Deserialize, Serialize};
 
-/// Which plant closes the loop.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// Which plant closes the loop; it prints as the config spells it.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Serialize,
+    Deserialize,
+    strum::Display,
+    strum::IntoStaticStr,
+    strum::VariantArray,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum PlantModel {
     /// The paper's Boeing-747 longitudinal model (docs/model.md §1).
     B747,
@@ -130,9 +142,21 @@ impl Default for CommandSection {
     }
 }
 
-/// How the plant paces the loop.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// How the plant paces the loop; it prints as the config spells it.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Serialize,
+    Deserialize,
+    strum::Display,
+    strum::IntoStaticStr,
+    strum::VariantArray,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum ClockMode {
     /// The plant wakes on absolute `CLOCK_MONOTONIC` ticks at `rate_hz`.
     Realtime,
@@ -140,9 +164,22 @@ pub enum ClockMode {
     Lockstep,
 }
 
-/// How each side waits for the other's message.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// How each side waits for the other's message; it prints as the config
+/// spells it.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Serialize,
+    Deserialize,
+    strum::Display,
+    strum::IntoStaticStr,
+    strum::VariantArray,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum WaitMode {
     /// Busy-poll on a pinned core (the default at >= 1 kHz).
     Poll,
@@ -249,5 +286,27 @@ impl Default for RunSection {
             transport: TransportKind::Iceoryx2,
             zenoh: ZenohSettings::default(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ClockMode, PlantModel, WaitMode};
+    use strum::VariantArray;
+
+    /// Each variant's printed name (reports, labels, `--set` overrides) is
+    /// its serde name, so no hand-written list can drift from the config's.
+    fn prints_as_serde_names<T: serde::Serialize + std::fmt::Display>(variants: &[T]) {
+        for v in variants {
+            assert_eq!(serde_json::to_string(v).unwrap(), format!("\"{v}\""));
+        }
+    }
+
+    #[test]
+    fn modes_and_models_print_as_the_config_spells_them() {
+        prints_as_serde_names(ClockMode::VARIANTS);
+        prints_as_serde_names(WaitMode::VARIANTS);
+        prints_as_serde_names(PlantModel::VARIANTS);
+        assert_eq!(PlantModel::B747.to_string(), "b747");
     }
 }

@@ -143,7 +143,7 @@ fn config_html(run: &RunDir) -> String {
         pairs.push((
             "controller",
             format!(
-                "{:?} N={} n_s={} seed {}",
+                "{} N={} n_s={} seed {}",
                 c.controller.params.kind,
                 c.controller.params.n_hidden,
                 c.controller.params.n_s,
@@ -153,7 +153,7 @@ fn config_html(run: &RunDir) -> String {
         pairs.push((
             "run",
             format!(
-                "{} Hz × {} s, {:?} clock, {:?} wait",
+                "{} Hz × {} s, {} clock, {} wait",
                 c.run.rate_hz, c.run.duration_s, c.run.clock, c.run.wait
             ),
         ));
@@ -248,7 +248,7 @@ const IN_PROCESS_BUDGET_NS: f64 = 1e9;
 /// controller so slow that those would take more than about a second.
 fn in_process_step_ns(run: &RunDir) -> Option<(f64, f64, f64)> {
     let c = run.config.as_ref()?;
-    let kind = format!("{:?}", c.controller.params.kind).to_lowercase();
+    let kind = c.controller.params.kind.to_string();
     let grid = |repetitions, batch| ScalingGrid {
         hidden: vec![c.controller.params.n_hidden],
         slots: vec![c.controller.params.n_s.max(1)],

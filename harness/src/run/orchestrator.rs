@@ -206,8 +206,8 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
     }
     Ok(RunReport::merge(Collected {
         run_id: run_id.to_string(),
-        clock: format!("{:?}", request.config.run.clock).to_lowercase(),
-        wait: format!("{:?}", request.config.run.wait).to_lowercase(),
+        clock: request.config.run.clock,
+        wait: request.config.run.wait,
         rate_hz: request.config.run.rate_hz,
         wall_time_s,
         plant,

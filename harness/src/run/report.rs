@@ -8,6 +8,7 @@ use super::monitor::DeadlineSummary;
 use super::recording::RecordingSummary;
 use super::resources::ResourceSummary;
 use super::results::{ControllerResult, Ending, PlantResult, ProcessInfo, Verdict};
+use crate::config::{ClockMode, WaitMode};
 use crate::host::HostFingerprint;
 use crate::transport::SeqCounts;
 
@@ -125,9 +126,9 @@ pub struct RunReport {
     /// The run id (hex) its iceoryx2 services live under.
     pub run_id: String,
     /// `realtime` or `lockstep`.
-    pub clock: String,
+    pub clock: ClockMode,
     /// `poll` or `event`.
-    pub wait: String,
+    pub wait: WaitMode,
     /// Loop rate, Hz.
     pub rate_hz: f64,
     /// Steps the controller computed.
@@ -169,10 +170,10 @@ pub struct RunReport {
 pub struct Collected {
     /// The run id, hex.
     pub run_id: String,
-    /// The clock mode name.
-    pub clock: String,
-    /// The wait mode name.
-    pub wait: String,
+    /// The clock mode.
+    pub clock: ClockMode,
+    /// The wait mode.
+    pub wait: WaitMode,
     /// Loop rate, Hz.
     pub rate_hz: f64,
     /// Wall time from the children's start to their end, s.
