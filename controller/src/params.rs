@@ -1,21 +1,11 @@
 //! Controller kind, gains and options (docs/model.md §2 and the `[controller]` keys of §5).
 
 use serde::{Deserialize, Serialize};
+use strum::{Display, VariantArray};
 
-/// Which adaptive controller to run; it prints (`Display`, `&str`) as the
-/// config spells it.
+/// Which adaptive controller to run; it prints as the config spells it.
 #[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Default,
-    Serialize,
-    Deserialize,
-    strum::Display,
-    strum::IntoStaticStr,
-    strum::VariantArray,
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, Display, VariantArray,
 )]
 #[serde(rename_all = "snake_case")]
 #[strum(serialize_all = "snake_case")]
@@ -104,8 +94,7 @@ impl Default for ControllerParams {
 
 #[cfg(test)]
 mod tests {
-    use super::ControllerKind;
-    use strum::VariantArray;
+    use super::{ControllerKind, VariantArray};
 
     #[test]
     fn a_kind_prints_as_the_config_spells_it() {

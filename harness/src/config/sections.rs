@@ -5,20 +5,10 @@ use std::path::PathBuf;
 
 use mannhil_sdk::transport::zenoh::ZenohSettings;
 use serde::{Deserialize, Serialize};
+use strum::{Display, VariantArray};
 
 /// Which plant closes the loop; it prints as the config spells it.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Serialize,
-    Deserialize,
-    strum::Display,
-    strum::IntoStaticStr,
-    strum::VariantArray,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Display, VariantArray)]
 #[serde(rename_all = "snake_case")]
 #[strum(serialize_all = "snake_case")]
 pub enum PlantModel {
@@ -143,18 +133,7 @@ impl Default for CommandSection {
 }
 
 /// How the plant paces the loop; it prints as the config spells it.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Serialize,
-    Deserialize,
-    strum::Display,
-    strum::IntoStaticStr,
-    strum::VariantArray,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Display, VariantArray)]
 #[serde(rename_all = "snake_case")]
 #[strum(serialize_all = "snake_case")]
 pub enum ClockMode {
@@ -166,18 +145,7 @@ pub enum ClockMode {
 
 /// How each side waits for the other's message; it prints as the config
 /// spells it.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Serialize,
-    Deserialize,
-    strum::Display,
-    strum::IntoStaticStr,
-    strum::VariantArray,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Display, VariantArray)]
 #[serde(rename_all = "snake_case")]
 #[strum(serialize_all = "snake_case")]
 pub enum WaitMode {
@@ -291,8 +259,7 @@ impl Default for RunSection {
 
 #[cfg(test)]
 mod tests {
-    use super::{ClockMode, PlantModel, WaitMode};
-    use strum::VariantArray;
+    use super::{ClockMode, PlantModel, VariantArray, WaitMode};
 
     /// Each variant's printed name (reports, labels, `--set` overrides) is
     /// its serde name, so no hand-written list can drift from the config's.
