@@ -79,8 +79,8 @@ pub fn run(args: PlantNodeArgs) -> Result<ExitCode, CliError> {
     let path = claimed.path().join("plant.json");
     write_json(&path, &result).map_err(CliError::harness)?;
     eprintln!(
-        "  {:?} after {} ticks; wrote {}",
-        result.ending,
+        "  {} after {} ticks; wrote {}",
+        <&str>::from(result.ending),
         result.ticks,
         path.display()
     );

@@ -76,9 +76,9 @@ pub fn serve(args: &PlantNodeArgs, transport: Transport) -> Result<ExitCode, Cli
         write_json(&path, &result).map_err(CliError::harness)?;
         served += 1;
         eprintln!(
-            "  run {run_id} ({} Hz): {:?} after {} ticks; wrote {}",
+            "  run {run_id} ({} Hz): {} after {} ticks; wrote {}",
             config.run.rate_hz,
-            result.ending,
+            <&str>::from(result.ending),
             result.ticks,
             path.display()
         );
