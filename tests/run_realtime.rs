@@ -131,8 +131,12 @@ fn a_realtime_run_at_1khz_writes_a_complete_report_with_each_process_on_its_core
         "wake_jitter",
         "state_one_way",
         "compute",
+        "compute_cpu",
+        "receipt_checks",
+        "hedge_observe",
         "mem_read",
         "forward",
+        "publish",
         "mem_write",
         "nn_grad",
         "step_total",
@@ -149,6 +153,34 @@ fn a_realtime_run_at_1khz_writes_a_complete_report_with_each_process_on_its_core
         assert!(r["p50"].as_u64().unwrap() <= r["max"].as_u64().unwrap());
     }
     assert_eq!(report["latency_ns"]["compute"]["count"], steps);
+    // compute is its five parts, tick by tick: the means add up but for
+    // the histograms' rounding (3 significant digits).
+    let span = &report["compute_span"];
+    let compute_mean = span["compute_mean_ns"].as_f64().unwrap();
+    let parts: f64 = span["parts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["mean_ns"].as_f64().unwrap())
+        .sum();
+    assert_eq!(span["parts"].as_array().unwrap().len(), 5, "{span}");
+    assert!(
+        (compute_mean - parts).abs() <= 0.01 * compute_mean + 5.0,
+        "the parts add up to compute: {span}"
+    );
+    // In a realtime poll run every wait with slack takes one usage mark;
+    // the reads after slow spans are few.
+    let probes = &report["probes"];
+    let marks = probes["usage_marks"].as_u64().unwrap();
+    assert!(marks * 2 >= steps && marks <= steps + 1, "{probes}");
+    assert!(
+        probes["usage_read"]["p50_ns"].as_u64().unwrap() > 0,
+        "{probes}"
+    );
+    assert!(
+        stdout.contains("compute mean "),
+        "the breakdown is printed: {stdout}"
+    );
     // Each tick's legs are its round trip less a turnaround: never longer,
     // tick by tick, so no percentile of them is either.
     let (legs, rt) = (

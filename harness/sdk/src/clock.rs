@@ -13,8 +13,8 @@ pub fn now_ns() -> u64 {
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
 
-/// The measured cost of one [`now_ns`] call.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+/// The measured cost of one clock read ([`now_ns`]) or usage reading.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct ClockCost {
     /// Median cost in nanoseconds.
     pub p50_ns: u64,
@@ -42,20 +42,6 @@ pub fn calibrate_clock_cost() -> ClockCost {
     }
 }
 
-/// CPU time the calling thread has run, ns (`CLOCK_THREAD_CPUTIME_ID`).
-/// Wall time minus this over a span is time the thread was runnable but off
-/// the CPU: the evidence that tells a stall from a long compute.
-#[inline]
-pub fn thread_cpu_ns() -> u64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid, writable timespec; the thread CPU clock always exists on Linux.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
-}
-
 /// When a wait ended, and the longest time inside it the process did not run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Wake {
@@ -66,6 +52,14 @@ pub struct Wake {
     pub max_gap_ns: u64,
 }
 
+/// How much slack before a deadline a loop needs to take a usage mark
+/// ([`crate::usage::UsageProbe::mark`], one system call) without being late.
+pub const MARK_SLACK_NS: u64 = 20_000;
+
+/// A gap between two iterations of a spin longer than this is time the
+/// thread may not have run: it is told to the probe as already seen.
+pub const SPIN_GAP_FLOOR_NS: u64 = 2_000;
+
 /// Sleeps with `clock_nanosleep(TIMER_ABSTIME)` until `deadline_ns - spin_margin_ns`,
 /// then spins until `deadline_ns`.
 ///
@@ -73,30 +67,48 @@ pub struct Wake {
 /// tripping real-time throttling under `SCHED_FIFO`); the spin removes the
 /// wake-up latency of the kernel timer. A deadline in the past returns at once.
 pub fn sleep_until_then_spin(deadline_ns: u64, spin_margin_ns: u64) -> Wake {
+    sleep_then_spin(deadline_ns, spin_margin_ns, None)
+}
+
+/// [`sleep_until_then_spin`] that also marks `probe` after the sleep when
+/// at least [`MARK_SLACK_NS`] are left (else drops its mark), and tells it
+/// the spin's gaps, so a step after the wait can be told apart lazily.
+pub fn sleep_until_then_spin_marking(
+    deadline_ns: u64,
+    spin_margin_ns: u64,
+    probe: &mut crate::usage::UsageProbe,
+) -> Wake {
+    sleep_then_spin(deadline_ns, spin_margin_ns, Some(probe))
+}
+
+fn sleep_then_spin(
+    deadline_ns: u64,
+    spin_margin_ns: u64,
+    mut probe: Option<&mut crate::usage::UsageProbe>,
+) -> Wake {
     let sleep_until = deadline_ns.saturating_sub(spin_margin_ns);
     let mut last = now_ns();
     let mut max_gap_ns = 0;
     if last < sleep_until {
-        let ts = libc::timespec {
-            tv_sec: (sleep_until / 1_000_000_000) as libc::time_t,
-            tv_nsec: (sleep_until % 1_000_000_000) as libc::c_long,
-        };
-        // SAFETY: `ts` is a valid timespec; a null remainder is allowed with TIMER_ABSTIME.
-        // EINTR only ends the sleep early, which the spin below makes up for.
-        unsafe {
-            libc::clock_nanosleep(
-                libc::CLOCK_MONOTONIC,
-                libc::TIMER_ABSTIME,
-                &ts,
-                core::ptr::null_mut(),
-            )
-        };
+        sleep_until_ns(sleep_until);
         last = now_ns();
         max_gap_ns = last.saturating_sub(sleep_until);
     }
+    if let Some(p) = probe.as_deref_mut() {
+        if deadline_ns.saturating_sub(last) >= MARK_SLACK_NS {
+            p.mark();
+            last = now_ns();
+        } else {
+            p.forget();
+        }
+    }
     loop {
         let t = now_ns();
-        max_gap_ns = max_gap_ns.max(t - last);
+        let gap = t - last;
+        max_gap_ns = max_gap_ns.max(gap);
+        if let Some(p) = probe.as_deref_mut().filter(|_| gap > SPIN_GAP_FLOOR_NS) {
+            p.explained(gap);
+        }
         last = t;
         if t >= deadline_ns {
             return Wake {
@@ -106,6 +118,24 @@ pub fn sleep_until_then_spin(deadline_ns: u64, spin_margin_ns: u64) -> Wake {
         }
         core::hint::spin_loop();
     }
+}
+
+/// `clock_nanosleep(TIMER_ABSTIME)` until `until_ns`.
+fn sleep_until_ns(until_ns: u64) {
+    let ts = libc::timespec {
+        tv_sec: (until_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (until_ns % 1_000_000_000) as libc::c_long,
+    };
+    // SAFETY: `ts` is a valid timespec; a null remainder is allowed with TIMER_ABSTIME.
+    // EINTR only ends the sleep early, which the spin after it makes up for.
+    unsafe {
+        libc::clock_nanosleep(
+            libc::CLOCK_MONOTONIC,
+            libc::TIMER_ABSTIME,
+            &ts,
+            core::ptr::null_mut(),
+        )
+    };
 }
 
 #[cfg(test)]
@@ -134,13 +164,14 @@ mod tests {
     }
 
     #[test]
-    fn a_spinning_thread_runs_for_most_of_its_wall_time() {
-        let (wall0, cpu0) = (now_ns(), thread_cpu_ns());
-        while now_ns() - wall0 < 20_000_000 {
-            core::hint::spin_loop();
-        }
-        let (wall, cpu) = (now_ns() - wall0, thread_cpu_ns() - cpu0);
-        assert!(cpu <= wall + 1_000_000, "cpu {cpu} ns > wall {wall} ns");
-        assert!(cpu > 0);
+    fn a_wait_with_slack_marks_the_probe_and_one_without_drops_the_mark() {
+        let mut probe = crate::usage::UsageProbe::new();
+        let deadline = now_ns() + 5_000_000;
+        sleep_until_then_spin_marking(deadline, 1_000_000, &mut probe);
+        assert!(probe.marked(), "1 ms of spin left is slack enough");
+        let off = probe.read().expect("marked");
+        assert_eq!(off.voluntary, 0, "the spin after the mark never blocks");
+        sleep_until_then_spin_marking(now_ns(), 0, &mut probe);
+        assert!(!probe.marked(), "no slack: the mark is dropped");
     }
 }

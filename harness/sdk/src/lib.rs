@@ -8,7 +8,8 @@
 //! - [`realtime`]: pinning to a core and asking for SCHED_FIFO / `mlockall`;
 //! - [`plant`]: a plant in a few lines — implement [`plant::Simulator`] and
 //!   run it with [`plant::PlantRunner`], which speaks the whole protocol;
-//! - [`signals`]: SIGINT / SIGTERM / SIGHUP as a stop flag.
+//! - [`signals`]: SIGINT / SIGTERM / SIGHUP as a stop flag;
+//! - [`usage`]: the thread's CPU time and context switches, read lazily.
 //!
 //! The protocol is specified in `docs/protocol.md`; `examples/rust_plant.rs`
 //! is a complete plant built on this crate.
@@ -25,3 +26,4 @@ pub mod plant;
 pub mod realtime;
 pub mod signals;
 pub mod transport;
+pub mod usage;

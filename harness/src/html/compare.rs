@@ -3,7 +3,7 @@
 
 use serde_json::Value;
 
-use super::data::{ROWS, RunDir};
+use super::data::{RunDir, row_names};
 use super::page::{Page, escape, figure, note, table, verdict};
 use super::percentile::{hist_table, percentile_chart, us};
 use super::run_page::misses_text;
@@ -15,7 +15,7 @@ fn label(i: usize, run: &RunDir) -> String {
 
 fn distributions(runs: &[RunDir]) -> String {
     let mut o = String::from(r#"<div class="figs">"#);
-    for row in ROWS {
+    for row in row_names() {
         let dists: Vec<(String, _)> = runs
             .iter()
             .enumerate()
@@ -86,7 +86,7 @@ fn diff_row(name: &str, values: &[f64], fmt: fn(f64) -> String) -> Vec<String> {
 
 fn differences(runs: &[RunDir]) -> String {
     let mut rows = Vec::new();
-    for row in ROWS {
+    for row in row_names() {
         for (q, qname) in [(0.5, "p50"), (0.99, "p99"), (0.999, "p99.9"), (1.0, "max")] {
             let v: Vec<f64> = runs
                 .iter()

@@ -11,19 +11,10 @@ use crate::bench::read_tagged;
 use crate::config::ScenarioConfig;
 use crate::scenario::Scenario;
 
-/// The latency rows of docs/timing.md, in report order.
-pub const ROWS: [&str; 10] = [
-    "round_trip",
-    "compute",
-    "compute_cpu",
-    "step_total",
-    "mem_read",
-    "forward",
-    "mem_write",
-    "nn_grad",
-    "state_one_way",
-    "wake_jitter",
-];
+/// The latency rows of docs/timing.md, in report order, by name.
+pub fn row_names() -> impl Iterator<Item = &'static str> {
+    crate::run::Row::ALL.iter().map(|r| r.name())
+}
 
 /// What kind of directory a path is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -186,7 +177,7 @@ pub struct RunDir {
     pub misses: Option<Vec<Miss>>,
     /// `resources.csv` (runs).
     pub resources: Option<Csv>,
-    /// The tagged histograms of `latency.hlog`, in [`ROWS`] order.
+    /// The tagged histograms of `latency.hlog`, in [`row_names`] order.
     pub hists: Vec<(String, Histogram<u64>)>,
     /// The uncertainty's change times, s (from the config).
     pub change_times: Vec<f64>,
@@ -226,7 +217,7 @@ impl RunDir {
         let mut hists = Vec::new();
         let hlog = dir.join("latency.hlog");
         if hlog.is_file() {
-            for row in ROWS {
+            for row in row_names() {
                 let h = read_tagged(&hlog, row).map_err(|e| DataError::Malformed {
                     path: hlog.clone(),
                     message: e.to_string(),

@@ -13,6 +13,7 @@ mod law;
 mod memory;
 mod page;
 mod percentile;
+mod probe_section;
 mod run_page;
 mod svg;
 mod sweep_page;

@@ -9,10 +9,10 @@ use serde_json::Value;
 use super::data::{DirKind, RunDir, json_in};
 use super::law::{adaptive_section, trajectory_section};
 use super::memory::memory_section;
-use super::page::{Page, escape, figure, key_values, note, quantile_table, table, verdict};
-use super::percentile::{hist_table, percentile_chart, summary_points, us};
+use super::page::{Page, escape, figure, key_values, note, verdict};
+use super::percentile::{hist_table, percentile_chart, summary_points};
+use super::probe_section::probe_html;
 use super::timeline::timeline_section;
-use crate::bench::{ScalingGrid, run_scaling};
 
 /// The whole page of `run`.
 pub fn run_page(run: &RunDir) -> String {
@@ -201,7 +201,7 @@ fn latency_html(run: &RunDir) -> String {
     let floor = bench_floor(&run.path)
         .map(|f| vec![("run-path floor (paced)".to_string(), summary_points(&f))])
         .unwrap_or_default();
-    let groups: [(&str, &[&str], bool); 4] = [
+    let groups: [(&str, &[&str], bool); 5] = [
         ("round trip", &["round_trip"], true),
         (
             "controller compute and step",
@@ -209,8 +209,19 @@ fn latency_html(run: &RunDir) -> String {
             false,
         ),
         (
-            "MANN parts",
-            &["mem_read", "forward", "mem_write", "nn_grad"],
+            "receipt → publish, part by part",
+            &[
+                "receipt_checks",
+                "hedge_observe",
+                "mem_read",
+                "forward",
+                "publish",
+            ],
+            false,
+        ),
+        (
+            "MANN updates after the publish",
+            &["mem_write", "nn_grad"],
             false,
         ),
         (
@@ -235,92 +246,6 @@ fn latency_html(run: &RunDir) -> String {
     if floor.is_empty() {
         o += &note(
             "No bench floor for this run (a `mannhil bench` row directory shows its group's paced run-path floor dashed).",
-        );
-    }
-    o
-}
-
-/// About how long the in-process measurement of a run page may take, ns.
-const IN_PROCESS_BUDGET_NS: f64 = 1e9;
-
-/// The in-process step of the same controller size on this machine, ns
-/// (median, p10, p90): 201 batches of 32 steps, fewer and smaller for a
-/// controller so slow that those would take more than about a second.
-fn in_process_step_ns(run: &RunDir) -> Option<(f64, f64, f64)> {
-    let c = run.config.as_ref()?;
-    let kind = c.controller.params.kind.to_string();
-    let grid = |repetitions, batch| ScalingGrid {
-        hidden: vec![c.controller.params.n_hidden],
-        slots: vec![c.controller.params.n_s.max(1)],
-        repetitions,
-        batch,
-    };
-    let measure = |g: &ScalingGrid| {
-        let points = run_scaling(g, || ()).ok()?;
-        let p = points.iter().find(|p| p.controller == kind)?;
-        Some((p.median_ns, p.p10_ns, p.p90_ns))
-    };
-    let (estimate, _, _) = measure(&grid(1, 1))?;
-    // Warm-up is 10 batches, then `repetitions` batches.
-    let steps = (IN_PROCESS_BUDGET_NS / estimate.max(1.0)) as usize;
-    let batch = (steps / 211).clamp(1, 32);
-    let repetitions = (steps / batch).saturating_sub(10).clamp(3, 201);
-    measure(&grid(repetitions, batch))
-}
-
-fn probe_html(run: &RunDir) -> String {
-    let mut o = String::new();
-    let clock = run.at("/clock_read_ns").and_then(Value::as_array);
-    let clock_p50 = clock.and_then(|c| c.first()).and_then(Value::as_f64);
-    if let Some(c) = clock {
-        o += &note(&format!(
-            "One CLOCK_MONOTONIC read costs {} ns (p50) / {} ns (p99), measured at start-up; every part timing includes one.",
-            c.first().map_or("–".into(), Value::to_string),
-            c.get(1).map_or("–".into(), Value::to_string)
-        ));
-    }
-    let mut rows: Vec<(String, Vec<f64>)> = Vec::new();
-    if let Some(t) = &run.ticks {
-        for (col, name) in [
-            ("probe_ns", "probe: histograms and metrics"),
-            ("signals_ns", "adaptive-signal recording"),
-            ("mem_read_ns", "MANN mem_read"),
-            ("forward_ns", "MANN forward"),
-            ("mem_write_ns", "MANN mem_write"),
-            ("nn_grad_ns", "MANN nn_grad"),
-        ] {
-            if let Some(v) = t.col(col) {
-                rows.push((name.to_string(), v.to_vec()));
-            }
-        }
-    }
-    let refs: Vec<(&str, &[f64])> = rows.iter().map(|(n, v)| (n.as_str(), &v[..])).collect();
-    o += "<h3>Per tick, ns (instrumentation beside the MANN parts)</h3>";
-    o += &quantile_table(&refs, |v| format!("{v:.0}"));
-    let parts: f64 = ["mem_read", "forward", "mem_write", "nn_grad"]
-        .iter()
-        .filter_map(|r| run.hist(r).map(|h| h.value_at_quantile(0.5) as f64))
-        .sum();
-    let clocks = clock_p50.unwrap_or(0.0) * 5.0;
-    if let Some((median, p10, p90)) = in_process_step_ns(run) {
-        let body = vec![vec![
-            us(parts),
-            us(parts - clocks),
-            format!("{} ({}–{})", us(median), us(p10), us(p90)),
-            format!("{:.2}", (parts - clocks) / median),
-        ]];
-        o += "<h3>In-loop step against the in-process step (same N, n_s, this machine)</h3>";
-        o += &table(
-            &[
-                "in-loop parts p50 sum, µs",
-                "minus 5 clock reads, µs",
-                "in-process median (p10–p90), µs",
-                "ratio",
-            ],
-            &body,
-        );
-        o += &note(
-            "The in-process figure is timed as `mannhil bench --scaling` and the criterion bench do (warm cache, no clock read between parts), when this page was written. A ratio well above 1 is a cold cache or the loop's own overhead, not the MANN.",
         );
     }
     o

@@ -229,7 +229,6 @@ mod tests {
                 ..StateMsg::default()
             },
             received_ns: tick * MS + 3_000,
-            received_cpu_ns: 0,
             wait_gap_ns: 0,
             class: seq_tracker.observe(seq),
             s: 0.0,

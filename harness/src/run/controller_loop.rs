@@ -24,7 +24,6 @@ use super::stepper::{StepTimes, timed_step};
 use super::tick_log::{TickTiming, sat32};
 use super::tick_stream::{MISS_BATCH, MISSES_PER_STEP, StepValues, TickStream};
 use super::timing::RunTiming;
-use crate::clock::calibrate_clock_cost;
 use crate::config::ScenarioConfig;
 use crate::record::MetricsAccumulator;
 use crate::scenario::Scenario;
@@ -54,8 +53,7 @@ pub fn run_controller(
             let progress = progress.then(|| Progress::new(run.timing.steps, 1_000));
             let outcome = run.run(&mut endpoint, stop, progress);
             send_end(&mut endpoint, &outcome);
-            let clock = calibrate_clock_cost();
-            let mut result = run.finish(outcome, clock);
+            let mut result = run.finish(outcome);
             if let Err(e) = run.write_files(out) {
                 result.error.get_or_insert_with(|| format!("{e:#}"));
             }
@@ -83,6 +81,9 @@ struct ControllerLoop {
     stream: Option<TickStream>,
     signals: Option<SignalRecorder>,
     previous: StepTimes,
+    /// The previous tick's instrumentation after its step, ns: settling,
+    /// histograms, metrics, signals and the hand-off to the recording.
+    instrumentation_ns: u64,
     steps: u64,
     overruns: u64,
     first_ns: u64,
@@ -130,6 +131,7 @@ impl ControllerLoop {
             stream: None,
             signals,
             previous: StepTimes::default(),
+            instrumentation_ns: 0,
             steps: 0,
             overruns: 0,
             first_ns: 0,
@@ -147,7 +149,7 @@ impl ControllerLoop {
     ) -> Result<Ending, LoopError> {
         let mut x_ref = [0.0; MAX_STATE];
         loop {
-            let step_end = (self.previous.end_ns, self.previous.end_cpu_ns);
+            let step_end = self.previous.end_ns;
             let received = self.receiver.receive(endpoint, step_end, self.steps, stop);
             if let Err(e) = &received {
                 self.account_silence(e);
@@ -156,8 +158,8 @@ impl ControllerLoop {
                 return Ok(Ending::Interrupted);
             };
             self.read_state(&mut r);
-            self.settle_previous(&r);
             if r.hdr.is_end() {
+                self.settle_previous(&r);
                 return self.plant_ended(&r);
             }
             let times = timed_step(
@@ -167,7 +169,10 @@ impl ControllerLoop {
                 &self.clamp,
                 &self.previous,
                 &mut x_ref,
+                (&mut self.receiver.probe, self.timing.stall.0),
             )?;
+            // The previous tick is settled after this one's control is out.
+            self.settle_previous(&r);
             self.record_step(&r, &times, &x_ref);
             if self.recorder.diverged {
                 return self.end_diverged(endpoint, r.hdr.tick);
@@ -248,6 +253,7 @@ impl ControllerLoop {
         self.log_tick(r, times, &x_ref[..n]);
         self.previous = *times;
         self.steps += 1;
+        self.instrumentation_ns = mannhil_sdk::clock::now_ns().saturating_sub(times.end_ns);
     }
 
     /// Ends a closed loop that diverged at `tick`: an END control telling
@@ -358,9 +364,8 @@ impl ControllerLoop {
             let n = x_ref.len();
             rec.record(r.hdr.tick, r.msg.t, &self.controller, &r.msg.x[..n], x_ref);
         }
-        let t8 = mannhil_sdk::clock::now_ns();
-        timing.probe = sat32(t7.saturating_sub(times.end_ns));
-        timing.signals = sat32(t8 - t7);
+        timing.probe = sat32(self.instrumentation_ns);
+        timing.signals = sat32(mannhil_sdk::clock::now_ns() - t7);
         if let Some(stream) = self.stream.as_mut() {
             stream.misses(&mut self.accounts, MISSES_PER_STEP);
             let values = StepValues {

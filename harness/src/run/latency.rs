@@ -37,16 +37,26 @@ pub enum Row {
     WakeJitter,
     /// Plant publishes `x_k` → the controller has received it.
     StateOneWay,
-    /// Controller received `x_k` → `u_k` published.
+    /// Controller received `x_k` → `u_k` published: the sum of the five
+    /// parts below, each with its clock read.
     Compute,
-    /// The same span counting only the time the controller's thread was on
-    /// the CPU (`CLOCK_THREAD_CPUTIME_ID`): what the controller's code cost,
-    /// without the time the host or the kernel took the core away.
+    /// The same span less the time the controller's thread was measured off
+    /// the CPU in it: what the controller's code cost, without the time the
+    /// host or the kernel took the core away. Measured (by `getrusage`,
+    /// after the publication) only when `compute` reached `run.stall_us`;
+    /// below that it is `compute`, an upper bound.
     ComputeCpu,
+    /// Receipt → the step's start: the state's run id, sequence, sizes and
+    /// finiteness checked and its command resolved.
+    ReceiptChecks,
+    /// Hedging the reference model and the tracking error (§2.1, §2.5).
+    HedgeObserve,
     /// The Memory Read part of the step.
     MemRead,
     /// The forward pass and control law.
     Forward,
+    /// Loaning, filling and stamping the control message.
+    Publish,
     /// The Memory Write part of the step.
     MemWrite,
     /// The NN gradient update (and reference model).

@@ -7,10 +7,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::error::{LoopError, Peer};
 use super::pauses::Pauses;
 use super::timing::RunTiming;
-use crate::clock::{now_ns, sleep_until_then_spin, thread_cpu_ns};
+use crate::clock::{MARK_SLACK_NS, SPIN_GAP_FLOOR_NS, now_ns, sleep_until_then_spin};
 use crate::config::{ClockMode, WaitMode as ConfigWait};
 use crate::transport::wire::StateMsg;
 use crate::transport::{ControllerEndpoint, SeqClass, SeqTracker, StepHeader, WaitMode};
+use mannhil_sdk::usage::UsageProbe;
 
 /// How long the controller keeps waiting for the plant's final message after a signal.
 const STOP_GRACE_NS: u64 = 500_000_000;
@@ -25,10 +26,8 @@ pub struct Received {
     pub hdr: StepHeader,
     /// Its payload.
     pub msg: StateMsg,
-    /// When the controller had it.
+    /// When the controller had it (the one clock read of its receipt).
     pub received_ns: u64,
-    /// The controller thread's CPU time then (`CLOCK_THREAD_CPUTIME_ID`).
-    pub received_cpu_ns: u64,
     /// How long the controller did not run while the state waited for it
     /// (from its publication to its receipt), in this wait or an earlier one, ns.
     pub wait_gap_ns: u64,
@@ -56,6 +55,8 @@ pub struct StateReceiver {
     /// The controller's recent pauses of at least the stall threshold: its
     /// waits' and (noted by the loop) its steps' time off the CPU.
     pub pauses: Pauses,
+    /// The usage mark taken in each wait's slack, read after slow work.
+    pub probe: UsageProbe,
 }
 
 impl StateReceiver {
@@ -70,6 +71,7 @@ impl StateReceiver {
             max_gap_ns: 0,
             stalls: 0,
             pauses: Pauses::new(timing.stall.0),
+            probe: UsageProbe::new(),
         }
     }
 
@@ -85,14 +87,14 @@ impl StateReceiver {
         self.seq.counts()
     }
 
-    /// Waits for the next state after a step that ended at `step_end` (wall
-    /// and thread CPU time, ns; zeros before the first); `None` after a
-    /// signal and its grace period. In realtime poll mode it sleeps through
-    /// most of the period first.
+    /// Waits for the next state after a step that ended at `step_end` (ns;
+    /// 0 before the first); `None` after a signal and its grace period. In
+    /// realtime poll mode it sleeps through most of the period first, and
+    /// marks the usage probe while the next tick is still far enough away.
     pub fn receive(
         &mut self,
         endpoint: &mut ControllerEndpoint,
-        step_end: (u64, u64),
+        step_end: u64,
         ticks_done: u64,
         stop: &AtomicBool,
     ) -> Result<Option<Received>, LoopError> {
@@ -100,6 +102,9 @@ impl StateReceiver {
         let mut last = self.note_since_step(step_end);
         if let Some(woke_ns) = self.sleep_before_tick() {
             last = woke_ns;
+        }
+        if self.mark_if_slack() {
+            last = now_ns();
         }
         let mut wait = WaitTimes::new(now_ns());
         loop {
@@ -114,10 +119,9 @@ impl StateReceiver {
                 self.note_poll_gap(now, gap, &mut wait);
             }
             if let Some((hdr, msg)) = received {
-                let cpu = thread_cpu_ns();
                 let gap = self.pauses.within(hdr.publish_ns, now);
                 return self
-                    .check(hdr, msg, (now, cpu), gap, endpoint.run_id().0)
+                    .check(hdr, msg, now, gap, endpoint.run_id().0)
                     .map(Some);
             }
             wait.check_silence(endpoint, now, peer_timeout, ticks_done)?;
@@ -128,19 +132,37 @@ impl StateReceiver {
         }
     }
 
-    /// Notes the time since the step that ended at `step_end` (wall and
-    /// thread CPU time, ns; zeros before the first) that the controller did
-    /// not run, and returns the time now.
+    /// Notes the time since the step that ended at `step_end` (ns; 0
+    /// before the first) that the controller did not run, and returns the
+    /// time now. Only a stretch that reached the stall threshold can hide
+    /// a stall: only then is the usage probe read (a system call).
     #[inline]
-    fn note_since_step(&mut self, step_end: (u64, u64)) -> u64 {
+    fn note_since_step(&mut self, step_end: u64) -> u64 {
         let now = now_ns();
-        if step_end.0 > 0 {
-            // Recording the step is the loop's own work; the rest of the
-            // time since the step ended it did not run.
-            let off_cpu = (now - step_end.0).saturating_sub(thread_cpu_ns() - step_end.1);
-            self.pauses.note(now, off_cpu);
+        if step_end > 0 && now - step_end >= self.timing.stall.0 {
+            // Recording the step is the loop's own work, which never blocks;
+            // the rest of the time it did not run.
+            if let Some(off) = self.probe.read() {
+                self.pauses.note(now, off.ns.min(now - step_end));
+            }
         }
         now
+    }
+
+    /// Marks the usage probe when the next tick is at least
+    /// [`MARK_SLACK_NS`] away, else drops its mark; whether it marked.
+    #[inline]
+    fn mark_if_slack(&mut self) -> bool {
+        match self.next_tick_ns {
+            Some(next) if next.saturating_sub(now_ns()) >= MARK_SLACK_NS => {
+                self.probe.mark();
+                true
+            }
+            _ => {
+                self.probe.forget();
+                false
+            }
+        }
     }
 
     /// Sleeps until shortly (`timing.spin`) before the next tick when one is
@@ -163,6 +185,9 @@ impl StateReceiver {
     #[inline]
     fn note_poll_gap(&mut self, now: u64, gap: u64, wait: &mut WaitTimes) {
         self.max_gap_ns = self.max_gap_ns.max(gap);
+        if gap > SPIN_GAP_FLOOR_NS {
+            self.probe.explained(gap);
+        }
         if gap >= self.timing.stall.0 {
             // Time this process did not run is not the plant's silence
             // (a SIGSTOP or a host stall of the controller itself).
@@ -181,7 +206,7 @@ impl StateReceiver {
         &mut self,
         hdr: StepHeader,
         msg: StateMsg,
-        (received_ns, received_cpu_ns): (u64, u64),
+        received_ns: u64,
         wait_gap_ns: u64,
         run_id: u64,
     ) -> Result<Received, LoopError> {
@@ -203,7 +228,6 @@ impl StateReceiver {
             hdr,
             msg,
             received_ns,
-            received_cpu_ns,
             wait_gap_ns,
             class,
             s: 0.0,

@@ -150,6 +150,12 @@ pub struct RunReport {
     pub host: serde_json::Value,
     /// Cost of one clock read (p50, p99), ns.
     pub clock_read_ns: Option<(u64, u64)>,
+    /// The controller's probes and their cost.
+    #[serde(default)]
+    pub probes: Option<super::ProbeCost>,
+    /// `compute` part by part (docs/timing.md "Probe effect").
+    #[serde(default)]
+    pub compute_span: Option<super::SpanBreakdown>,
     /// Sequence-number accounting.
     pub transport: TransportCounts,
     /// The plant's own counters (ticks, misses, late discards, skipped ticks).
@@ -331,6 +337,11 @@ impl RunReport {
             },
             host,
             clock_read_ns: c.controller.as_ref().map(|r| r.clock_read_ns),
+            probes: c.controller.as_ref().map(|r| r.probes),
+            compute_span: c
+                .controller
+                .as_ref()
+                .map(|r| super::SpanBreakdown::of(&r.latency_ns, &r.probes.clock_read)),
             transport,
             plant,
             plant_offer: c.controller.as_ref().and_then(|r| r.plant_offer.clone()),

@@ -189,6 +189,9 @@ pub struct ControllerResult {
     pub stalls: u64,
     /// The cost of one clock read, ns (p50, p99), included once in every part timing.
     pub clock_read_ns: (u64, u64),
+    /// The controller's probes and their cost.
+    #[serde(default)]
+    pub probes: super::ProbeCost,
     /// Records the controller sent (or tried to) on the recording stream;
     /// absent with `run.record = false`.
     #[serde(default)]
@@ -225,6 +228,7 @@ impl ControllerResult {
             max_gap_ns: 0,
             stalls: 0,
             clock_read_ns: (0, 0),
+            probes: super::ProbeCost::default(),
             records_sent: None,
             plant_offer: None,
             controls_lost_at_plant: None,

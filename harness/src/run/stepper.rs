@@ -1,17 +1,25 @@
 //! One controller step, part by part with a clock read between parts: the
-//! control is published before the updates (docs/model.md §2.6), and the
-//! step's wall time is compared with its thread's CPU time, so that time the
-//! process did not run is told apart from time it spent computing.
+//! control is published before the updates (docs/model.md §2.6). Between the
+//! state's receipt and the control's publication nothing runs but the
+//! controller's work and `CLOCK_MONOTONIC` reads (a vDSO call, no system
+//! call); only a span that passed the stall threshold is read against the
+//! usage mark afterwards, so that time the process did not run is told apart
+//! from time it spent computing.
 
 use controller::{AdaptiveControl, Controller};
+use mannhil_sdk::usage::UsageProbe;
 
 use super::error::LoopError;
 use super::latency::Row;
 use super::offer::InputClamp;
 use super::receiver::Received;
-use crate::clock::{now_ns, thread_cpu_ns};
+use crate::clock::now_ns;
 use crate::transport::ControllerEndpoint;
 use crate::transport::wire::{ControlMsg, MAX_STATE};
+
+/// How many clock reads the receipt → publish span holds: the receipt, one
+/// after each of its four timed parts, and the publication's stamp.
+pub const SPAN_CLOCK_READS: u32 = 6;
 
 /// The timings of one step, ns.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -20,12 +28,20 @@ pub struct StepTimes {
     pub published_ns: u64,
     /// State received → `u_k` published.
     pub compute: u64,
-    /// The CPU time of its thread in that span.
+    /// `compute` less the time its thread was measured off the CPU in it (an
+    /// upper bound of its CPU time: only a span that reached the stall
+    /// threshold is measured).
     pub compute_cpu: u64,
+    /// Receipt → the step's start: the state's checks and its command.
+    pub receipt_checks: u64,
+    /// Hedging and the tracking error (§2.1, §2.5).
+    pub hedge_observe: u64,
     /// Memory Read (§2.3).
     pub mem_read: u64,
-    /// §2.1–2.2 and §2.4–2.7.
+    /// §2.2, §2.4 and §2.6–2.7: the hidden layer, the output and `u_k`.
     pub forward: u64,
+    /// Loaning, filling and stamping the control message.
+    pub publish: u64,
     /// Memory Write (§2.8).
     pub mem_write: u64,
     /// The `Ŵ, V̂` updates and the reference model (§2.8).
@@ -33,12 +49,10 @@ pub struct StepTimes {
     /// State received → all updates done.
     pub step_total: u64,
     /// Wall time from the state's receipt to the step's end that its thread
-    /// was not on the CPU.
+    /// was measured not on the CPU.
     pub off_cpu: u64,
     /// When the step ended.
     pub end_ns: u64,
-    /// The thread's CPU time then.
-    pub end_cpu_ns: u64,
 }
 
 impl StepTimes {
@@ -50,12 +64,15 @@ impl StepTimes {
     }
 
     /// The latency rows this step times, with their values.
-    pub fn rows(&self) -> [(Row, u64); 7] {
+    pub fn rows(&self) -> [(Row, u64); 10] {
         [
             (Row::Compute, self.compute),
             (Row::ComputeCpu, self.compute_cpu),
+            (Row::ReceiptChecks, self.receipt_checks),
+            (Row::HedgeObserve, self.hedge_observe),
             (Row::MemRead, self.mem_read),
             (Row::Forward, self.forward),
+            (Row::Publish, self.publish),
             (Row::MemWrite, self.mem_write),
             (Row::NnGrad, self.nn_grad),
             (Row::StepTotal, self.step_total),
@@ -63,10 +80,22 @@ impl StepTimes {
     }
 }
 
+/// Off-CPU time of a span of `wall_ns` that ended now, by the usage probe,
+/// when the span reached `stall_ns` (else 0: a shorter one hides no stall).
+/// The controller's own code never blocks, so a voluntary switch is a stop
+/// (`SIGSTOP`) and counts as a pause like any other.
+#[inline]
+fn off_cpu_if_slow(probe: &mut UsageProbe, wall_ns: u64, stall_ns: u64) -> u64 {
+    if wall_ns < stall_ns {
+        return 0;
+    }
+    probe.read().map_or(0, |off| off.ns.min(wall_ns))
+}
+
 /// Runs one step for the state in `r` and publishes `u_k` as soon as it is
 /// ready (clamped to the plant's input limits), carrying the previous
-/// step's part timings; `x_ref` receives the
-/// reference state at the start of the tick.
+/// step's part timings; `x_ref` receives the reference state at the start
+/// of the tick. A span of at least `stall_ns` is read against `probe`.
 pub fn timed_step(
     controller: &mut Controller,
     endpoint: &mut ControllerEndpoint,
@@ -74,6 +103,7 @@ pub fn timed_step(
     clamp: &InputClamp,
     previous: &StepTimes,
     x_ref: &mut [f64; MAX_STATE],
+    (probe, stall_ns): (&mut UsageProbe, u64),
 ) -> Result<StepTimes, LoopError> {
     let (n, m) = (controller.n(), controller.m());
     let t0 = now_ns();
@@ -89,27 +119,28 @@ pub fn timed_step(
     let published = endpoint.publish_control(|_, c| {
         fill_control(c, r, previous, clamp, (u, u_ad), &x_ref[..n], m);
     })?;
-    let cpu4 = thread_cpu_ns();
+    let compute = published.publish_ns.saturating_sub(r.received_ns);
+    let compute_off = off_cpu_if_slow(probe, compute, stall_ns);
     let t4 = now_ns();
     controller.memory_write();
     let t5 = now_ns();
     controller.nn_update();
     let t6 = now_ns();
-    let end_cpu_ns = thread_cpu_ns();
-    let cpu = end_cpu_ns.saturating_sub(r.received_cpu_ns);
-    let step_total = t6 - r.received_ns;
+    let updates_off = off_cpu_if_slow(probe, t6 - t4, stall_ns);
     Ok(StepTimes {
         published_ns: published.publish_ns,
-        compute: published.publish_ns.saturating_sub(r.received_ns),
-        compute_cpu: cpu4.saturating_sub(r.received_cpu_ns),
+        compute,
+        compute_cpu: compute - compute_off,
+        receipt_checks: t0.saturating_sub(r.received_ns),
+        hedge_observe: t1 - t0,
         mem_read: t2 - t1,
-        forward: (t1 - t0) + (t3 - t2),
+        forward: t3 - t2,
+        publish: published.publish_ns.saturating_sub(t3),
         mem_write: t5 - t4,
         nn_grad: t6 - t5,
-        step_total,
-        off_cpu: step_total.saturating_sub(cpu),
+        step_total: t6 - r.received_ns,
+        off_cpu: compute_off + updates_off,
         end_ns: t6,
-        end_cpu_ns,
     })
 }
 
@@ -132,7 +163,7 @@ fn fill_control(
     c.state_receive_ns = r.received_ns;
     c.prev_step_total_ns = previous.step_total;
     c.prev_mem_read_ns = previous.mem_read;
-    c.prev_forward_ns = previous.forward;
+    c.prev_forward_ns = previous.hedge_observe + previous.forward;
     c.prev_mem_write_ns = previous.mem_write;
     c.prev_nn_grad_ns = previous.nn_grad;
     c.n = n as u32;

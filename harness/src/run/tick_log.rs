@@ -33,9 +33,9 @@ pub struct TickTiming {
     pub nn_grad: u32,
     /// The longest scheduling gap the controller saw while waiting for the state.
     pub wait_gap: u32,
-    /// The probe: the time the loop spent on its own records after the step
-    /// (histograms and metrics; the record sent to the parent comes after),
-    /// clock read included.
+    /// The probe: the time the loop spent on its own instruments after the
+    /// previous tick's step (settling, histograms, metrics, signals and the
+    /// hand-off of its record to the parent), clock reads included.
     pub probe: u32,
     /// Recording the adaptive signals (0 on ticks off the stride or when off).
     pub signals: u32,

@@ -208,7 +208,6 @@ mod tests {
             hdr: Default::default(),
             msg: Default::default(),
             received_ns: 0,
-            received_cpu_ns: 0,
             wait_gap_ns: 0,
             class: SeqClass::InOrder,
             s: 0.0,

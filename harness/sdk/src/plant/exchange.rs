@@ -117,10 +117,18 @@ impl TickLoop<'_> {
         // Between two polls the loop either ran or was kept from its
         // CPU; a blocking wait is neither, and is no evidence of a stall
         // (it would excuse every late control over Zenoh).
+        // After a blocking wait, a step's time off the CPU cannot be told
+        // from the wait's: the usage mark is dropped.
         let gap = match self.endpoint.wait_mode() {
             WaitMode::Poll => now - wait.last,
-            WaitMode::Event => 0,
+            WaitMode::Event => {
+                self.c.probe.forget();
+                0
+            }
         };
+        if gap > crate::clock::SPIN_GAP_FLOOR_NS {
+            self.c.probe.explained(gap);
+        }
         wait.last = now;
         self.c.tick_gap_ns = self.c.tick_gap_ns.max(gap);
         self.c.max_gap_ns = self.c.max_gap_ns.max(gap);

@@ -10,15 +10,19 @@ use super::PlantMonitor;
 use super::info::{Outputs, PlantInfo, RunParams, Simulator, Step};
 use super::report::{PlantEnding, PlantReport};
 use super::runner::{OnStall, PlantRunner};
-use crate::clock::{now_ns, sleep_until_then_spin, thread_cpu_ns};
+use crate::clock::{now_ns, sleep_until_then_spin_marking};
 use crate::transport::wire::{EndCode, FLAG_END, MAX_INPUT, PREV_MISSED, PREV_NONE};
 use crate::transport::{PeerStatus, PlantEndpoint, SeqTracker, StepHeader};
+use crate::usage::UsageProbe;
 
 /// Polls between two peer-liveness checks while waiting.
 pub(super) const POLLS_PER_PEER_CHECK: u32 = 4096;
 /// The first tick is scheduled this many periods (at least 1 ms each) after
 /// the loop starts, so that both sides are spinning when it comes.
 const START_PERIODS: u64 = 2;
+/// A step of at least this wall time is read against the usage mark: a
+/// shorter one cannot hide a stall (the controller's default `run.stall_us`).
+pub(super) const SLOW_STEP_NS: u64 = 50_000;
 
 /// The evidence and counters the states carry (docs/protocol.md §4).
 #[derive(Default)]
@@ -33,6 +37,8 @@ pub(super) struct Counters {
     pub(super) tick_gap_ns: u64,
     pub(super) wake_gap_ns: u64,
     pub(super) busy_off_cpu_ns: u64,
+    /// The usage mark taken in the wake's slack, read after a slow step.
+    pub(super) probe: UsageProbe,
     /// The wall time of the last step, ns (sent as `prev_step_ns`).
     pub(super) step_ns: u64,
     /// Ticks were skipped since the last state went out.
@@ -207,7 +213,8 @@ impl<'r> TickLoop<'r> {
             };
         }
         let tick_ns = start_ns + tick * p.period_ns;
-        let wake = sleep_until_then_spin(tick_ns, self.runner.spin_ns.unwrap_or(p.period_ns));
+        let spin = self.runner.spin_ns.unwrap_or(p.period_ns);
+        let wake = sleep_until_then_spin_marking(tick_ns, spin, &mut self.c.probe);
         let gap = wake.max_gap_ns.max(self.c.busy_off_cpu_ns);
         // While catching up after skipped ticks, the pause that made the plant
         // late was seen by an earlier wake-up or step of the catch-up: the
@@ -247,9 +254,9 @@ impl<'r> TickLoop<'r> {
     }
 
     /// Advances one period with the held control (clipped to the limits);
-    /// the step's wall time off the CPU is kept as evidence for a late
+    /// a slow step's wall time off the CPU is kept as evidence for a late
     /// wake-up (a plant busy with its own step is not stalled, one kept from
-    /// its CPU is).
+    /// its CPU is; one that blocked by itself is not either).
     fn advance<S: Simulator, M: PlantMonitor>(
         &mut self,
         sim: &mut S,
@@ -272,10 +279,14 @@ impl<'r> TickLoop<'r> {
             h,
             tick,
         };
-        let (start, cpu0) = (now_ns(), thread_cpu_ns());
+        let start = now_ns();
         let result = sim.advance(&step, &mut self.out);
-        let (wall, cpu) = (now_ns() - start, thread_cpu_ns() - cpu0);
-        self.c.busy_off_cpu_ns = wall.saturating_sub(cpu);
+        let wall = now_ns() - start;
+        // Off the CPU since the wake's mark, read only after a slow step.
+        self.c.busy_off_cpu_ns = match wall >= SLOW_STEP_NS {
+            true => self.c.probe.read().map_or(0, |off| off.pause_ns()),
+            false => 0,
+        };
         self.c.step_ns = wall;
         monitor.plant_step(wall);
         result

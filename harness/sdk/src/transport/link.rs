@@ -9,8 +9,8 @@ use iceoryx2::prelude::ipc;
 use super::error::{OpenError, ReceiveError, SendError};
 use super::peer::{PeerStatus, PeerWatch};
 use super::services::{
-    EventListener, EventNotifier, EventService, StepPublisher, StepService, StepSubscriber, Wire,
-    open_event, open_step,
+    EventListener, EventNotifier, EventService, StepLoan, StepPublisher, StepService,
+    StepSubscriber, Wire, open_event, open_step,
 };
 use super::wire::{PROTOCOL_VERSION, StepHeader};
 use crate::clock::now_ns;
@@ -126,6 +126,10 @@ fn create_subscriber<T: Wire>(
 
 /// A bidirectional step link sending `Out` and receiving `In`.
 pub(crate) struct Link<Out: Wire, In: Wire> {
+    /// The sample the next message goes into, loaned after the previous
+    /// send so that the loan is not in the next message's span (dropped
+    /// before the publisher it came from).
+    spare: Option<StepLoan<Out>>,
     run_id: u64,
     next_seq: u64,
     out_leaf: &'static str,
@@ -167,6 +171,7 @@ where
             }
         };
         Ok(Self {
+            spare: None,
             run_id,
             next_seq: 0,
             out_leaf: out.leaf,
@@ -184,19 +189,24 @@ where
         })
     }
 
-    /// Loans a sample, lets `fill` write header and payload in place, stamps
-    /// the header (`protocol_version`, `run_id`, `seq`, `publish_ns`) and
-    /// `stamp(payload, publish_ns)`, sends and, in event mode, notifies.
+    /// Takes the sample loaned after the previous send (or loans one), lets
+    /// `fill` write header and payload in place, stamps the header
+    /// (`protocol_version`, `run_id`, `seq`, `publish_ns`) and
+    /// `stamp(payload, publish_ns)`, sends, in event mode notifies, and
+    /// loans the next message's sample.
     pub(crate) fn publish(
         &mut self,
         fill: impl FnOnce(&mut StepHeader, &mut Out),
         stamp: impl FnOnce(&mut Out, u64),
     ) -> Result<Published, SendError> {
         let service = self.out_leaf;
-        let mut sample = self
-            .publisher
-            .loan_uninit()
-            .map_err(|source| SendError::Loan { service, source })?;
+        let mut sample = match self.spare.take() {
+            Some(sample) => sample,
+            None => self
+                .publisher
+                .loan_uninit()
+                .map_err(|source| SendError::Loan { service, source })?,
+        };
         let seq = self.next_seq;
         let mut header = StepHeader {
             protocol_version: PROTOCOL_VERSION,
@@ -224,6 +234,8 @@ where
                     source,
                 })?;
         }
+        // A failed loan here is retried, and reported, by the next publish.
+        self.spare = self.publisher.loan_uninit().ok();
         Ok(Published { seq, publish_ns })
     }
 

@@ -113,6 +113,12 @@ impl<T: core::fmt::Debug + Copy + ZeroCopySend + 'static> Wire for T {}
 pub(crate) type StepService<T> = publish_subscribe::PortFactory<ipc::Service, T, StepHeader>;
 /// Publisher of a step service.
 pub(crate) type StepPublisher<T> = Publisher<ipc::Service, T, StepHeader>;
+/// A step sample loaned ahead of its message, still uninitialised.
+pub(crate) type StepLoan<T> = iceoryx2::sample_mut_uninit::SampleMutUninit<
+    ipc::Service,
+    core::mem::MaybeUninit<T>,
+    StepHeader,
+>;
 /// Subscriber of a step service.
 pub(crate) type StepSubscriber<T> = Subscriber<ipc::Service, T, StepHeader>;
 /// A handshake service (`hello` or `hello_ack`) carrying `T`.

@@ -7,20 +7,19 @@ use std::time::Duration;
 use anyhow::Context;
 
 use super::ControllerLoop;
-use crate::clock::ClockCost;
 use crate::output::write_json;
+use crate::run::ProbeCost;
 use crate::run::error::LoopError;
 use crate::run::results::{ControllerResult, Ending, ProcessInfo};
 use crate::run::tick_stream::TickStream;
 
 impl ControllerLoop {
     /// What `controller.json` holds after the loop ended with `outcome`,
-    /// with the cost of a clock read `clock`.
-    pub(super) fn finish(
-        &self,
-        outcome: Result<Ending, LoopError>,
-        clock: ClockCost,
-    ) -> ControllerResult {
+    /// with its probes' cost measured now.
+    pub(super) fn finish(&self, outcome: Result<Ending, LoopError>) -> ControllerResult {
+        let probe = &self.receiver.probe;
+        let probes = ProbeCost::measure(probe.marks(), probe.reads());
+        let clock = probes.clock_read;
         let (ending, error) = match outcome {
             Ok(ending) => (ending, None),
             Err(e) => (e.ending(), Some(e.to_string())),
@@ -36,6 +35,7 @@ impl ControllerLoop {
             max_gap_ns: self.receiver.max_gap_ns,
             stalls: self.receiver.stalls,
             clock_read_ns: (clock.p50_ns, clock.p99_ns),
+            probes,
             records_sent: self.stream.as_ref().map(TickStream::sent),
             plant_offer: Some(self.offer.clone()),
             controls_lost_at_plant: Some(self.controls_lost),

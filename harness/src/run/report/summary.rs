@@ -11,6 +11,7 @@ impl RunReport {
         let mut s = String::new();
         self.write_headline(&mut s);
         self.write_latency_table(&mut s);
+        self.write_probes(&mut s);
         if let Some(d) = &self.deadline {
             write_deadline(&mut s, d);
         }
@@ -44,6 +45,24 @@ impl RunReport {
             self.wall_time_s,
             if self.complete { "" } else { "  [INCOMPLETE]" }
         );
+    }
+
+    /// Where `compute` went, and what the probes cost beside it.
+    fn write_probes(&self, s: &mut String) {
+        if let Some(span) = &self.compute_span {
+            let _ = writeln!(s, "  {}", span.line());
+        }
+        if let Some(p) = &self.probes {
+            let _ = writeln!(
+                s,
+                "  probes: {} clock reads in the span at {} ns; {} usage marks in the waits' slack and {} reads after slow spans, {} ns each (p50)",
+                p.span_clock_reads,
+                p.clock_read.p50_ns,
+                p.usage_marks,
+                p.usage_reads,
+                p.usage_read.p50_ns
+            );
+        }
     }
 
     /// The latency table: a header, then one line per row that has samples.
