@@ -44,6 +44,7 @@ mod tick_record;
 mod tick_stream;
 mod timing;
 mod transports;
+mod writer_cost;
 
 pub use clock_offset::{ClockOffsetSummary, OffsetWindow};
 pub use controller_loop::run_controller;
@@ -64,3 +65,4 @@ pub use signals::SignalRecorder;
 pub use tick_log::TickTiming;
 pub use timing::{Nanos, RunTiming, TimingError};
 pub use transports::{DEFAULT_ZENOH_LISTEN, controller_transport, local_plant_transport};
+pub use writer_cost::{RecordCost, WriterCost, measure_writer_cost};
