@@ -7,14 +7,15 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use mannhil_e2e::{config, read_json, spawn, text, wait_bounded, wait_for_child};
+use mannhil_e2e::{config, read_json, ros2_cdr, spawn, text, wait_bounded, wait_for_child};
 use serial_test::file_serial;
 
 /// The parent closes an MCAP chunk this often (`CHUNK_PERIOD`).
 const CHUNK_S: f64 = 0.5;
 
-/// The `(topic, JSON)` of every message readable from `path`, stopping at
-/// the first record a crash cut short; and whether the file was finished.
+/// The `(topic, fields)` of every message readable from `path`, each decoded
+/// through its channel's own `ros2msg` schema, stopping at the first record
+/// a crash cut short; and whether the file was finished.
 fn mcap_messages(path: &Path) -> (Vec<(String, serde_json::Value)>, bool) {
     let bytes = std::fs::read(path).unwrap();
     let finished = bytes.ends_with(mcap::MAGIC) && mcap::Summary::read(&bytes).is_ok();
@@ -22,8 +23,14 @@ fn mcap_messages(path: &Path) -> (Vec<(String, serde_json::Value)>, bool) {
     let mut out = Vec::new();
     for message in mcap::MessageStream::new_with_options(&bytes, options).unwrap() {
         let Ok(message) = message else { break };
-        let json = serde_json::from_slice(&message.data).expect("each message is JSON");
-        out.push((message.channel.topic.clone(), json));
+        let channel = &message.channel;
+        assert_eq!(channel.message_encoding, "cdr", "{}", channel.topic);
+        let schema = channel.schema.as_ref().expect("every channel has a schema");
+        assert_eq!(schema.encoding, "ros2msg", "{}", schema.name);
+        let text = std::str::from_utf8(&schema.data).unwrap();
+        let fields = ros2_cdr::decode(text, &message.data)
+            .unwrap_or_else(|e| panic!("a {} message: {e}", channel.topic));
+        out.push((channel.topic.clone(), fields));
     }
     (out, finished)
 }
@@ -34,6 +41,24 @@ fn trajectory_ticks(messages: &[(String, serde_json::Value)]) -> Vec<u64> {
         .filter(|(topic, _)| topic == "/trajectory")
         .map(|(_, j)| j["tick"].as_u64().unwrap())
         .collect()
+}
+
+/// Every `/ticks` message holds its `ticks.csv` row, field for column.
+fn assert_ticks_match_the_csv(messages: &[(String, serde_json::Value)], csv: &Path) {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text.lines();
+    let columns: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let ticks: Vec<&serde_json::Value> = messages
+        .iter()
+        .filter(|(topic, _)| topic == "/ticks")
+        .map(|(_, m)| m)
+        .collect();
+    assert_eq!(ticks.len(), text.lines().count() - 1, "a message per row");
+    for (message, row) in ticks.iter().zip(lines) {
+        for (column, cell) in columns.iter().zip(row.split(',')) {
+            assert_eq!(message[*column].to_string(), cell, "{column} of {row}");
+        }
+    }
 }
 
 /// Complete rows (ended by a newline) of a CSV, header excluded.
@@ -97,6 +122,7 @@ fn a_sigkilled_controller_leaves_a_finished_mcap_with_every_step_it_sent() {
     assert!(ticks.len() > 500, "{} steps recorded", ticks.len());
     assert_eq!(ticks.len(), rows, "trajectory.csv and the MCAP agree");
     assert_eq!(csv_rows(&out.path().join("ticks.csv")), rows);
+    assert_ticks_match_the_csv(&messages, &out.path().join("ticks.csv"));
     let report = read_json(&out.path().join("report.json"));
     assert_eq!(report["recording"]["steps"], rows as u64);
     assert_eq!(report["recording"]["lost"], 0);

@@ -14,7 +14,7 @@ fn main() -> anyhow::Result<()> {
     println!("recording writer, {records} step records (n=3, m=1), ns per record:");
     println!(
         "{:<28} {:>8} {:>8} {:>10} {:>10}",
-        "writer", "p50", "p99", "max", "mean"
+        "writer", "p50", "p99", "max", "cpu mean"
     );
     for (name, c) in [
         ("recording.mcap alone", cost.mcap),
@@ -22,7 +22,7 @@ fn main() -> anyhow::Result<()> {
     ] {
         println!(
             "{name:<28} {:>8} {:>8} {:>10} {:>10.0}",
-            c.p50_ns, c.p99_ns, c.max_ns, c.mean_ns
+            c.p50_ns, c.p99_ns, c.max_ns, c.cpu_mean_ns
         );
     }
     Ok(())

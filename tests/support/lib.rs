@@ -5,6 +5,7 @@
 pub mod fmu;
 pub mod netns;
 pub mod relay;
+pub mod ros2_cdr;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

@@ -12,9 +12,12 @@
 //! ([`RunReport`]).
 
 mod accounting;
+#[cfg(test)]
+mod alloc_count;
 mod clock_offset;
 mod controller_loop;
 mod directory;
+mod drain_window;
 mod ends;
 mod error;
 mod latency;
@@ -31,6 +34,7 @@ mod plant_view;
 mod receiver;
 mod recorder;
 mod recording;
+mod recording_messages;
 mod report;
 mod resources;
 mod results;

@@ -1,7 +1,8 @@
 //! The parent's end of the recording stream: a thread, not pinned, that
-//! drains `mannhil/<run_id>/ticks` every [`DRAIN_PERIOD`] and writes the run
-//! directory's per-tick files while the run runs ([`RunFiles`]), closing an
-//! MCAP chunk every [`CHUNK_PERIOD`]. Its subscriber holds
+//! drains `mannhil/<run_id>/ticks` about every [`DRAIN_PERIOD`] and writes the
+//! run directory's per-tick files while the run runs ([`RunFiles`]), closing
+//! an MCAP chunk every [`CHUNK_PERIOD`]. In real time it writes only between
+//! the loops' ticks ([`DrainWindows`]), where taking a core costs them nothing. Its subscriber holds
 //! [`STREAM_BUFFER`] records, far more than one drain period at 10 kHz; what
 //! did not fit shows as gaps in the sequence numbers and is reported as
 //! `lost`, never hidden.
@@ -16,17 +17,19 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
+use super::drain_window::DrainWindows;
 use super::mcap_out::MCAP_FILE;
 use super::run_files::FileCounts;
 use super::run_files::RunFiles;
 use super::tick_record::{
-    STREAM_BUFFER, TickService, TickSubscriber, create_node, open_ticks_service,
+    KIND_STEP, STREAM_BUFFER, TickService, TickSubscriber, create_node, open_ticks_service,
 };
-use crate::config::ScenarioConfig;
+use crate::clock::{now_ns, sleep_until_then_spin};
+use crate::config::{ClockMode, ScenarioConfig};
 use crate::transport::wire::MAX_EXTRA;
 use crate::transport::{HelloObserver, RunId};
 
-/// How long the drain thread sleeps between drains.
+/// How long the drain thread sleeps between drains that emptied the stream.
 pub const DRAIN_PERIOD: Duration = Duration::from_millis(10);
 /// How often the MCAP chunk is closed and the files flushed: what a SIGKILL
 /// of the parent loses at most. Each chunk leaves an entry in the segment's
@@ -83,6 +86,7 @@ impl Recording {
         let period_ns = (config.period() * 1e9).round() as u64;
         let segment = Duration::from_secs_f64(config.run.record_segment_s);
         let files = RunFiles::create(out, (n, m), period_ns, segment)?;
+        let windows = DrainWindows::new(period_ns, config.run.clock == ClockMode::Realtime);
         let stop = Arc::new(AtomicBool::new(false));
         let (ready_tx, ready_rx) = mpsc::channel();
         let flag = stop.clone();
@@ -97,7 +101,7 @@ impl Recording {
                     }
                 };
                 let _ = ready_tx.send(Ok(()));
-                drain(&opened.2, opened.3.as_ref(), files, &flag)
+                drain(&opened.2, opened.3.as_ref(), files, windows, &flag)
             })
             .context("starting the recording thread")?;
         ready_rx
@@ -143,57 +147,107 @@ fn open_subscriber(run_id: RunId) -> anyhow::Result<Opened> {
     Ok((node, service, subscriber, hello))
 }
 
+/// What the drain thread keeps between windows.
+struct Drain<'a> {
+    subscriber: &'a TickSubscriber,
+    hello: Option<&'a HelloObserver>,
+    files: Option<RunFiles>,
+    summary: RecordingSummary,
+    next_seq: u64,
+    misses_total: u64,
+    windows: DrainWindows,
+}
+
 /// Drains until `stop`, then once more; a write error stops the writing, not
-/// the draining (in lockstep the controller waits for room).
+/// the draining (in lockstep the controller waits for room). Each drain, and
+/// each chunk's compression, starts in a window between the loops' ticks
+/// ([`DrainWindows`]) and stops at its end, resuming in the next period's.
 fn drain(
     subscriber: &TickSubscriber,
-    mut hello: Option<&HelloObserver>,
+    hello: Option<&HelloObserver>,
     files: RunFiles,
+    windows: DrainWindows,
     stop: &AtomicBool,
 ) -> RecordingSummary {
-    let mut summary = RecordingSummary {
-        file: MCAP_FILE.into(),
-        ..RecordingSummary::default()
+    let mut d = Drain {
+        subscriber,
+        hello,
+        files: Some(files),
+        summary: RecordingSummary {
+            file: MCAP_FILE.into(),
+            ..RecordingSummary::default()
+        },
+        next_seq: 0,
+        misses_total: 0,
+        windows,
     };
-    let mut files = Some(files);
-    let (mut next_seq, mut misses_total) = (0u64, 0u64);
+    // Wake within a µs of the window, not the default 50 µs of timer slack.
+    // SAFETY: PR_SET_TIMERSLACK only sets the calling thread's slack.
+    unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, 1) };
     let mut last_flush = Instant::now();
+    let mut window = d.windows.first_after(now_ns());
     loop {
+        sleep_until_then_spin(window.start_ns, 0);
         let stopping = stop.load(Ordering::Relaxed);
-        name_extras_if_offered(&mut hello, files.as_mut());
-        while let Ok(Some(sample)) = subscriber.receive() {
+        if last_flush.elapsed() >= CHUNK_PERIOD {
+            let flushed = d.files.as_mut().map(RunFiles::flush);
+            stop_on_error(&mut d.files, flushed, &mut d.summary);
+            last_flush = Instant::now();
+        }
+        let end_ns = if stopping { u64::MAX } else { window.end_ns };
+        let emptied = d.receive_until(end_ns);
+        if stopping {
+            break;
+        }
+        let pause = if emptied {
+            DRAIN_PERIOD.as_nanos() as u64
+        } else {
+            0
+        };
+        window = d.windows.first_after(now_ns() + pause);
+    }
+    d.finish()
+}
+
+impl Drain<'_> {
+    /// Writes the records waiting until `end_ns`; whether none is left.
+    fn receive_until(&mut self, end_ns: u64) -> bool {
+        name_extras_if_offered(&mut self.hello, self.files.as_mut());
+        while now_ns() < end_ns {
+            let Ok(Some(sample)) = self.subscriber.receive() else {
+                return true;
+            };
             let rec = *sample.payload();
             drop(sample);
             // The offer precedes every step (the controller relays one that
             // came over Zenoh just before its first step): look again before
             // a row goes out.
-            name_extras_if_offered(&mut hello, files.as_mut());
-            summary.records += 1;
-            summary.lost += rec.seq.saturating_sub(next_seq);
-            next_seq = rec.seq + 1;
-            misses_total = misses_total.max(rec.misses_total);
-            let taken = files.as_mut().map(|f| f.take(&rec));
-            stop_on_error(&mut files, taken, &mut summary);
+            name_extras_if_offered(&mut self.hello, self.files.as_mut());
+            if rec.kind == KIND_STEP {
+                self.windows.anchor(rec.received_ns);
+            }
+            self.summary.records += 1;
+            self.summary.lost += rec.seq.saturating_sub(self.next_seq);
+            self.next_seq = rec.seq + 1;
+            self.misses_total = self.misses_total.max(rec.misses_total);
+            let taken = self.files.as_mut().map(|f| f.take(&rec));
+            stop_on_error(&mut self.files, taken, &mut self.summary);
         }
-        if stopping {
-            break;
-        }
-        if last_flush.elapsed() >= CHUNK_PERIOD {
-            let flushed = files.as_mut().map(RunFiles::flush);
-            stop_on_error(&mut files, flushed, &mut summary);
-            last_flush = Instant::now();
-        }
-        std::thread::sleep(DRAIN_PERIOD);
+        false
     }
-    if let Some(f) = files {
-        let (counts, result) = f.finish();
-        summary.set_counts(counts);
-        if let Err(e) = result {
-            summary.error.get_or_insert_with(|| format!("{e:#}"));
+
+    /// Finishes the files; the report section.
+    fn finish(mut self) -> RecordingSummary {
+        if let Some(f) = self.files {
+            let (counts, result) = f.finish();
+            self.summary.set_counts(counts);
+            if let Err(e) = result {
+                self.summary.error.get_or_insert_with(|| format!("{e:#}"));
+            }
         }
+        self.summary.misses_unrecorded = self.misses_total.saturating_sub(self.summary.misses);
+        self.summary
     }
-    summary.misses_unrecorded = misses_total.saturating_sub(summary.misses);
-    summary
 }
 
 /// Names the plant's extra signals in `files` once its offer is seen (then

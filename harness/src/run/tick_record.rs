@@ -83,6 +83,9 @@ pub struct TickRecord {
     pub timing: TickTiming,
     /// Miss: lateness, wake lateness, state delivery, compute, max gap (ns).
     pub miss: [u64; 5],
+    /// Step: when the controller received the state (`CLOCK_MONOTONIC` of
+    /// this host, ns): the phase the parent keeps its writing out of.
+    pub received_ns: u64,
     /// Step: valid entries of `extra`.
     pub n_extra: u64,
     /// Step: the plant's extra signals (named in its offer).

@@ -113,6 +113,7 @@ impl TickStream {
             rec.set_timing(v.timing);
             rec.t = r.msg.t;
             rec.s = r.s;
+            rec.received_ns = r.received_ns;
             rec.f = r.msg.f[0];
             rec.x[..n].copy_from_slice(&r.msg.x[..n]);
             rec.x_ref[..n].copy_from_slice(v.x_ref);
@@ -155,42 +156,11 @@ impl TickStream {
 
 #[cfg(test)]
 mod tests {
-    use std::alloc::{GlobalAlloc, Layout, System};
-    use std::cell::Cell;
-    use std::sync::atomic::{AtomicUsize, Ordering};
-
     use super::*;
+    use crate::run::alloc_count::allocations_in;
     use crate::run::monitor::DeadlineMonitor;
     use crate::run::tick_record::{KIND_STEP, STREAM_BUFFER};
     use crate::transport::SeqClass;
-
-    /// Counts the allocations of threads that opted in.
-    struct Counting;
-
-    static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-    thread_local! {
-        static COUNTING: Cell<bool> = const { Cell::new(false) };
-    }
-
-    // SAFETY: defers to the system allocator; only adds a counter.
-    unsafe impl GlobalAlloc for Counting {
-        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-            if COUNTING.with(Cell::get) {
-                ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-            }
-            // SAFETY: same contract as ours.
-            unsafe { System.alloc(layout) }
-        }
-
-        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-            // SAFETY: same contract as ours.
-            unsafe { System.dealloc(ptr, layout) }
-        }
-    }
-
-    #[global_allocator]
-    static GLOBAL: Counting = Counting;
 
     #[test]
     fn publishing_allocates_only_the_loan_and_a_full_buffer_only_skips_seqs() {
@@ -224,17 +194,17 @@ mod tests {
             timing: &timing,
         };
         stream.step(&r, &values, 0);
-        COUNTING.with(|c| c.set(true));
-        for tick in 1..2 * STREAM_BUFFER as u64 {
-            stream.round_trip(tick - 1, 1000);
-            stream.misses(&mut accounts, usize::MAX);
-            stream.step(&r, &values, 0);
-        }
-        COUNTING.with(|c| c.set(false));
+        let allocations = allocations_in(|| {
+            for tick in 1..2 * STREAM_BUFFER as u64 {
+                stream.round_trip(tick - 1, 1000);
+                stream.misses(&mut accounts, usize::MAX);
+                stream.step(&r, &values, 0);
+            }
+        });
         // iceoryx2 0.10's `loan_uninit` boxes one `Rc` per loan (as the sdk's
         // transport test states); the stream itself allocates nothing.
         assert_eq!(
-            ALLOCATIONS.load(Ordering::Relaxed),
+            allocations,
             2 * STREAM_BUFFER - 1,
             "allocations beyond one per loan"
         );

@@ -3,6 +3,8 @@
 //! (n = 3, m = 1) go through the MCAP writer alone and through the whole
 //! [`RunFiles`] (the three CSVs as well), each record timed on its own, with
 //! a chunk closed every [`CHUNK_RECORDS`] steps as the parent does at 1 kHz.
+//! The percentiles are wall time; the mean is CPU time, so that the other
+//! tasks of a busy host do not count.
 
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -11,6 +13,7 @@ use super::mcap_out::McapOut;
 use super::run_files::RunFiles;
 use super::tick_log::TickTiming;
 use super::tick_record::{KIND_STEP, TickRecord};
+use crate::clock::thread_cpu_ns;
 
 /// Steps between two chunk flushes: `CHUNK_PERIOD` (500 ms) at 1 kHz.
 pub const CHUNK_RECORDS: u64 = 500;
@@ -25,8 +28,9 @@ pub struct RecordCost {
     pub p99_ns: u64,
     /// The slowest record (a chunk's compression lands on one record).
     pub max_ns: u64,
-    /// All the time spent, flushes included, over the records.
-    pub mean_ns: f64,
+    /// The thread's CPU time, flushes and compression included, over the
+    /// records: what the parent spends, whatever else the host runs.
+    pub cpu_mean_ns: f64,
 }
 
 /// The two writers' costs.
@@ -75,20 +79,20 @@ fn time_records(
     mut write: impl FnMut(&TickRecord, bool) -> anyhow::Result<()>,
 ) -> anyhow::Result<RecordCost> {
     let mut times = Vec::with_capacity(steps.len());
-    let started = Instant::now();
+    let cpu_started = thread_cpu_ns();
     for (i, rec) in steps.iter().enumerate() {
         let t0 = Instant::now();
         write(rec, (i as u64 + 1) % CHUNK_RECORDS == 0)?;
         times.push(t0.elapsed().as_nanos() as u64);
     }
-    let total = started.elapsed().as_nanos() as f64;
+    let cpu = thread_cpu_ns() - cpu_started;
     times.sort_unstable();
     let at = |q: f64| times[((times.len() - 1) as f64 * q) as usize];
     Ok(RecordCost {
         p50_ns: at(0.5),
         p99_ns: at(0.99),
         max_ns: at(1.0),
-        mean_ns: total / steps.len().max(1) as f64,
+        cpu_mean_ns: cpu as f64 / steps.len().max(1) as f64,
     })
 }
 
