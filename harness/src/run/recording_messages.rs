@@ -23,9 +23,12 @@ pub struct Topic {
     pub schema: String,
 }
 
+/// A `/ticks` field: its name and how to read it from a timing row.
+pub type TickField = (&'static str, fn(&TickTiming) -> u32);
+
 /// The `/ticks` fields after `tick`, in `ticks.csv`'s column order, each a
 /// `uint32` of ns: the one list that a new timing field joins.
-pub const TICK_FIELDS: &[(&str, fn(&TickTiming) -> u32)] = &[
+pub const TICK_FIELDS: &[TickField] = &[
     ("round_trip_ns", |t| t.round_trip),
     ("compute_ns", |t| t.compute),
     ("step_total_ns", |t| t.step_total),

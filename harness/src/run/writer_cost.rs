@@ -82,7 +82,7 @@ fn time_records(
     let cpu_started = thread_cpu_ns();
     for (i, rec) in steps.iter().enumerate() {
         let t0 = Instant::now();
-        write(rec, (i as u64 + 1) % CHUNK_RECORDS == 0)?;
+        write(rec, (i as u64 + 1).is_multiple_of(CHUNK_RECORDS))?;
         times.push(t0.elapsed().as_nanos() as u64);
     }
     let cpu = thread_cpu_ns() - cpu_started;
