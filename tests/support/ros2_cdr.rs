@@ -20,12 +20,12 @@ pub fn decode(schema: &str, data: &[u8]) -> Result<Value, String> {
             .ok_or_else(|| format!("schema line {line:?}"))?;
         let value = match kind {
             "bool" => Value::Bool(reader.take(1, 1)?[0] != 0),
-            "uint32" => u32::from_le_bytes(reader.array(4)?).into(),
-            "uint64" => u64::from_le_bytes(reader.array(8)?).into(),
-            "float64" => float(f64::from_le_bytes(reader.array(8)?)),
+            "uint32" => u32::from_le_bytes(reader.array::<4>()?).into(),
+            "uint64" => u64::from_le_bytes(reader.array::<8>()?).into(),
+            "float64" => float(f64::from_le_bytes(reader.array::<8>()?)),
             "float64[]" => {
-                let len = u32::from_le_bytes(reader.array(4)?);
-                let items = (0..len).map(|_| Ok(float(f64::from_le_bytes(reader.array(8)?))));
+                let len = u32::from_le_bytes(reader.array::<4>()?);
+                let items = (0..len).map(|_| Ok(float(f64::from_le_bytes(reader.array::<8>()?))));
                 Value::Array(items.collect::<Result<_, String>>()?)
             }
             "string" => Value::String(reader.string()?),
@@ -34,7 +34,10 @@ pub fn decode(schema: &str, data: &[u8]) -> Result<Value, String> {
         fields.insert(name.to_owned(), value);
     }
     if reader.at != body.len() {
-        return Err(format!("{} bytes past the last field", body.len() - reader.at));
+        return Err(format!(
+            "{} bytes past the last field",
+            body.len() - reader.at
+        ));
     }
     Ok(Value::Object(fields))
 }
@@ -67,7 +70,7 @@ impl Reader<'_> {
     }
 
     fn string(&mut self) -> Result<String, String> {
-        let len = u32::from_le_bytes(self.array(4)?) as usize;
+        let len = u32::from_le_bytes(self.array::<4>()?) as usize;
         let bytes = self.take(len, 1)?;
         let text = bytes.strip_suffix(&[0]).ok_or("string without its NUL")?;
         String::from_utf8(text.to_vec()).map_err(|e| e.to_string())
