@@ -12,9 +12,12 @@
 //! ([`RunReport`]).
 
 mod accounting;
+#[cfg(test)]
+mod alloc_count;
 mod clock_offset;
 mod controller_loop;
 mod directory;
+mod drain_window;
 mod ends;
 mod error;
 mod latency;
@@ -32,6 +35,7 @@ mod probe_cost;
 mod receiver;
 mod recorder;
 mod recording;
+mod recording_messages;
 mod report;
 mod resources;
 mod results;
@@ -45,6 +49,7 @@ mod tick_record;
 mod tick_stream;
 mod timing;
 mod transports;
+mod writer_cost;
 
 pub use clock_offset::{ClockOffsetSummary, OffsetWindow};
 pub use controller_loop::run_controller;
@@ -66,3 +71,4 @@ pub use signals::SignalRecorder;
 pub use tick_log::TickTiming;
 pub use timing::{Nanos, RunTiming, TimingError};
 pub use transports::{DEFAULT_ZENOH_LISTEN, controller_transport, local_plant_transport};
+pub use writer_cost::{RecordCost, WriterCost, measure_writer_cost};
