@@ -10,7 +10,7 @@ use serde::Serialize;
 use serde::ser::{SerializeStruct, Serializer};
 
 use super::monitor::MissEvent;
-use super::tick_log::TickTiming;
+use super::tick_log::{TICK_FIELDS, TickTiming};
 use super::tick_record::TickRecord;
 
 /// One topic: its name and its schema's name and `.msg` text.
@@ -22,24 +22,6 @@ pub struct Topic {
     /// The `.msg` definition.
     pub schema: String,
 }
-
-/// A `/ticks` field: its name and how to read it from a timing row.
-pub type TickField = (&'static str, fn(&TickTiming) -> u32);
-
-/// The `/ticks` fields after `tick`, in `ticks.csv`'s column order, each a
-/// `uint32` of ns: the one list that a new timing field joins.
-pub const TICK_FIELDS: &[TickField] = &[
-    ("round_trip_ns", |t| t.round_trip),
-    ("compute_ns", |t| t.compute),
-    ("step_total_ns", |t| t.step_total),
-    ("mem_read_ns", |t| t.mem_read),
-    ("forward_ns", |t| t.forward),
-    ("mem_write_ns", |t| t.mem_write),
-    ("nn_grad_ns", |t| t.nn_grad),
-    ("wait_gap_ns", |t| t.wait_gap),
-    ("probe_ns", |t| t.probe),
-    ("signals_ns", |t| t.signals),
-];
 
 /// `/trajectory`: one step; the arrays hold n states and m inputs.
 const TRAJECTORY_MSG: &str = "uint64 tick\nfloat64 t\nfloat64[] x\nfloat64[] x_ref\nfloat64 s\n\
@@ -171,7 +153,7 @@ impl CdrBuffer {
 mod tests {
     use super::*;
     use crate::run::alloc_count::allocations_in;
-    use crate::run::tick_log::{MISSES_HEADER, TICKS_HEADER};
+    use crate::run::tick_log::{MISSES_HEADER, ticks_header};
     use crate::run::{MissCause, MissEvent};
 
     fn u32_at(b: &[u8], at: usize) -> u32 {
@@ -227,7 +209,7 @@ mod tests {
                 .map(|l| l.split(' ').nth(1).unwrap().to_owned())
                 .collect()
         };
-        let ticks_columns: Vec<String> = TICKS_HEADER.split(',').map(String::from).collect();
+        let ticks_columns: Vec<String> = ticks_header().split(',').map(String::from).collect();
         assert_eq!(names(&ticks.schema), ticks_columns);
         let miss_columns: Vec<String> = MISSES_HEADER.split(',').map(String::from).collect();
         assert_eq!(names(&misses.schema), miss_columns);

@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 
 use super::mcap_out::{McapOut, segment_name};
-use super::tick_log::{MISSES_HEADER, TICKS_HEADER, TickTiming, write_miss_row, write_tick_row};
+use super::tick_log::{MISSES_HEADER, TickTiming, ticks_header, write_miss_row, write_tick_row};
 use super::tick_record::{KIND_MISS, KIND_STEP, TickRecord};
 use crate::record::{TickRow, TrajectoryWriter};
 
@@ -60,7 +60,7 @@ impl RunFiles {
             |name: &str| File::create(out.join(name)).with_context(|| format!("creating {name}"));
         let trajectory = TrajectoryWriter::new(create("trajectory.csv")?, n, m)?;
         let mut ticks = BufWriter::with_capacity(1 << 16, create("ticks.csv")?);
-        writeln!(ticks, "{TICKS_HEADER}")?;
+        writeln!(ticks, "{}", ticks_header())?;
         let mut misses = BufWriter::new(create("misses.csv")?);
         writeln!(misses, "{MISSES_HEADER}")?;
         Ok(RunFiles {

@@ -23,10 +23,16 @@ pub struct TickTiming {
     pub compute: u32,
     /// State received → end of the updates.
     pub step_total: u32,
+    /// State received → the step's start (its checks and command).
+    pub receipt_checks: u32,
+    /// Hedging and the tracking error.
+    pub hedge_observe: u32,
     /// Memory Read.
     pub mem_read: u32,
-    /// Forward pass (before and after the read).
+    /// Forward pass and `u_k`.
     pub forward: u32,
+    /// Loaning, filling and stamping the control.
+    pub publish: u32,
     /// Memory Write.
     pub mem_write: u32,
     /// NN weight update.
@@ -46,8 +52,37 @@ pub fn sat32(ns: u64) -> u32 {
     ns.min(u32::MAX as u64) as u32
 }
 
-/// The header of `ticks.csv` (docs/files.md).
-pub const TICKS_HEADER: &str = "tick,round_trip_ns,compute_ns,step_total_ns,mem_read_ns,forward_ns,mem_write_ns,nn_grad_ns,wait_gap_ns,probe_ns,signals_ns";
+/// A timing field of `ticks.csv` and `/ticks`: its name and how to read it.
+pub type TickField = (&'static str, fn(&TickTiming) -> u32);
+
+/// The fields after `tick`, in `ticks.csv`'s column order, each a `uint32`
+/// of ns: the one list that a new timing field joins (`/ticks` and
+/// `ticks.csv` are both written from it).
+pub const TICK_FIELDS: &[TickField] = &[
+    ("round_trip_ns", |t| t.round_trip),
+    ("compute_ns", |t| t.compute),
+    ("step_total_ns", |t| t.step_total),
+    ("receipt_checks_ns", |t| t.receipt_checks),
+    ("hedge_observe_ns", |t| t.hedge_observe),
+    ("mem_read_ns", |t| t.mem_read),
+    ("forward_ns", |t| t.forward),
+    ("publish_ns", |t| t.publish),
+    ("mem_write_ns", |t| t.mem_write),
+    ("nn_grad_ns", |t| t.nn_grad),
+    ("wait_gap_ns", |t| t.wait_gap),
+    ("probe_ns", |t| t.probe),
+    ("signals_ns", |t| t.signals),
+];
+
+/// The header of `ticks.csv` (docs/files.md): `tick`, then [`TICK_FIELDS`].
+pub fn ticks_header() -> String {
+    let mut h = String::from("tick");
+    for (name, _) in TICK_FIELDS {
+        h.push(',');
+        h.push_str(name);
+    }
+    h
+}
 
 /// The header of `misses.csv` (docs/files.md).
 pub const MISSES_HEADER: &str =
@@ -55,21 +90,11 @@ pub const MISSES_HEADER: &str =
 
 /// Appends one row of `ticks.csv`: a tick the controller handled.
 pub fn write_tick_row(out: &mut impl Write, t: &TickTiming) -> std::io::Result<()> {
-    writeln!(
-        out,
-        "{},{},{},{},{},{},{},{},{},{},{}",
-        t.tick,
-        t.round_trip,
-        t.compute,
-        t.step_total,
-        t.mem_read,
-        t.forward,
-        t.mem_write,
-        t.nn_grad,
-        t.wait_gap,
-        t.probe,
-        t.signals
-    )
+    write!(out, "{}", t.tick)?;
+    for (_, value) in TICK_FIELDS {
+        write!(out, ",{}", value(t))?;
+    }
+    writeln!(out)
 }
 
 /// Appends one row of `misses.csv`: a missed tick, in settling order.
@@ -118,9 +143,13 @@ mod tests {
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(
             lines,
-            ["3,1234,7,0,0,0,0,0,0,0,0", "1,state_late,true,5,0,0,0,0"]
+            [
+                "3,1234,7,0,0,0,0,0,0,0,0,0,0,0",
+                "1,state_late,true,5,0,0,0,0"
+            ]
         );
-        assert_eq!(TICKS_HEADER.split(',').count(), 11);
+        assert_eq!(ticks_header().split(',').count(), 14);
+        assert!(ticks_header().starts_with("tick,round_trip_ns,compute_ns,"));
         assert_eq!(MISSES_HEADER.split(',').count(), 8);
     }
 }

@@ -13,7 +13,7 @@ use super::mcap_out::McapOut;
 use super::run_files::RunFiles;
 use super::tick_log::TickTiming;
 use super::tick_record::{KIND_STEP, TickRecord};
-use crate::clock::thread_cpu_ns;
+use mannhil_sdk::usage::ThreadUsage;
 
 /// Steps between two chunk flushes: `CHUNK_PERIOD` (500 ms) at 1 kHz.
 pub const CHUNK_RECORDS: u64 = 500;
@@ -79,13 +79,13 @@ fn time_records(
     mut write: impl FnMut(&TickRecord, bool) -> anyhow::Result<()>,
 ) -> anyhow::Result<RecordCost> {
     let mut times = Vec::with_capacity(steps.len());
-    let cpu_started = thread_cpu_ns();
+    let cpu_started = ThreadUsage::now().cpu_ns;
     for (i, rec) in steps.iter().enumerate() {
         let t0 = Instant::now();
         write(rec, (i as u64 + 1).is_multiple_of(CHUNK_RECORDS))?;
         times.push(t0.elapsed().as_nanos() as u64);
     }
-    let cpu = thread_cpu_ns() - cpu_started;
+    let cpu = ThreadUsage::now().cpu_ns - cpu_started;
     times.sort_unstable();
     let at = |q: f64| times[((times.len() - 1) as f64 * q) as usize];
     Ok(RecordCost {
