@@ -7,34 +7,12 @@ use serde_json::Value;
 use super::data::RunDir;
 use super::page::{note, quantile_table, table};
 use super::percentile::us;
-use crate::bench::{ScalingGrid, run_scaling};
+use crate::bench::{IsolatedStep, isolated_step};
 
-/// About how long the in-process measurement of a run page may take, ns.
-const IN_PROCESS_BUDGET_NS: f64 = 1e9;
-
-/// The in-process step of the same controller size on this machine, ns
-/// (median, p10, p90): 201 batches of 32 steps, fewer and smaller for a
-/// controller so slow that those would take more than about a second.
-pub fn in_process_step_ns(run: &RunDir) -> Option<(f64, f64, f64)> {
-    let c = run.config.as_ref()?;
-    let kind = c.controller.params.kind.to_string();
-    let grid = |repetitions, batch| ScalingGrid {
-        hidden: vec![c.controller.params.n_hidden],
-        slots: vec![c.controller.params.n_s.max(1)],
-        repetitions,
-        batch,
-    };
-    let measure = |g: &ScalingGrid| {
-        let points = run_scaling(g, || ()).ok()?;
-        let p = points.iter().find(|p| p.controller == kind)?;
-        Some((p.median_ns, p.p10_ns, p.p90_ns))
-    };
-    let (estimate, _, _) = measure(&grid(1, 1))?;
-    // Warm-up is 10 batches, then `repetitions` batches.
-    let steps = (IN_PROCESS_BUDGET_NS / estimate.max(1.0)) as usize;
-    let batch = (steps / 211).clamp(1, 32);
-    let repetitions = (steps / batch).saturating_sub(10).clamp(3, 201);
-    measure(&grid(repetitions, batch))
+/// The in-process step of the same controller size on this machine, ns.
+fn in_process_step(run: &RunDir) -> Option<IsolatedStep> {
+    let p = &run.config.as_ref()?.controller.params;
+    isolated_step(p.kind, p.n_hidden, p.n_s)
 }
 
 /// The probe section of `run`'s page.
@@ -157,7 +135,12 @@ fn in_process_html(run: &RunDir) -> String {
     .sum();
     let clock_p50 = run.at("/probes/clock_read/p50_ns").and_then(Value::as_f64);
     let clocks = clock_p50.unwrap_or(0.0) * 5.0;
-    let Some((median, p10, p90)) = in_process_step_ns(run) else {
+    let Some(IsolatedStep {
+        median_ns: median,
+        p10_ns: p10,
+        p90_ns: p90,
+    }) = in_process_step(run)
+    else {
         return String::new();
     };
     let body = vec![vec![
