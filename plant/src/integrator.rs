@@ -98,31 +98,75 @@ impl Plant {
 
     /// Integrates one period with `u` (length m) and `s` held constant, then
     /// advances the clock by one tick.
+    ///
+    /// Panics if `u` does not have length m.
     pub fn advance(&mut self, u: &[f64], s: f64) {
+        let (n, m) = (self.x.len(), self.model.m());
+        assert_eq!(u.len(), m, "advance: input has the wrong length");
         let phase = self.uncertainty.phase_at(self.time(), self.h);
         let dt = self.h / self.substeps as f64;
-        for _ in 0..self.substeps {
-            self.rk4_substep(phase, u, s, dt);
+        // The paper's B747 (n = 3, m = 1) gets its own copy of the same code
+        // with the sizes as constants: its loops unroll and lose their bounds
+        // checks. The arithmetic and its order are the same in both.
+        match (n, m) {
+            (3, 1) => self.integrate(3, 1, phase, u, s, dt),
+            (n, m) => self.integrate(n, m, phase, u, s, dt),
         }
         self.tick += 1;
     }
 
-    fn rk4_substep(&mut self, phase: usize, u: &[f64], s: f64, dt: f64) {
+    /// `substeps` RK4 steps of `dt` for a plant of `n` states and `m` inputs.
+    #[inline(always)]
+    fn integrate(&mut self, n: usize, m: usize, phase: usize, u: &[f64], s: f64, dt: f64) {
+        let model = Matrices::of(&self.model, n, m);
+        let u = &u[..m];
+        let x = &mut self.x[..n];
+        let stage = &mut self.stage[..n];
         let [k1, k2, k3, k4] = &mut self.k;
-        derivative(&self.model, &self.uncertainty, phase, &self.x, u, s, k1);
-        axpy_to(&mut self.stage, &self.x, 0.5 * dt, k1);
-        derivative(&self.model, &self.uncertainty, phase, &self.stage, u, s, k2);
-        axpy_to(&mut self.stage, &self.x, 0.5 * dt, k2);
-        derivative(&self.model, &self.uncertainty, phase, &self.stage, u, s, k3);
-        axpy_to(&mut self.stage, &self.x, dt, k3);
-        derivative(&self.model, &self.uncertainty, phase, &self.stage, u, s, k4);
-        for i in 0..self.x.len() {
-            self.x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        let (k1, k2, k3, k4) = (&mut k1[..n], &mut k2[..n], &mut k3[..n], &mut k4[..n]);
+        let f = |x: &[f64]| self.uncertainty.value(phase, x);
+        for _ in 0..self.substeps {
+            derivative(&model, f(x), x, u, s, k1);
+            axpy_to(stage, x, 0.5 * dt, k1);
+            derivative(&model, f(stage), stage, u, s, k2);
+            axpy_to(stage, x, 0.5 * dt, k2);
+            derivative(&model, f(stage), stage, u, s, k3);
+            axpy_to(stage, x, dt, k3);
+            derivative(&model, f(stage), stage, u, s, k4);
+            for i in 0..n {
+                x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+    }
+}
+
+/// The model's matrices as column-major slices of exactly their sizes, so a
+/// caller with constant sizes has every index checked at compile time.
+struct Matrices<'a> {
+    /// States.
+    n: usize,
+    /// `A`, `n × n`.
+    a: &'a [f64],
+    /// `B`, `n × m`.
+    b: &'a [f64],
+    /// `B_r`, `n`.
+    b_r: &'a [f64],
+}
+
+impl<'a> Matrices<'a> {
+    #[inline(always)]
+    fn of(model: &'a LinearModel, n: usize, m: usize) -> Matrices<'a> {
+        Matrices {
+            n,
+            a: &model.a.as_slice()[..n * n],
+            b: &model.b.as_slice()[..n * m],
+            b_r: &model.b_r.as_slice()[..n],
         }
     }
 }
 
 /// `out = x + c k`.
+#[inline(always)]
 fn axpy_to(out: &mut [f64], x: &[f64], c: f64, k: &[f64]) {
     for ((o, xi), ki) in out.iter_mut().zip(x).zip(k) {
         *o = xi + c * ki;
@@ -130,24 +174,17 @@ fn axpy_to(out: &mut [f64], x: &[f64], c: f64, k: &[f64]) {
 }
 
 /// docs/model.md §1: `ẋ = A x + B (u + f_t(x)) + B_r s`, the matched uncertainty
-/// entering every input channel.
-fn derivative(
-    model: &LinearModel,
-    uncertainty: &Uncertainty,
-    phase: usize,
-    x: &[f64],
-    u: &[f64],
-    s: f64,
-    out: &mut [f64],
-) {
-    let f = uncertainty.value(phase, x);
+/// `f = f_t(x)` entering every input channel.
+#[inline(always)]
+fn derivative(model: &Matrices<'_>, f: f64, x: &[f64], u: &[f64], s: f64, out: &mut [f64]) {
+    let n = model.n;
     for (i, o) in out.iter_mut().enumerate() {
         let mut acc = model.b_r[i] * s;
         for (j, xj) in x.iter().enumerate() {
-            acc += model.a[(i, j)] * xj;
+            acc += model.a[j * n + i] * xj;
         }
         for (j, uj) in u.iter().enumerate() {
-            acc += model.b[(i, j)] * (uj + f);
+            acc += model.b[j * n + i] * (uj + f);
         }
         *o = acc;
     }

@@ -216,6 +216,7 @@ impl Uncertainty {
     }
 
     /// `f_t(x)` in phase `phase` (see [`Uncertainty::phase_at`]).
+    #[inline]
     pub fn value(&self, phase: usize, x: &[f64]) -> f64 {
         let xtx: f64 = x.iter().map(|v| v * v).sum();
         let c_f = self.phases[phase].at(xtx.sqrt());
