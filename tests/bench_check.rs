@@ -199,7 +199,7 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
     );
     assert!(group["floor"]["udp"]["round_trip"]["p99"].as_u64().unwrap() > 0);
     assert!(
-        group["floor"]["zenoh"]["round_trip"]["p50"]
+        group["floor"]["zenoh"]["repeats"][0]["round_trip"]["p50"]
             .as_u64()
             .unwrap()
             > 0
@@ -208,29 +208,60 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
         assert!(row["overhead_p50"].as_f64().unwrap() > 0.0, "{row}");
         assert!(row["overhead_p99"].as_f64().unwrap() > 0.0, "{row}");
     }
-    // Each run's path floored again right after it; the ratio divides by
-    // the lower of that floor and the one before.
+    // Each run's path floored in repeats before and right after it; the
+    // ratio divides by the quietest repeat of both.
     for g in json["groups"].as_array().unwrap() {
-        let (row, before) = (&g["rows"][0], &g["floor"]);
-        let after = &row["floor_after"];
+        let row = &g["rows"][0];
         let path = if row["plant"] == "zenoh" {
             "zenoh"
         } else {
             "paced"
         };
-        assert_eq!(after["transport"], before[path]["transport"], "{row}");
-        let p50 = |f: &serde_json::Value| f["round_trip"]["p50"].as_u64().unwrap();
-        let lower = p50(after).min(p50(&before[path])) as f64;
+        let (before, after) = (&g["floor"][path]["repeats"], &row["floor_after"]["repeats"]);
+        let repeats: Vec<&serde_json::Value> = before
+            .as_array()
+            .unwrap()
+            .iter()
+            .chain(after.as_array().unwrap())
+            .collect();
+        assert_eq!(repeats.len(), 6, "3 repeats before, 3 after: {row}");
+        assert!(
+            repeats
+                .iter()
+                .all(|f| f["transport"] == before[0]["transport"])
+        );
+        let n = |f: &serde_json::Value, key: &str| f.pointer(key).unwrap().as_u64().unwrap();
+        let quietest = repeats
+            .iter()
+            .min_by_key(|f| {
+                let late = n(f, "/late") * 100 > n(f, "/iterations");
+                (late, n(f, "/round_trip/p99"), n(f, "/round_trip/p50"))
+            })
+            .unwrap();
+        let chosen = &row["floor"]["measured"];
+        assert_eq!(chosen, *quietest, "{row}");
         let legs = json_legs_p50(&out, row);
+        let floor = n(chosen, "/round_trip/p50") as f64;
         let ratio = row["overhead_p50"].as_f64().unwrap();
         assert!(
-            (ratio - legs / lower).abs() < 1e-9,
-            "{ratio} vs {legs}/{lower}: {row}"
+            (ratio - legs / floor).abs() < 1e-9,
+            "{ratio} vs {legs}/{floor}: {row}"
         );
+        assert!(row["flags"].is_array(), "{row}");
     }
     // A floor right before each run: the Zenoh run has its own group.
     assert_eq!(json["groups"][1]["rows"][0]["plant"], "zenoh");
     let csv = std::fs::read_to_string(out.join("bench.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    for column in [
+        "floor_repeats",
+        "floor_p50_min",
+        "floor_p99_max",
+        "floor_late",
+        "flags",
+    ] {
+        assert!(header.contains(&column), "{column} missing: {header:?}");
+    }
     let kinds: Vec<&str> = csv
         .lines()
         .skip(1)
@@ -254,7 +285,12 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
         ],
         "{csv}"
     );
-    assert!(group["floor"]["paced"]["period_ns"].as_u64().unwrap() == 1_000_000);
+    assert!(
+        group["floor"]["paced"]["repeats"][0]["period_ns"]
+            .as_u64()
+            .unwrap()
+            == 1_000_000
+    );
     assert!(out.join("round_trip_percentiles_1000hz.svg").is_file());
     assert!(out.join("1k_mann_N4_ns1_poll/report.json").is_file());
 

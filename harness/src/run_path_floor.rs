@@ -103,6 +103,17 @@ fn setup(what: &str) -> impl FnOnce(anyhow::Error) -> FloorError + '_ {
     move |e| FloorError::Iceoryx2(format!("{what}: {e:#}"))
 }
 
+/// A run-path floor's round trips: those back within their period, as a
+/// run records only its on-time ticks' round trips, and how many were not.
+#[derive(Debug)]
+pub struct PathFloor {
+    /// Both one-way legs of every round trip back before the next tick was due, ns.
+    pub on_time: Histogram<u64>,
+    /// Round trips back after the next tick was due (a run counts those ticks
+    /// as missed, and leaves them out of its `transport_legs` row).
+    pub late: u64,
+}
+
 /// The transport's share of a run's round trip, ns: from the state's
 /// publication to the control's receipt on the plant side, less the echo's
 /// turnaround (state received → control published), as a run's
@@ -113,7 +124,7 @@ pub fn run_path_ping_pong(
     cfg: &FloorConfig,
     spin_ns: u64,
     transport: &FloorTransport,
-) -> Result<Histogram<u64>, FloorError> {
+) -> Result<PathFloor, FloorError> {
     let (controller_side, plant_side) = transport.sides()?;
     let run_id = match controller_side {
         Some(_) => RunId::generate(),
@@ -226,9 +237,10 @@ fn ping(
     cfg: &FloorConfig,
     period: u64,
     spin: u64,
-) -> Result<Histogram<u64>, FloorError> {
+) -> Result<PathFloor, FloorError> {
     let mut hist = Histogram::<u64>::new_with_bounds(1, MAX_RECORDED_NS, 3)
         .expect("1 ns ..= 60 s at 3 significant digits is a valid histogram");
+    let mut late = 0;
     let first = now_ns() + 2 * period.max(1_000_000);
     for round in 0..cfg.warmup + cfg.iterations {
         let tick_ns = first + round as u64 * period;
@@ -258,12 +270,20 @@ fn ping(
             }
             core::hint::spin_loop();
         };
-        if round >= cfg.warmup {
+        if round < cfg.warmup {
+            continue;
+        }
+        if received < tick_ns + period {
             let both_ways = (received - published.publish_ns).saturating_sub(turnaround);
             hist.saturating_record(both_ways.max(1));
+        } else {
+            late += 1;
         }
     }
-    Ok(hist)
+    Ok(PathFloor {
+        on_time: hist,
+        late,
+    })
 }
 
 /// The controller side: answers every state at once, until the END; with
@@ -328,15 +348,19 @@ mod tests {
             ..FloorConfig::default()
         };
         for transport in [FloorTransport::Iceoryx2, FloorTransport::ZenohLoopback] {
-            let hist = run_path_ping_pong(&cfg, cfg.period_ns, &transport).unwrap();
-            assert_eq!(hist.len(), cfg.iterations as u64, "one round trip per tick");
+            let floor = run_path_ping_pong(&cfg, cfg.period_ns, &transport).unwrap();
+            let hist = &floor.on_time;
+            let ticks = hist.len() + floor.late;
+            assert_eq!(ticks, cfg.iterations as u64, "one round trip per tick");
+            assert!(hist.max() < cfg.period_ns, "on time: within the period");
             println!(
-                "run-path floor over {} at 1 kHz, both one-way legs ns: p50 {} p99 {} p99.9 {} max {}",
+                "run-path floor over {} at 1 kHz, both one-way legs ns: p50 {} p99 {} p99.9 {} max {}, {} late",
                 transport.name(),
                 hist.value_at_quantile(0.5),
                 hist.value_at_quantile(0.99),
                 hist.value_at_quantile(0.999),
-                hist.max()
+                hist.max(),
+                floor.late
             );
         }
     }

@@ -90,8 +90,10 @@ fn the_bench_runs_and_floors_the_network_beside_loopback_against_a_node_on_the_o
     let json = read_json(&out.join("bench.json"));
     let floor = &json["groups"][0]["floor"];
     let p50 = |f: &serde_json::Value| f["round_trip"]["p50"].as_u64().unwrap();
+    // A run-path floor comes in repeats; its first stands for it here.
+    let first = |f: &str| floor[f].get("repeats").map_or(&floor[f], |r| &r[0]);
     for f in ["iceoryx2", "udp", "paced", "zenoh", "zenoh_peer"] {
-        let row = &floor[f];
+        let row = first(f);
         eprintln!(
             "floor {:<22} p50 {:>8} ns  p99 {:>8} ns over {} round trips",
             row["transport"].as_str().unwrap(),
@@ -100,9 +102,9 @@ fn the_bench_runs_and_floors_the_network_beside_loopback_against_a_node_on_the_o
             row["iterations"]
         );
     }
-    assert_eq!(floor["zenoh_peer"]["iterations"], 2000, "{floor}");
+    assert_eq!(first("zenoh_peer")["iterations"], 1000, "{floor}");
     // A veth hop adds to loopback; both are Zenoh's blocking wake-ups mostly.
-    assert!(p50(&floor["zenoh_peer"]) > p50(&floor["paced"]), "{floor}");
+    assert!(p50(first("zenoh_peer")) > p50(first("paced")), "{floor}");
     served_run_checks(&json, &node_out);
 }
 
@@ -121,7 +123,7 @@ fn served_run_checks(json: &serde_json::Value, node_out: &std::path::Path) {
     let peer = rows[2];
     assert_eq!(peer["complete"], true, "{peer}");
     assert_eq!(
-        peer["floor_after"]["transport"], "zenoh_peer_run_path",
+        peer["floor_after"]["repeats"][0]["transport"], "zenoh_peer_run_path",
         "{peer}"
     );
     let runs: Vec<_> = std::fs::read_dir(node_out)

@@ -2,12 +2,13 @@
 //! state message's size between the run's cores back to back, UDP loopback
 //! for contrast, and the floor the ratios divide by: the runs' own path
 //! (their services, messages, pacing and waits) with nothing computed
-//! ([`run_path_ping_pong`]).
+//! ([`run_path_ping_pong`]), in short repeats ([`RepeatedFloor`]).
 
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use super::floor_choice::{FLOOR_REPEAT_S, FLOOR_REPEATS, RepeatedFloor};
 use crate::config::{ScenarioConfig, TransportKind};
 use crate::floor::{FloorConfig, FloorError, iceoryx2_ping_pong, udp_ping_pong};
 use crate::run::{LatencySummary, PlantChoice};
@@ -28,10 +29,15 @@ pub struct FloorRow {
     pub payload_bytes: usize,
     /// One round trip every this many ns, as the runs at that rate; 0 = back to back.
     pub period_ns: u64,
-    /// Round trips recorded.
+    /// Round trips run (after the warm-up).
     pub iterations: usize,
-    /// Round-trip times, ns.
+    /// Round-trip times, ns; of a paced floor only those back before the
+    /// next tick was due, as a run records only its on-time ticks.
     pub round_trip: LatencySummary,
+    /// A paced floor's round trips back after the next tick was due (left
+    /// out of `round_trip`, as a run's missed ticks are left out of its rows).
+    #[serde(default)]
+    pub late: u64,
 }
 
 /// Both floors, measured one after the other.
@@ -44,10 +50,9 @@ pub struct FloorPair {
     /// The runs' own path paced at their rate and waiting as they wait (the
     /// step services, `StateMsg`/`ControlMsg` under a `StepHeader`, sleep
     /// until `spin_ns` before each tick, then spin): its round trips less
-    /// the echo's turnaround, i.e. both one-way legs, over a comparable
-    /// stretch of time: the floor the ratios divide by, because a run meets
-    /// the host's stalls at the same rate per round trip.
-    pub paced: FloorRow,
+    /// the echo's turnaround, i.e. both one-way legs, in short repeats: the
+    /// floor the ratios divide by (its quietest repeat, before or after).
+    pub paced: RepeatedFloor,
     /// How long before each tick the paced floor's waits stop sleeping and
     /// spin, ns (the runs' `run.spin_us`; the period: spin throughout).
     #[serde(default)]
@@ -58,17 +63,17 @@ pub struct FloorPair {
     /// the paced floor (measured when the bench runs over Zenoh too): the
     /// floor of the Zenoh rows' ratios.
     #[serde(default)]
-    pub zenoh: Option<FloorRow>,
+    pub zenoh: Option<RepeatedFloor>,
     /// The same path over Zenoh to a `mannhil floor-echo` on another host
     /// (`mannhil bench --floor-peer`): the network's floor.
     #[serde(default)]
-    pub zenoh_peer: Option<FloorRow>,
+    pub zenoh_peer: Option<RepeatedFloor>,
 }
 
 impl FloorPair {
     /// The floor of `path` ([`path_of`] a run), the iceoryx2 one when that
     /// path was not measured.
-    pub fn of_path(&self, path: &FloorTransport) -> &FloorRow {
+    pub fn of_path(&self, path: &FloorTransport) -> &RepeatedFloor {
         let row = match path {
             FloorTransport::Iceoryx2 => None,
             FloorTransport::ZenohLoopback => self.zenoh.as_ref(),
@@ -77,24 +82,29 @@ impl FloorPair {
         row.unwrap_or(&self.paced)
     }
 
-    /// Every floor measured, in table order.
-    pub fn rows(&self) -> impl Iterator<Item = &FloorRow> {
-        [Some(&self.iceoryx2), Some(&self.udp), Some(&self.paced)]
-            .into_iter()
-            .chain([self.zenoh.as_ref(), self.zenoh_peer.as_ref()])
-            .flatten()
+    /// The two back-to-back floors, in table order.
+    pub fn back_to_back(&self) -> [&FloorRow; 2] {
+        [&self.iceoryx2, &self.udp]
+    }
+
+    /// The run-path floors measured, in table order.
+    pub fn paths(&self) -> impl Iterator<Item = &RepeatedFloor> {
+        [
+            Some(&self.paced),
+            self.zenoh.as_ref(),
+            self.zenoh_peer.as_ref(),
+        ]
+        .into_iter()
+        .flatten()
     }
 }
 
-/// How long the paced floor runs at most, s.
-pub const PACED_FLOOR_MAX_S: f64 = 5.0;
-
-/// The paced floor's setup: one round trip per period of `rate_hz` for
-/// `paced_s` (at most [`PACED_FLOOR_MAX_S`]) between `cores`.
+/// One repeat's setup: one round trip per period of `rate_hz` for
+/// `paced_s` (at most [`FLOOR_REPEAT_S`]) between `cores`.
 fn paced_config(cores: (usize, usize), rate_hz: f64, paced_s: f64) -> FloorConfig {
     FloorConfig {
         payload_bytes: state_payload_bytes(),
-        iterations: ((rate_hz * paced_s.min(PACED_FLOOR_MAX_S)) as usize).max(100),
+        iterations: ((rate_hz * paced_s.min(FLOOR_REPEAT_S)) as usize).max(100),
         warmup: 100,
         core_a: cores.0,
         core_b: cores.1,
@@ -102,13 +112,19 @@ fn paced_config(cores: (usize, usize), rate_hz: f64, paced_s: f64) -> FloorConfi
     }
 }
 
-fn floor_row(transport: &str, cfg: &FloorConfig, h: &hdrhistogram::Histogram<u64>) -> FloorRow {
+fn floor_row(
+    transport: &str,
+    cfg: &FloorConfig,
+    h: &hdrhistogram::Histogram<u64>,
+    late: u64,
+) -> FloorRow {
     FloorRow {
         transport: transport.into(),
         payload_bytes: cfg.payload_bytes,
         period_ns: cfg.period_ns,
         iterations: cfg.iterations,
         round_trip: LatencySummary::of(h),
+        late,
     }
 }
 
@@ -124,22 +140,33 @@ pub fn path_of(config: &ScenarioConfig, peer: Option<&str>) -> FloorTransport {
     }
 }
 
-/// The paced floor of one `path` alone (the one right after a run).
+/// The paced floor of one `path` alone (the one right after a run), in
+/// [`FLOOR_REPEATS`] repeats of at most [`FLOOR_REPEAT_S`] each.
 pub fn measure_path_floor(
     cores: (usize, usize),
     (rate_hz, spin_ns): (f64, u64),
     paced_s: f64,
     path: &FloorTransport,
-) -> Result<FloorRow, FloorError> {
+) -> Result<RepeatedFloor, FloorError> {
     let paced = paced_config(cores, rate_hz, paced_s);
-    let h = run_path_ping_pong(&paced, spin_ns, path)?;
-    Ok(floor_row(path.row_name(), &paced, &h))
+    let repeats = (0..FLOOR_REPEATS)
+        .map(|_| {
+            let floor = run_path_ping_pong(&paced, spin_ns, path)?;
+            Ok(floor_row(
+                path.row_name(),
+                &paced,
+                &floor.on_time,
+                floor.late,
+            ))
+        })
+        .collect::<Result<_, FloorError>>()?;
+    Ok(RepeatedFloor { repeats })
 }
 
 /// Measures the floors between `cores`: iceoryx2 and UDP with `iterations`
 /// round trips back to back, and the runs' path paced at `rate_hz`, spinning
-/// `spin_ns` before each tick, for `paced_s` seconds (at most
-/// [`PACED_FLOOR_MAX_S`]); with `zenoh`, that path over Zenoh too; with
+/// `spin_ns` before each tick, in repeats of `paced_s` seconds (at most
+/// [`FLOOR_REPEAT_S`]); with `zenoh`, that path over Zenoh too; with
 /// `peer`, over Zenoh to the `mannhil floor-echo` there.
 pub fn measure_floor(
     iterations: usize,
@@ -164,8 +191,8 @@ pub fn measure_floor(
         |path: FloorTransport| measure_path_floor(cores, (rate_hz, spin_ns), paced_s, &path);
     Ok(FloorPair {
         measured_at_s,
-        iceoryx2: floor_row("iceoryx2", &back_to_back, &iox),
-        udp: floor_row("udp", &back_to_back, &udp),
+        iceoryx2: floor_row("iceoryx2", &back_to_back, &iox, 0),
+        udp: floor_row("udp", &back_to_back, &udp, 0),
         paced: paced(FloorTransport::Iceoryx2)?,
         zenoh: zenoh
             .then(|| paced(FloorTransport::ZenohLoopback))

@@ -6,14 +6,16 @@
 //! a bare iceoryx2 ping-pong of one state message between the same cores, and
 //! UDP loopback for contrast, and the runs' own path paced at their rate)
 //! right before each run, and the run's own path again right after it, so
-//! every row's overhead ratio divides by floors of the same moment (the
-//! lower of the two). The scaling
+//! every row's overhead ratio divides by floors of the same moment: the
+//! quietest of their short repeats ([`FLOOR_REPEATS`]). The scaling
 //! bench ([`run_scaling`]) times the controller step in process over `N` and
 //! `n_s` and fits its growth ([`fit_scaling`]). Either can be saved as a
 //! [`Baseline`] and compared with one later ([`compare`]).
 
 mod baseline;
+mod csv_out;
 mod fit;
+mod floor_choice;
 mod floor_rows;
 mod hlog;
 mod matrix;
@@ -21,9 +23,12 @@ mod plant_peer;
 mod plot;
 mod scaling;
 mod sweep;
+mod sweep_row;
 mod table;
 
 pub use baseline::{Baseline, compare, format_comparison};
+pub use csv_out::write_csv;
+pub use floor_choice::{FLOOR_REPEAT_S, FLOOR_REPEATS, FLOOR_STALL_FACTOR, RATIO_HIGH, RATIO_LOW};
 pub use floor_rows::state_payload_bytes;
 pub use hlog::read_tagged;
 pub use matrix::{Size, matrix, parse_kind, parse_rate, parse_size, parse_wait};
@@ -32,4 +37,4 @@ pub use scaling::{ScalingGrid, fit_scaling, run_scaling};
 pub use sweep::{
     BenchPlant, FLOOR_MAX_AGE_S, FloorGroup, SweepError, SweepPlan, plan_runs, run_sweep,
 };
-pub use table::{format_table, write_csv};
+pub use table::format_table;

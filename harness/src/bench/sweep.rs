@@ -2,11 +2,10 @@
 //! the floor re-measured right before each run (whenever it is older than
 //! [`FLOOR_MAX_AGE_S`]) and the run's own path floored again right after
 //! it, so every row's ratio divides by floors of the same moment: on a
-//! shared VM the floor's own p50 moves 2–3× within minutes. The ratio takes
-//! the lower of the two floors, percentile by percentile: a floor bounds
-//! the path from below, and the faster measurement is the tighter bound.
+//! shared VM the floor's own p50 moves 2–3× within minutes. Both run-path
+//! floors come in short repeats, and the ratio divides by the quietest
+//! repeat of them all (`floor_choice`).
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -14,13 +13,14 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::floor_rows::{FloorPair, FloorRow, measure_floor, measure_path_floor, path_of};
+use super::floor_rows::{FloorPair, measure_floor, measure_path_floor, path_of};
 use super::matrix::BenchScenario;
 use super::plant_peer::ask_remote_plant;
+use super::sweep_row::SweepRow;
 use crate::config::{ConfigError, ScenarioConfig};
 use crate::floor::FloorError;
-use crate::run::{LatencySummary, PerCause, Row, RunReport, RunTiming};
 use crate::run::{PlantChoice, RunRequest, run_in_dir};
+use crate::run::{Row, RunReport, RunTiming};
 
 /// A floor older than this is measured again before the next run, s: none
 /// is reused, since a floor from a minute before was measured in another
@@ -139,125 +139,6 @@ pub fn plan_runs(
         }
     }
     Ok(runs)
-}
-
-/// One harness row of the table.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SweepRow {
-    /// The label, e.g. `mann N=4 n_s=1 @1k poll` (after the plant's name
-    /// when it is not the built-in plant).
-    pub scenario: String,
-    /// The plant: `builtin`, or the external plant's config name.
-    #[serde(default = "builtin_plant")]
-    pub plant: String,
-    /// `mann` or `nn`.
-    pub controller: String,
-    /// Loop rate, Hz.
-    pub rate_hz: f64,
-    /// Hidden neurons.
-    #[serde(rename = "N")]
-    pub n_hidden: usize,
-    /// Memory locations.
-    pub n_s: usize,
-    /// `poll` or `event`.
-    pub wait: String,
-    /// The run directory.
-    pub dir: PathBuf,
-    /// Whether the run completed.
-    pub complete: bool,
-    /// Steps computed.
-    pub steps: u64,
-    /// Steps per second of loop time.
-    pub steps_per_s: f64,
-    /// Round trip, ns.
-    pub round_trip: LatencySummary,
-    /// Compute, ns.
-    pub compute: LatencySummary,
-    /// The plant's own step, ns (the built-in RK4, an FMU's, or what an
-    /// external plant reports).
-    #[serde(default = "no_plant_step")]
-    pub plant_step: LatencySummary,
-    /// Median of each MANN part, ns.
-    pub parts_p50: BTreeMap<String, u64>,
-    /// Deadline misses in all.
-    pub misses: u64,
-    /// Misses by cause.
-    pub by_cause: PerCause<u64>,
-    /// Misses a host stall explains.
-    pub host_stall: u64,
-    /// Misses nothing explains.
-    pub unexplained: u64,
-    /// Seconds between this run's start and its floor's measurement.
-    pub floor_age_s: f64,
-    /// The run's path floored again right after the run.
-    #[serde(default)]
-    pub floor_after: Option<FloorRow>,
-    /// `transport_legs.p50 / floor p50`: the run's two one-way legs (its
-    /// round trip less its turnaround, tick by tick) over the same legs of
-    /// its path with nothing computed, the lower of the floors before and
-    /// after the run.
-    pub overhead_p50: f64,
-    /// `transport_legs.p99 / floor p99`, the same way.
-    pub overhead_p99: f64,
-}
-
-fn no_plant_step() -> LatencySummary {
-    LatencySummary::EMPTY
-}
-
-fn builtin_plant() -> String {
-    "builtin".into()
-}
-
-impl SweepRow {
-    /// The row of `report`, with ratios over the lower of its path's floor
-    /// `before` the run and `after` it.
-    pub fn new(
-        planned: &PlannedRun,
-        dir: PathBuf,
-        report: &RunReport,
-        (before, after): (&FloorRow, FloorRow),
-        floor_age_s: f64,
-    ) -> SweepRow {
-        let s = planned.scenario;
-        // A run that left no controller result has no rows: it shows as empty.
-        let row = |r: Row| report.latency_ns.map_or(LatencySummary::EMPTY, |l| l[r]);
-        let (round_trip, compute) = (row(Row::RoundTrip), row(Row::Compute));
-        let legs = row(Row::TransportLegs);
-        let lower = |q: fn(&LatencySummary) -> u64| q(&before.round_trip).min(q(&after.round_trip));
-        // Tick by tick, not percentiles added: the p50 of a sum is not the
-        // sum of the p50s.
-        let ratio = |legs: u64, fl: u64| legs as f64 / fl.max(1) as f64;
-        let d = report.deadline.as_ref();
-        SweepRow {
-            scenario: planned.label(),
-            plant: planned.plant.clone(),
-            plant_step: row(Row::PlantStep),
-            controller: s.kind.to_string(),
-            rate_hz: s.rate_hz,
-            n_hidden: s.size.n_hidden,
-            n_s: s.size.n_s,
-            wait: s.wait.to_string(),
-            dir,
-            complete: report.complete,
-            steps: report.steps,
-            steps_per_s: report.steps_per_s,
-            parts_p50: PARTS
-                .iter()
-                .map(|&p| (p.name().to_string(), row(p).p50))
-                .collect(),
-            misses: d.map_or(0, |d| d.misses),
-            by_cause: d.map(|d| d.by_cause).unwrap_or_default(),
-            host_stall: d.map_or(0, |d| d.explained_by_host_stall),
-            unexplained: d.map_or(0, |d| d.unexplained),
-            floor_age_s,
-            overhead_p50: ratio(legs.p50, lower(|q| q.p50)),
-            overhead_p99: ratio(legs.p99, lower(|q| q.p99)),
-            floor_after: Some(after),
-            round_trip,
-            compute,
-        }
-    }
 }
 
 /// The floor and the rows measured right after it.

@@ -1,52 +1,19 @@
-//! The sweep as one table: floor rows before each group of runs, then a row
-//! per run with its ratios over that floor; as text and as CSV.
+//! The sweep as one text table: floor rows before each group of runs, then
+//! a row per run with its ratios over its chosen floor, its run-path floor
+//! after it, and a footnote under the table for every flag shown.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
+use strum::VariantArray;
+
+use super::floor_choice::{FloorWhen, RepeatedFloor, RowFlag};
 use super::floor_rows::FloorRow;
-use super::sweep::{FloorGroup, PARTS, SweepRow};
+use super::sweep::{FloorGroup, PARTS};
+use super::sweep_row::SweepRow;
 use crate::run::{MissCause, Row};
 
-/// The CSV header: one line per table row, floors included (`kind` tells them apart).
-const CSV_HEADER: [&str; 27] = [
-    "kind",
-    "scenario",
-    "plant",
-    "rate_hz",
-    "N",
-    "n_s",
-    "wait",
-    "rt_p50",
-    "rt_p99",
-    "rt_p999",
-    "rt_max",
-    "compute_p50",
-    "compute_p99",
-    "compute_p999",
-    "compute_max",
-    "mem_read_p50",
-    "forward_p50",
-    "mem_write_p50",
-    "nn_grad_p50",
-    "plant_step_p50",
-    "plant_step_p99",
-    "misses",
-    "unexplained",
-    "host_stall",
-    "steps_per_s",
-    "overhead_p50",
-    "overhead_p99",
-];
-
-/// Where a floor row stands: before its group's runs, or right after one.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum FloorWhen {
-    Before,
-    After,
-}
-
-fn floor_label(f: &FloorRow, when: FloorWhen) -> String {
+/// A floor row's label: its path, payload or rate, and `after` for the floor after a run.
+pub(super) fn floor_label(f: &FloorRow, when: FloorWhen) -> String {
     let after = if when == FloorWhen::After {
         " after"
     } else {
@@ -63,7 +30,8 @@ fn floor_label(f: &FloorRow, when: FloorWhen) -> String {
     }
 }
 
-fn floor_line(s: &mut String, f: &FloorRow, when: FloorWhen) {
+/// A floor line: `f`'s percentiles, what it was measured over, and `note`.
+fn floor_line(s: &mut String, f: &FloorRow, when: FloorWhen, over: String, note: String) {
     let r = &f.round_trip;
     let _ = writeln!(
         s,
@@ -73,14 +41,31 @@ fn floor_line(s: &mut String, f: &FloorRow, when: FloorWhen) {
         r.p99,
         r.p999,
         r.max,
-        format!("{} round trips", f.iterations),
-        "",
+        over,
+        note,
         "",
         "",
         "",
         "",
         w = causes_width()
     );
+}
+
+/// A repeated floor's line: its quietest repeat, and the spread of all.
+fn repeated_floor_line(s: &mut String, f: &RepeatedFloor, when: FloorWhen) {
+    let (i, quietest) = f.quietest();
+    let spread = f.spread();
+    let over = format!(
+        "quietest of {}×{}: #{i}, {} late",
+        f.repeats.len(),
+        quietest.iterations,
+        quietest.late
+    );
+    let note = format!(
+        "p50 {}–{} p99 {}–{}",
+        spread.p50_min, spread.p50_max, spread.p99_min, spread.p99_max
+    );
+    floor_line(s, quietest, when, over, note);
 }
 
 /// The column label of each miss cause.
@@ -134,23 +119,41 @@ fn run_line(s: &mut String, r: &SweepRow) {
         r.steps_per_s,
         r.overhead_p50,
         r.overhead_p99,
-        match (r.complete, r.overhead_p50 < FLOOR_RATIO_FLAG) {
-            (false, _) => "  INCOMPLETE",
-            (true, true) => "  BELOW THE FLOOR",
-            (true, false) => "",
-        }
+        row_note(r)
     );
 }
 
-/// A run whose p50 transport legs are below this fraction of the floor's is
-/// flagged: the floor should bound every run from below.
-pub const FLOOR_RATIO_FLAG: f64 = 0.9;
+/// What follows a run's ratios: the floor they divide by, then its flags' markers.
+fn row_note(r: &SweepRow) -> String {
+    let mut note = format!("  ÷ {} #{}", r.floor.when, r.floor.repeat);
+    for flag in &r.flags {
+        note.push_str("  ");
+        note.push_str(flag.marker());
+    }
+    note
+}
+
+/// The footnotes of every flag the rows show, once each, in flag order.
+fn footnotes(s: &mut String, groups: &[FloorGroup]) {
+    let shown = |flag: &RowFlag| {
+        groups
+            .iter()
+            .flat_map(|g| &g.rows)
+            .any(|r| r.flags.contains(flag))
+    };
+    for flag in RowFlag::VARIANTS.iter().filter(|f| shown(f)) {
+        if let Some(note) = flag.footnote() {
+            let _ = writeln!(s, "{note}");
+        }
+    }
+}
 
 /// The table as text: values in ns, misses by cause (one column per
 /// [`MissCause`], labelled by [`short`]), and the overhead
-/// `transport_legs / paced run-path floor` at p50 and p99 (the lower of the
-/// floors before the group and right after the run, the latter on the line
-/// below the run), flagged when the p50 falls below [`FLOOR_RATIO_FLAG`].
+/// `transport_legs / paced run-path floor` at p50 and p99 over the row's
+/// chosen floor (`÷ before #1`: the quietest repeat, of those before the
+/// group and right after the run, the latter on the line below the run),
+/// then a footnote for every flag shown.
 pub fn format_table(groups: &[FloorGroup]) -> String {
     let mut s = String::new();
     let _ = writeln!(
@@ -190,82 +193,119 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
         "p99"
     );
     for g in groups {
-        for f in g.floor.rows() {
-            floor_line(&mut s, f, FloorWhen::Before);
+        for f in g.floor.back_to_back() {
+            let over = format!("{} round trips", f.iterations);
+            floor_line(&mut s, f, FloorWhen::Before, over, String::new());
+        }
+        for f in g.floor.paths() {
+            repeated_floor_line(&mut s, f, FloorWhen::Before);
         }
         for r in &g.rows {
             run_line(&mut s, r);
-            if let Some(f) = &r.floor_after {
-                floor_line(&mut s, f, FloorWhen::After);
-            }
+            repeated_floor_line(&mut s, &r.floor_after, FloorWhen::After);
         }
     }
+    footnotes(&mut s, groups);
     s
 }
 
-fn floor_record(f: &FloorRow, rate_hz: f64, when: FloorWhen) -> Vec<String> {
-    let r = &f.round_trip;
-    let after = if when == FloorWhen::After {
-        "_after"
-    } else {
-        ""
-    };
-    let mut v = vec![
-        if f.period_ns == 0 {
-            format!("floor_{}{after}", f.transport)
-        } else {
-            format!("floor_{}_paced{after}", f.transport)
-        },
-        floor_label(f, when),
-        String::new(),
-        rate_hz.to_string(),
-        String::new(),
-        String::new(),
-        String::new(),
-        r.p50.to_string(),
-        r.p99.to_string(),
-        r.p999.to_string(),
-        r.max.to_string(),
-    ];
-    v.resize(CSV_HEADER.len(), String::new());
-    v
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench::floor_choice::ChosenFloor;
+    use crate::bench::floor_rows::FloorPair;
+    use crate::run::LatencySummary;
 
-fn run_record(r: &SweepRow) -> Vec<String> {
-    let mut v = vec![
-        "harness".to_string(),
-        r.scenario.clone(),
-        r.plant.clone(),
-        r.rate_hz.to_string(),
-        r.n_hidden.to_string(),
-        r.n_s.to_string(),
-        r.wait.clone(),
-    ];
-    for q in [&r.round_trip, &r.compute] {
-        v.extend([q.p50, q.p99, q.p999, q.max].map(|x| x.to_string()));
-    }
-    v.extend(PARTS.map(|p| r.parts_p50.get(p.name()).copied().unwrap_or(0).to_string()));
-    v.extend([r.plant_step.p50, r.plant_step.p99].map(|x| x.to_string()));
-    v.extend([r.misses, r.unexplained, r.host_stall].map(|x| x.to_string()));
-    v.extend([r.steps_per_s, r.overhead_p50, r.overhead_p99].map(|x| x.to_string()));
-    v
-}
-
-/// Writes the table to `path` as CSV.
-pub fn write_csv(groups: &[FloorGroup], path: &Path) -> Result<(), csv::Error> {
-    let mut w = csv::Writer::from_path(path)?;
-    w.write_record(CSV_HEADER)?;
-    for g in groups {
-        for f in g.floor.rows() {
-            w.write_record(floor_record(f, g.rate_hz, FloorWhen::Before))?;
-        }
-        for r in &g.rows {
-            w.write_record(run_record(r))?;
-            if let Some(f) = &r.floor_after {
-                w.write_record(floor_record(f, g.rate_hz, FloorWhen::After))?;
-            }
+    fn floor(transport: &str, period_ns: u64, (p50, p99): (u64, u64)) -> FloorRow {
+        FloorRow {
+            transport: transport.into(),
+            payload_bytes: 432,
+            period_ns,
+            iterations: 1000,
+            round_trip: LatencySummary {
+                p50,
+                p99,
+                ..LatencySummary::EMPTY
+            },
+            late: 2,
         }
     }
-    w.flush()?;
-    Ok(())
+
+    fn repeated(p: &[(u64, u64)]) -> RepeatedFloor {
+        let repeats = p.iter().map(|&q| floor("run_path", 1_000_000, q)).collect();
+        RepeatedFloor { repeats }
+    }
+
+    /// A row whose legs are `legs` (p50, p99) over the floors `before` and `after`.
+    fn row(before: &RepeatedFloor, after: RepeatedFloor, legs: (u64, u64)) -> SweepRow {
+        let floor = ChosenFloor::choose(before, &after);
+        let r = &floor.measured.round_trip;
+        let ratios = [legs.0 as f64 / r.p50 as f64, legs.1 as f64 / r.p99 as f64];
+        SweepRow {
+            scenario: "mann N=4 n_s=1 @1k poll".into(),
+            plant: "builtin".into(),
+            controller: "mann".into(),
+            rate_hz: 1000.0,
+            n_hidden: 4,
+            n_s: 1,
+            wait: "poll".into(),
+            dir: "1k_mann_N4_ns1_poll".into(),
+            complete: true,
+            steps: 10_000,
+            steps_per_s: 1000.0,
+            round_trip: LatencySummary::EMPTY,
+            compute: LatencySummary::EMPTY,
+            plant_step: LatencySummary::EMPTY,
+            parts_p50: Default::default(),
+            misses: 0,
+            by_cause: Default::default(),
+            host_stall: 0,
+            unexplained: 0,
+            floor_age_s: 0.0,
+            floor_after: after,
+            flags: RowFlag::of(true, &floor, ratios),
+            floor,
+            overhead_p50: ratios[0],
+            overhead_p99: ratios[1],
+        }
+    }
+
+    #[test]
+    fn the_table_names_each_row_s_floor_marks_its_flags_and_explains_them_once() {
+        let before = repeated(&[(2500, 8_000_000), (2400, 6000)]);
+        let quiet = row(
+            &before,
+            repeated(&[(2300, 5000), (2200, 5600)]),
+            (2640, 6000),
+        );
+        let bad = row(&before, repeated(&[(2000, 9000)]), (1000, 600_000));
+        let pair = FloorPair {
+            measured_at_s: 0.0,
+            iceoryx2: floor("iceoryx2", 0, (1300, 1700)),
+            udp: floor("udp", 0, (7000, 11_000)),
+            paced: before,
+            spin_ns: 1_000_000,
+            zenoh: None,
+            zenoh_peer: None,
+        };
+        let group = FloorGroup {
+            rate_hz: 1000.0,
+            floor: pair,
+            rows: vec![quiet, bad.clone(), bad],
+        };
+        let table = format_table(&[group]);
+        let line = |label: &str| table.lines().find(|l| l.starts_with(label)).unwrap();
+        let quiet_line = table.lines().nth(5).unwrap();
+        assert!(quiet_line.contains("÷ after #0"), "{table}");
+        assert!(!quiet_line.contains('*'), "1.20 and 1.20: no flag\n{table}");
+        assert!(line("floor run_path paced 1000 Hz ").contains("p50 2400–2500 p99 6000–8000000"));
+        assert!(table.contains("quietest of 2×1000: #1, 2 late"), "{table}");
+        let bad_line = table.lines().nth(7).unwrap();
+        for marker in ["÷ before #1", "BELOW FLOOR*", "OVER 10x FLOOR*"] {
+            assert!(bad_line.contains(marker), "{marker}: {bad_line}");
+        }
+        let notes: Vec<&str> = table.lines().filter(|l| l.contains("*: a ratio")).collect();
+        assert_eq!(notes.len(), 2, "one footnote per flag shown\n{table}");
+        assert!(!table.contains("STALLED FLOOR*"), "{table}");
+    }
 }

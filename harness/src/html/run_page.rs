@@ -182,24 +182,32 @@ fn config_html(run: &RunDir) -> String {
     o + "</div>"
 }
 
-/// The paced run-path floor of the bench group this run belongs to, if any.
+/// The run-path floor a bench row's ratios divided by (its quietest repeat), if any.
 pub fn bench_floor(dir: &Path) -> Option<Value> {
     let bench = json_in(dir.parent()?, "bench.json").ok()??;
     let name = dir.file_name()?.to_string_lossy().into_owned();
-    bench.get("groups")?.as_array()?.iter().find_map(|g| {
-        let mine = g.get("rows")?.as_array()?.iter().any(|r| {
-            r.get("dir")
-                .and_then(Value::as_str)
-                .is_some_and(|d| d.ends_with(&name))
-        });
-        mine.then(|| g.pointer("/floor/paced/round_trip").cloned())?
-    })
+    let groups = bench.get("groups")?.as_array()?;
+    let mut rows = groups
+        .iter()
+        .filter_map(|g| g.get("rows")?.as_array())
+        .flatten();
+    let mine = rows.find(|r| {
+        r.get("dir")
+            .and_then(Value::as_str)
+            .is_some_and(|d| d.ends_with(&name))
+    })?;
+    mine.pointer("/floor/measured/round_trip").cloned()
 }
 
 fn latency_html(run: &RunDir) -> String {
     let mut o = String::from("<div class=\"figs\">");
     let floor = bench_floor(&run.path)
-        .map(|f| vec![("run-path floor (paced)".to_string(), summary_points(&f))])
+        .map(|f| {
+            vec![(
+                "run-path floor (the ratios' quietest repeat)".to_string(),
+                summary_points(&f),
+            )]
+        })
         .unwrap_or_default();
     let groups: [(&str, &[&str], bool); 4] = [
         ("round trip", &["round_trip"], true),
@@ -234,7 +242,7 @@ fn latency_html(run: &RunDir) -> String {
     o += "</div>";
     if floor.is_empty() {
         o += &note(
-            "No bench floor for this run (a `mannhil bench` row directory shows its group's paced run-path floor dashed).",
+            "No bench floor for this run (a `mannhil bench` row directory shows the run-path floor its ratios divide by dashed).",
         );
     }
     o

@@ -25,6 +25,17 @@ fn link(dir: &Path, base: &Path) -> String {
     )
 }
 
+/// A row's flags (`bench.json` `rows[].flags`), comma-separated.
+fn flags(r: &Value) -> String {
+    let names = r.get("flags").and_then(Value::as_array);
+    let names: Vec<&str> = names
+        .into_iter()
+        .flatten()
+        .filter_map(Value::as_str)
+        .collect();
+    names.join(", ")
+}
+
 fn row_cells(r: &Value, base: &Path) -> Vec<String> {
     let dir = r.get("dir").and_then(Value::as_str).unwrap_or("");
     let name = Path::new(dir)
@@ -43,6 +54,8 @@ fn row_cells(r: &Value, base: &Path) -> Vec<String> {
         format!("{}", f(r.get("unexplained"))),
         format!("{:.0}", f(r.get("steps_per_s"))),
         format!("{:.2}", f(r.get("overhead_p50"))),
+        format!("{:.2}", f(r.get("overhead_p99"))),
+        escape(&flags(r)),
         link(&base.join(name), base),
     ]
 }
@@ -66,11 +79,13 @@ fn group_html(g: &Value, base: &Path) -> String {
         .filter_map(|r| Some((r.name(), r.hist("round_trip")?)))
         .collect();
     let mut refs = Vec::new();
-    for (key, name) in [
-        ("paced", "floor run path paced"),
-        ("iceoryx2", "floor iceoryx2"),
-        ("udp", "floor udp"),
-    ] {
+    for r in &rows {
+        if let Some(s) = r.pointer("/floor/measured/round_trip") {
+            let scenario = r.get("scenario").and_then(Value::as_str).unwrap_or("?");
+            refs.push((format!("floor of {scenario}"), summary_points(s)));
+        }
+    }
+    for (key, name) in [("iceoryx2", "floor iceoryx2"), ("udp", "floor udp")] {
         if let Some(s) = g.pointer(&format!("/floor/{key}/round_trip")) {
             refs.push((name.to_string(), summary_points(s)));
         }
@@ -95,6 +110,8 @@ fn group_html(g: &Value, base: &Path) -> String {
             "unexplained",
             "steps/s",
             "legs/floor p50",
+            "legs/floor p99",
+            "flags",
             "page",
         ],
         &body,

@@ -2,17 +2,19 @@
 //! transport's floor, with its table, `bench.json`, `bench.csv` and plots.
 
 use std::collections::BTreeMap;
+use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use anyhow::Context;
 use controller::ControllerKind;
-use serde_json::json;
+use serde::Serialize;
 
 use super::{BenchArgs, Measured, create_out, harness, probe_plant_peer};
 use crate::bench::{
-    Baseline, BenchPlant, FLOOR_MAX_AGE_S, FloorGroup, Size, SweepError, SweepPlan, format_table,
-    matrix, plan_runs, plot_percentiles, read_tagged, run_sweep, state_payload_bytes, write_csv,
+    Baseline, BenchPlant, FLOOR_MAX_AGE_S, FLOOR_REPEAT_S, FLOOR_REPEATS, FLOOR_STALL_FACTOR,
+    FloorGroup, RATIO_HIGH, RATIO_LOW, Size, SweepError, SweepPlan, format_table, matrix,
+    plan_runs, plot_percentiles, read_tagged, run_sweep, state_payload_bytes, write_csv,
 };
 use crate::cli::CliError;
 use crate::cli::input::{Use, check_scenario};
@@ -129,7 +131,7 @@ pub(super) fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured,
     check_peers(args)?;
     let _claimed = create_out(&args.out)?;
     println!(
-        "mannhil bench  {} points × {duration_s} s from {}; floor: {} B iceoryx2 and UDP ping-pong, {floor_iterations} round trips back to back, and the runs' own path (their services, messages, pacing and waits, nothing computed) paced at the rate for up to 5 s (over Zenoh too with --zenoh), right before each run, and the run's own path again right after it",
+        "mannhil bench  {} points × {duration_s} s from {}; floor: {} B iceoryx2 and UDP ping-pong, {floor_iterations} round trips back to back, and the runs' own path (their services, messages, pacing and waits, nothing computed) paced at the rate in {FLOOR_REPEATS} repeats of up to {FLOOR_REPEAT_S} s (over Zenoh too with --zenoh), right before each run, and the run's own path again right after it",
         plan.runs.len(),
         args.config.display(),
         state_payload_bytes()
@@ -138,7 +140,7 @@ pub(super) fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured,
     let host = HostFingerprint::read();
     let groups = sweep_with_progress(&plan, stop)?;
     println!(
-        "(ns; misses by cause as the columns say, docs/timing.md; the ratio is the runs' transport legs (round trip less turnaround, tick by tick) over the lower of their path's paced floors right before and right after the run, flagged BELOW THE FLOOR under 0.9 at p50)"
+        "(ns; misses by cause as the columns say, docs/timing.md; the ratio is the run's transport legs (round trip less turnaround, tick by tick) over the quietest repeat, lowest p99, of its path's paced floors right before and right after the run ('÷ after #1': the second repeat after it); flagged: that floor's p99 above {FLOOR_STALL_FACTOR}x its p50, a ratio below {RATIO_LOW} or above {RATIO_HIGH}; * footnotes below)"
     );
     print!("{}", format_table(&groups));
     write_sweep(args, &groups, duration_s, &host)?;
@@ -211,6 +213,50 @@ fn incomplete_rows(groups: &[FloorGroup]) -> Vec<String> {
         .collect()
 }
 
+/// What the ratios are, in `bench.json`.
+const OVERHEAD: &str = "transport_legs (each tick's round trip less the controller's turnaround) / the same legs of the runs' path paced at the same rate and waiting as they wait, with nothing computed, at p50 and p99; the floor is the repeat with the lowest p99 of the repeated floors right before and right after the run (rows[].floor)";
+
+/// `bench.json` of a sweep.
+#[derive(Serialize)]
+struct SweepFile<'a> {
+    /// `sweep`.
+    kind: &'static str,
+    /// `--config`.
+    base_config: &'a Path,
+    /// `--plant-config`.
+    plant_config: Option<&'a Path>,
+    /// `--plant-cmd`.
+    plant_cmd: Option<&'a str>,
+    /// `--zenoh`.
+    zenoh: bool,
+    /// `--floor-peer`.
+    floor_peer: Option<&'a str>,
+    /// `--plant-peer`.
+    plant_peer: Option<&'a str>,
+    /// `--without-recording`.
+    without_recording: bool,
+    /// Each run's length, s.
+    duration_s: f64,
+    /// Bytes of each floor ping.
+    floor_payload_bytes: usize,
+    /// A floor older than this is measured again, s.
+    floor_max_age_s: f64,
+    /// Repeats of each run-path floor, before and after each run.
+    floor_repeats: usize,
+    /// Each repeat's length at most, s.
+    floor_repeat_s: f64,
+    /// A row is flagged when its floor's p99 exceeds this × its p50.
+    floor_stall_factor: f64,
+    /// A row is flagged when a ratio falls outside this range.
+    ratio_flagged_outside: [f64; 2],
+    /// What the ratios are.
+    overhead: &'static str,
+    /// The machine.
+    host: &'a HostFingerprint,
+    /// The floors and the rows.
+    groups: &'a [FloorGroup],
+}
+
 /// Writes `bench.json`, `bench.csv`, the round-trip plots and the HTML report.
 fn write_sweep(
     args: &BenchArgs,
@@ -221,22 +267,26 @@ fn write_sweep(
     let out = &args.out;
     write_json(
         &out.join("bench.json"),
-        &json!({
-            "kind": "sweep",
-            "base_config": args.config,
-            "plant_config": args.plant_config,
-            "plant_cmd": args.plant_cmd,
-            "zenoh": args.zenoh,
-            "floor_peer": args.floor_peer,
-            "plant_peer": args.plant_peer,
-            "without_recording": args.without_recording,
-            "duration_s": duration_s,
-            "floor_payload_bytes": state_payload_bytes(),
-            "floor_max_age_s": FLOOR_MAX_AGE_S,
-            "overhead": "transport_legs (each tick's round trip less the controller's turnaround) / the same legs of the runs' path paced at the same rate and waiting as they wait, with nothing computed, at p50 and p99",
-            "host": host,
-            "groups": groups,
-        }),
+        &SweepFile {
+            kind: "sweep",
+            base_config: &args.config,
+            plant_config: args.plant_config.as_deref(),
+            plant_cmd: args.plant_cmd.as_deref(),
+            zenoh: args.zenoh,
+            floor_peer: args.floor_peer.as_deref(),
+            plant_peer: args.plant_peer.as_deref(),
+            without_recording: args.without_recording,
+            duration_s,
+            floor_payload_bytes: state_payload_bytes(),
+            floor_max_age_s: FLOOR_MAX_AGE_S,
+            floor_repeats: FLOOR_REPEATS,
+            floor_repeat_s: FLOOR_REPEAT_S,
+            floor_stall_factor: FLOOR_STALL_FACTOR,
+            ratio_flagged_outside: [RATIO_LOW, RATIO_HIGH],
+            overhead: OVERHEAD,
+            host,
+            groups,
+        },
     )
     .map_err(harness("writing bench.json"))?;
     write_csv(groups, &out.join("bench.csv"))
