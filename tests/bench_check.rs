@@ -207,6 +207,14 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
     for row in group["rows"].as_array().unwrap() {
         assert!(row["overhead_p50"].as_f64().unwrap() > 0.0, "{row}");
         assert!(row["overhead_p99"].as_f64().unwrap() > 0.0, "{row}");
+        // The same step timed in process in this invocation, and compute's
+        // parts beside it.
+        assert!(row["isolated_step_ns"].as_f64().unwrap() > 0.0, "{row}");
+        assert!(
+            row["compute_over_isolated"].as_f64().unwrap() > 0.0,
+            "{row}"
+        );
+        assert!(row["parts_p50"]["publish"].as_u64().is_some(), "{row}");
     }
     // Each run's path floored in repeats before and right after it; the
     // ratio divides by the quietest repeat of both.
@@ -259,6 +267,9 @@ fn a_tiny_sweep_prints_floor_rows_and_ratios_and_compares_with_its_baseline() {
         "floor_p99_max",
         "floor_late",
         "flags",
+        "compute_over_isolated",
+        "receipt_checks_p50",
+        "publish_p50",
     ] {
         assert!(header.contains(&column), "{column} missing: {header:?}");
     }

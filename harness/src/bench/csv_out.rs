@@ -10,7 +10,7 @@ use super::floor_rows::FloorRow;
 use super::sweep::{FloorGroup, PARTS};
 use super::sweep_row::SweepRow;
 use super::table::floor_label;
-use crate::run::LatencySummary;
+use crate::run::{LatencySummary, Row};
 
 /// One line of `bench.csv`.
 #[derive(Debug, Default, Serialize)]
@@ -45,6 +45,14 @@ struct Record {
     forward_p50: Option<u64>,
     mem_write_p50: Option<u64>,
     nn_grad_p50: Option<u64>,
+    /// Medians of `compute`'s other parts, ns.
+    receipt_checks_p50: Option<u64>,
+    hedge_observe_p50: Option<u64>,
+    publish_p50: Option<u64>,
+    /// The same controller's step timed in process, median ns, and
+    /// `compute_p50` over it.
+    isolated_step_ns: Option<f64>,
+    compute_over_isolated: Option<f64>,
     /// The plant's step, ns.
     plant_step_p50: Option<u64>,
     plant_step_p99: Option<u64>,
@@ -125,6 +133,8 @@ fn repeated_floor(f: &RepeatedFloor, rate_hz: f64, when: FloorWhen) -> Record {
 
 fn run_record(r: &SweepRow) -> Record {
     let part = |i: usize| r.parts_p50.get(PARTS[i].name()).copied();
+    let named = |row: Row| r.parts_p50.get(row.name()).copied();
+    let measured = r.isolated_step_ns > 0.0;
     let flags: Vec<String> = r.flags.iter().map(ToString::to_string).collect();
     Record {
         kind: "harness".into(),
@@ -142,6 +152,11 @@ fn run_record(r: &SweepRow) -> Record {
         forward_p50: part(1),
         mem_write_p50: part(2),
         nn_grad_p50: part(3),
+        receipt_checks_p50: named(Row::ReceiptChecks),
+        hedge_observe_p50: named(Row::HedgeObserve),
+        publish_p50: named(Row::Publish),
+        isolated_step_ns: measured.then_some(r.isolated_step_ns),
+        compute_over_isolated: measured.then_some(r.compute_over_isolated),
         plant_step_p50: Some(r.plant_step.p50),
         plant_step_p99: Some(r.plant_step.p99),
         misses: Some(r.misses),

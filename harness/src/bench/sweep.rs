@@ -202,7 +202,16 @@ pub fn run_sweep(
             &path,
         )?;
         let before = group.floor.of_path(&path);
-        let row = SweepRow::new(planned, dir, &report, (before, after), floor_age_s);
+        let size = planned.scenario.size;
+        let isolated = super::isolated_step(planned.scenario.kind, size.n_hidden, size.n_s);
+        let row = SweepRow::new(
+            planned,
+            dir,
+            &report,
+            (before, after),
+            floor_age_s,
+            isolated,
+        );
         group.rows.push(row);
     }
     Ok(groups)

@@ -8,8 +8,9 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use super::floor_choice::{ChosenFloor, RepeatedFloor, RowFlag};
+use super::isolated::IsolatedStep;
 use super::sweep::{PARTS, PlannedRun};
-use crate::run::{LatencySummary, PerCause, Row, RunReport};
+use crate::run::{LatencySummary, PerCause, Row, RunReport, SPAN_PARTS};
 
 /// One harness row of the table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -47,8 +48,16 @@ pub struct SweepRow {
     /// external plant reports).
     #[serde(default = "no_plant_step")]
     pub plant_step: LatencySummary,
-    /// Median of each MANN part, ns.
+    /// Median of each MANN part and each part of `compute`, ns.
     pub parts_p50: BTreeMap<String, u64>,
+    /// The same controller's whole step timed in process right after the
+    /// run, median ns (0: not measured).
+    #[serde(default)]
+    pub isolated_step_ns: f64,
+    /// `compute.p50 / isolated_step_ns`: the loop's receipt → publish span
+    /// against the bare step it holds half of (0: not measured).
+    #[serde(default)]
+    pub compute_over_isolated: f64,
     /// Deadline misses in all.
     pub misses: u64,
     /// Misses by cause.
@@ -90,6 +99,7 @@ impl SweepRow {
         report: &RunReport,
         (before, after): (&RepeatedFloor, RepeatedFloor),
         floor_age_s: f64,
+        isolated: Option<IsolatedStep>,
     ) -> SweepRow {
         let s = planned.scenario;
         // A run that left no controller result has no rows: it shows as empty.
@@ -118,8 +128,12 @@ impl SweepRow {
             steps_per_s: report.steps_per_s,
             parts_p50: PARTS
                 .iter()
+                .chain(SPAN_PARTS.iter())
                 .map(|&p| (p.name().to_string(), row(p).p50))
                 .collect(),
+            isolated_step_ns: isolated.map_or(0.0, |i| i.median_ns),
+            compute_over_isolated: isolated
+                .map_or(0.0, |i| compute.p50 as f64 / i.median_ns.max(1.0)),
             misses: d.map_or(0, |d| d.misses),
             by_cause: d.map(|d| d.by_cause).unwrap_or_default(),
             host_stall: d.map_or(0, |d| d.explained_by_host_stall),

@@ -35,7 +35,7 @@ fn floor_line(s: &mut String, f: &FloorRow, when: FloorWhen, over: String, note:
     let r = &f.round_trip;
     let _ = writeln!(
         s,
-        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:^35} | {:^35} | {:^17} | {:^w$} | {:>8} | {:^13}",
+        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:^42} | {:^35} | {:^17} | {:^w$} | {:>8} | {:^13}",
         floor_label(f, when),
         r.p50,
         r.p99,
@@ -99,7 +99,7 @@ fn run_line(s: &mut String, r: &SweepRow) {
     let part = |p: Row| r.parts_p50.get(p.name()).copied().unwrap_or(0);
     let _ = writeln!(
         s,
-        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {} | {:>8.0} | {:>6.2} {:>6.2}{}",
+        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} {:>6.2} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {} | {:>8.0} | {:>6.2} {:>6.2}{}",
         r.scenario,
         r.round_trip.p50,
         r.round_trip.p99,
@@ -109,6 +109,7 @@ fn run_line(s: &mut String, r: &SweepRow) {
         r.compute.p99,
         r.compute.p999,
         r.compute.max,
+        r.compute_over_isolated,
         part(PARTS[0]),
         part(PARTS[1]),
         part(PARTS[2]),
@@ -158,10 +159,10 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<44} {:^35} | {:^35} | {:^35} | {:^17} | {:^w$} | {:>8} | {:^13}",
+        "{:<44} {:^35} | {:^42} | {:^35} | {:^17} | {:^w$} | {:>8} | {:^13}",
         "",
         "round trip (ns)",
-        "compute (ns)",
+        "compute (ns; ÷ isolated step)",
         "MANN parts p50 (ns)",
         "plant step (ns)",
         "misses by cause",
@@ -171,7 +172,7 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
     );
     let _ = writeln!(
         s,
-        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {} | {:>8} | {:>6} {:>6}",
+        "{:<44} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} {:>6} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {} | {:>8} | {:>6} {:>6}",
         "scenario",
         "p50",
         "p99",
@@ -181,6 +182,7 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
         "p99",
         "p99.9",
         "max",
+        "÷iso",
         "read",
         "forward",
         "write",
@@ -257,6 +259,8 @@ mod tests {
             compute: LatencySummary::EMPTY,
             plant_step: LatencySummary::EMPTY,
             parts_p50: Default::default(),
+            isolated_step_ns: 0.0,
+            compute_over_isolated: 0.0,
             misses: 0,
             by_cause: Default::default(),
             host_stall: 0,
