@@ -76,10 +76,10 @@ fn the_bench_runs_and_floors_the_network_beside_loopback_against_a_node_on_the_o
         out.to_str().unwrap(),
     ];
     let bench = wait_bounded(hosts.mannhil(&hosts.b, &args).spawn().unwrap(), LIMIT);
+    let (stdout, stderr) = text(&bench);
+    eprintln!("bench:\n{stdout}\n{stderr}");
     let echo = wait_bounded(echo, LIMIT);
     let node = wait_bounded(node, LIMIT);
-    let (stdout, stderr) = text(&bench);
-    eprintln!("{stdout}");
     assert!(bench.status.success(), "bench: {stdout}\n{stderr}");
     assert!(echo.status.success(), "floor-echo: {:?}", text(&echo));
     assert!(node.status.success(), "plant-node: {:?}", text(&node));

@@ -141,7 +141,8 @@ pub fn path_of(config: &ScenarioConfig, peer: Option<&str>) -> FloorTransport {
 }
 
 /// The paced floor of one `path` alone (the one right after a run), in
-/// [`FLOOR_REPEATS`] repeats of at most [`FLOOR_REPEAT_S`] each.
+/// [`FLOOR_REPEATS`] repeats of at most [`FLOOR_REPEAT_S`] each (one over
+/// Zenoh to another host).
 pub fn measure_path_floor(
     cores: (usize, usize),
     (rate_hz, spin_ns): (f64, u64),
@@ -149,7 +150,14 @@ pub fn measure_path_floor(
     path: &FloorTransport,
 ) -> Result<RepeatedFloor, FloorError> {
     let paced = paced_config(cores, rate_hz, paced_s);
-    let repeats = (0..FLOOR_REPEATS)
+    // A `mannhil floor-echo` on another host takes each repeat as a session
+    // of its own and misses the first ping of one that follows at once, so
+    // the network's floor is measured once.
+    let count = match path {
+        FloorTransport::ZenohPeer(_) => 1,
+        _ => FLOOR_REPEATS,
+    };
+    let repeats = (0..count)
         .map(|_| {
             let floor = run_path_ping_pong(&paced, spin_ns, path)?;
             Ok(floor_row(
