@@ -27,18 +27,24 @@ pub struct ClockCost {
 /// Each sample is the difference of two consecutive reads, so it includes one
 /// full read; preemptions show up only in the tail.
 pub fn calibrate_clock_cost() -> ClockCost {
-    const SAMPLES: usize = 100_000;
-    let mut deltas = Vec::with_capacity(SAMPLES);
-    let mut prev = now_ns();
-    for _ in 0..SAMPLES {
-        let t = now_ns();
+    cost_of_reads(100_000, now_ns)
+}
+
+/// The cost of `read` (which returns `CLOCK_MONOTONIC` ns as it ends) from
+/// `samples` back-to-back calls: each the difference of two consecutive ones.
+pub fn cost_of_reads(samples: usize, mut read: impl FnMut() -> u64) -> ClockCost {
+    let samples = samples.max(1);
+    let mut deltas = Vec::with_capacity(samples);
+    let mut prev = read();
+    for _ in 0..samples {
+        let t = read();
         deltas.push(t - prev);
         prev = t;
     }
     deltas.sort_unstable();
     ClockCost {
-        p50_ns: deltas[SAMPLES / 2],
-        p99_ns: deltas[SAMPLES * 99 / 100],
+        p50_ns: deltas[samples / 2],
+        p99_ns: deltas[samples * 99 / 100],
     }
 }
 

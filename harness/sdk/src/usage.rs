@@ -159,19 +159,7 @@ impl UsageProbe {
 /// Measures the cost of one [`ThreadUsage::now`] (p50, p99, ns) from many
 /// back-to-back readings, as [`crate::clock::calibrate_clock_cost`] does.
 pub fn calibrate_usage_cost() -> crate::clock::ClockCost {
-    const SAMPLES: usize = 2_000;
-    let mut deltas = Vec::with_capacity(SAMPLES);
-    let mut prev = ThreadUsage::now().wall_ns;
-    for _ in 0..SAMPLES {
-        let t = ThreadUsage::now().wall_ns;
-        deltas.push(t - prev);
-        prev = t;
-    }
-    deltas.sort_unstable();
-    crate::clock::ClockCost {
-        p50_ns: deltas[SAMPLES / 2],
-        p99_ns: deltas[SAMPLES * 99 / 100],
-    }
+    crate::clock::cost_of_reads(2_000, || ThreadUsage::now().wall_ns)
 }
 
 #[cfg(test)]
