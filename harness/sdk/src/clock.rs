@@ -171,13 +171,23 @@ mod tests {
 
     #[test]
     fn a_wait_with_slack_marks_the_probe_and_one_without_drops_the_mark() {
-        let mut probe = crate::usage::UsageProbe::new();
-        let deadline = now_ns() + 5_000_000;
-        sleep_until_then_spin_marking(deadline, 1_000_000, &mut probe);
-        assert!(probe.marked(), "1 ms of spin left is slack enough");
-        let off = probe.read().expect("marked");
-        assert_eq!(off.voluntary, 0, "the spin after the mark never blocks");
-        sleep_until_then_spin_marking(now_ns(), 0, &mut probe);
-        assert!(!probe.marked(), "no slack: the mark is dropped");
+        // The host may oversleep us past the margin; only a wait whose
+        // longest gap left the mark its slack must have marked.
+        let margin = 10_000_000;
+        let mut judged = 0;
+        for _ in 0..10 {
+            let mut probe = crate::usage::UsageProbe::new();
+            let woke = sleep_until_then_spin_marking(now_ns() + 20_000_000, margin, &mut probe);
+            if woke.max_gap_ns + MARK_SLACK_NS >= margin {
+                continue;
+            }
+            judged += 1;
+            assert!(probe.marked(), "slack was left: {woke:?}");
+            let off = probe.read().expect("marked");
+            assert_eq!(off.voluntary, 0, "the spin after the mark never blocks");
+            sleep_until_then_spin_marking(now_ns(), 0, &mut probe);
+            assert!(!probe.marked(), "no slack: the mark is dropped");
+        }
+        assert!(judged > 0, "ten waits all overslept by more than 10 ms");
     }
 }
