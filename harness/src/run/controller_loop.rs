@@ -24,6 +24,7 @@ use super::stepper::{StepTimes, timed_step};
 use super::tick_log::{TickTiming, sat32};
 use super::tick_stream::{MISS_BATCH, MISSES_PER_STEP, StepValues, TickStream};
 use super::timing::RunTiming;
+use super::warm_up::WarmUp;
 use crate::config::ScenarioConfig;
 use crate::record::MetricsAccumulator;
 use crate::scenario::Scenario;
@@ -70,6 +71,8 @@ pub fn run_controller(
 struct ControllerLoop {
     timing: RunTiming,
     controller: Controller,
+    /// The shadow stepped in each wait's slack (realtime poll, `run.warm_up`).
+    warm: Option<WarmUp>,
     receiver: StateReceiver,
     view: PlantView,
     offer: PlantOffer,
@@ -105,8 +108,11 @@ impl ControllerLoop {
         let (n, m) = (scenario.plant.model().n(), scenario.plant.model().m());
         let change_times = scenario.plant.change_times();
         let h = timing.period.0 as f64 / 1e9;
+        let warm_up =
+            timing.warm_up && timing.realtime() && timing.wait == crate::config::WaitMode::Poll;
         ControllerLoop {
             timing,
+            warm: warm_up.then(|| WarmUp::new(&scenario.controller)),
             controller: scenario.controller,
             receiver: StateReceiver::new(timing, n, m),
             view: PlantView::new(scenario.command.clone(), n, output_index, None),
@@ -150,7 +156,9 @@ impl ControllerLoop {
         let mut x_ref = [0.0; MAX_STATE];
         loop {
             let step_end = self.previous.end_ns;
-            let received = self.receiver.receive(endpoint, step_end, self.steps, stop);
+            let warm = self.warm.as_mut().map(|w| (w, &self.controller));
+            let ticks = (step_end, self.steps);
+            let received = self.receiver.receive(endpoint, ticks, stop, warm);
             if let Err(e) = &received {
                 self.account_silence(e);
             }
@@ -173,6 +181,9 @@ impl ControllerLoop {
             )?;
             // The previous tick is settled after this one's control is out.
             self.settle_previous(&r);
+            if let Some(w) = self.warm.as_mut() {
+                w.remember(&r);
+            }
             self.record_step(&r, &times, &x_ref);
             if self.recorder.diverged {
                 return self.end_diverged(endpoint, r.hdr.tick);

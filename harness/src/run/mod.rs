@@ -49,6 +49,7 @@ mod tick_record;
 mod tick_stream;
 mod timing;
 mod transports;
+mod warm_up;
 mod writer_cost;
 
 pub use clock_offset::{ClockOffsetSummary, OffsetWindow};

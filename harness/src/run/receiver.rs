@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::error::{LoopError, Peer};
 use super::pauses::Pauses;
 use super::timing::RunTiming;
+use super::warm_up::WarmUp;
 use crate::clock::{MARK_SLACK_NS, SPIN_GAP_FLOOR_NS, now_ns, sleep_until_then_spin};
 use crate::config::{ClockMode, WaitMode as ConfigWait};
 use crate::transport::wire::StateMsg;
@@ -39,7 +40,13 @@ pub struct Received {
     pub states_lost: u64,
     /// Valid entries of `msg.extra` (the handshake's).
     pub n_extra: usize,
+    /// The warm-up step run in this wait's slack, ns (0: none ran).
+    pub warm_up_ns: u64,
 }
+
+/// The controller's warm-up for a wait: its shadow, and the controller
+/// whose weights it reads.
+pub type Warm<'a> = Option<(&'a mut WarmUp, &'a controller::Controller)>;
 
 /// Receives the states of one run.
 pub struct StateReceiver {
@@ -90,13 +97,14 @@ impl StateReceiver {
     /// Waits for the next state after a step that ended at `step_end` (ns;
     /// 0 before the first); `None` after a signal and its grace period. In
     /// realtime poll mode it sleeps through most of the period first, and
-    /// marks the usage probe while the next tick is still far enough away.
+    /// marks the usage probe while the next tick is still far enough away;
+    /// with `warm`, a warm-up step runs shortly before the state is due.
     pub fn receive(
         &mut self,
         endpoint: &mut ControllerEndpoint,
-        step_end: u64,
-        ticks_done: u64,
+        (step_end, ticks_done): (u64, u64),
         stop: &AtomicBool,
+        mut warm: Warm<'_>,
     ) -> Result<Option<Received>, LoopError> {
         let peer_timeout = self.timing.peer_timeout.0;
         let mut last = self.note_since_step(step_end);
@@ -107,22 +115,33 @@ impl StateReceiver {
             last = now_ns();
         }
         let mut wait = WaitTimes::new(now_ns());
+        let mut warm_window = self.warm_up_window(warm.as_ref().map(|w| &*w.0), wait.started);
+        let mut warm_up_ns = 0;
         loop {
             let received = match endpoint.wait_mode() {
                 WaitMode::Poll => endpoint.try_receive_state()?,
                 WaitMode::Event => endpoint.wait_state(last + peer_timeout.min(STOP_GRACE_NS))?,
             };
-            let now = now_ns();
+            let mut now = now_ns();
             let gap = now - last;
             last = now;
             if endpoint.wait_mode() == WaitMode::Poll {
                 self.note_poll_gap(now, gap, &mut wait);
             }
+            if received.is_none() && now >= warm_window.0 {
+                let due = now < warm_window.1;
+                warm_window = (u64::MAX, 0);
+                if let Some((up, controller)) = warm.as_mut().filter(|_| due) {
+                    last = self.warm_up(up, controller, endpoint, &mut wait);
+                    warm_up_ns = up.last_ns;
+                    now = now_ns();
+                }
+            }
             if let Some((hdr, msg)) = received {
                 let gap = self.pauses.within(hdr.publish_ns, now);
-                return self
-                    .check(hdr, msg, now, gap, endpoint.run_id().0)
-                    .map(Some);
+                let mut r = self.check(hdr, msg, now, gap, endpoint.run_id().0)?;
+                r.warm_up_ns = warm_up_ns;
+                return Ok(Some(r));
             }
             wait.check_silence(endpoint, now, peer_timeout, ticks_done)?;
             if wait.stop_over(stop, now) {
@@ -147,6 +166,23 @@ impl StateReceiver {
             }
         }
         now
+    }
+
+    /// When this wait, started at `started`, may run its warm-up: from its
+    /// lead ([`WarmUp::lead_ns`]) before the next tick until that tick (a
+    /// wait that a pause carried past it skips it); never without `warm`,
+    /// without a next tick or without that slack. `(u64::MAX, 0)`: never.
+    #[inline]
+    fn warm_up_window(&self, warm: Option<&WarmUp>, started: u64) -> (u64, u64) {
+        let (Some(up), Some(next)) = (warm, self.next_tick_ns) else {
+            return (u64::MAX, 0);
+        };
+        let at = next.saturating_sub(up.lead_ns());
+        if at > started {
+            (at, next)
+        } else {
+            (u64::MAX, 0)
+        }
     }
 
     /// Marks the usage probe when the next tick is at least
@@ -178,6 +214,43 @@ impl StateReceiver {
             return Some(woke.at_ns);
         }
         None
+    }
+
+    /// Runs the warm-up: the shadow's step, the last payload's checks and a
+    /// blank next control; returns when the step ended (what follows it is
+    /// timed like any gap between polls).
+    fn warm_up(
+        &mut self,
+        up: &mut WarmUp,
+        controller: &controller::Controller,
+        endpoint: &mut ControllerEndpoint,
+        wait: &mut WaitTimes,
+    ) -> u64 {
+        up.step(controller);
+        let step_end = now_ns();
+        self.note_warm_up(step_end, (up.last_ns, up.excess_ns), wait);
+        let (hdr, msg) = up.last_state();
+        let _ = core::hint::black_box(self.check_payload(hdr, msg));
+        endpoint.warm_control();
+        step_end
+    }
+
+    /// A warm-up step of `ns` that ended at `now` is the loop's own work.
+    /// One that reached the stall threshold did not run for the larger of
+    /// its `excess` over its typical length (the same work each time) and
+    /// the time the usage mark saw it off the CPU: a pause, like a gap
+    /// between polls.
+    #[inline]
+    fn note_warm_up(&mut self, now: u64, (ns, excess): (u64, u64), wait: &mut WaitTimes) {
+        if ns < self.timing.stall.0 {
+            return;
+        }
+        let off = self.probe.read().map_or(0, |off| off.ns);
+        let pause = off.max(excess).min(ns);
+        self.max_gap_ns = self.max_gap_ns.max(pause);
+        self.stalls += 1;
+        self.pauses.note(now, pause);
+        wait.skip_pause(now, pause);
     }
 
     /// Notes the `gap` between two polls that ended at `now`: the longest
@@ -233,6 +306,7 @@ impl StateReceiver {
             s: 0.0,
             states_lost: self.seq.counts().lost,
             n_extra: self.n_extra,
+            warm_up_ns: 0,
         })
     }
 

@@ -141,6 +141,14 @@ impl<Out: Wire + Plain + Default, In: Wire + Plain> AnyLink<Out, In> {
         }
     }
 
+    /// Brings the next message's memory into this core's cache (iceoryx2's
+    /// loaned sample; Zenoh serialises into a buffer of its own).
+    pub(crate) fn warm_spare(&mut self) {
+        if let AnyLink::Ipc(l) = self {
+            l.warm_spare();
+        }
+    }
+
     pub(crate) fn peer_status(&mut self) -> PeerStatus {
         match self {
             AnyLink::Ipc(l) => l.peer_status(),

@@ -114,6 +114,12 @@ impl ControllerEndpoint {
             .publish(fill, |msg, publish_ns| msg.control_publish_ns = publish_ns)
     }
 
+    /// Writes into the sample loaned for the next control ahead of time, so
+    /// that taking it into this core's cache is not in the control's span.
+    pub fn warm_control(&mut self) {
+        self.link.warm_spare();
+    }
+
     /// What is known about the plant; cheap once it was seen.
     pub fn peer_status(&mut self) -> PeerStatus {
         self.link.peer_status()

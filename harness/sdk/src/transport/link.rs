@@ -239,6 +239,17 @@ where
         Ok(Published { seq, publish_ns })
     }
 
+    /// Writes a default message into the sample loaned for the next send (a
+    /// no-op without one): its cache lines come to this core, written,
+    /// before the message is due. The next publish overwrites all of it.
+    pub(crate) fn warm_spare(&mut self) {
+        if let Some(sample) = self.spare.as_mut() {
+            let payload = sample.payload_mut().write(Out::default());
+            core::hint::black_box(payload);
+            *sample.user_header_mut() = StepHeader::default();
+        }
+    }
+
     /// Takes the oldest pending message, if any, and copies it out.
     pub(crate) fn try_receive(&mut self) -> Result<Option<(StepHeader, In)>, ReceiveError> {
         let service = self.in_leaf;

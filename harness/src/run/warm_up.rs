@@ -1,0 +1,191 @@
+//! Keeping the step warm: a step right after a long wait runs cold. Measured
+//! in process on this VM, one MANN N=4 step after 2 ms of spinning took 2.0 µs
+//! against 0.26 µs back to back (N=64, n_s=4: 5.8 against 2.6 µs). The
+//! code, its branches and its page mappings have gone from the core's caches.
+//! So in each wait's slack, shortly before the next state is due, a
+//! shadow copy of the controller runs one whole step on the last state.
+//! It brings the step's code back. The controller's own data are read too.
+//! Nothing the shadow computes reaches the plant or the real controller.
+
+use controller::{AdaptiveControl, Controller};
+
+use super::receiver::Received;
+use crate::clock::now_ns;
+use crate::transport::StepHeader;
+use crate::transport::wire::StateMsg;
+
+/// How long before the next state is due the warm-up step starts, on top of
+/// the previous warm-up's length, ns.
+pub const WARM_LEAD_NS: u64 = 5_000;
+
+/// A shadow of the controller and the last state, stepped in the wait's slack.
+pub struct WarmUp {
+    shadow: Controller,
+    /// The last state's header and message (its `x` as the controller saw
+    /// it) and its command.
+    last: (StepHeader, StateMsg, f64),
+    /// The last warm-up step's length, ns (0 before the first).
+    pub last_ns: u64,
+    /// What a warm-up step takes: follows a shorter one at once and a
+    /// longer one at most twice as far per step, so one stall barely moves it.
+    typical_ns: u64,
+    /// How much longer than twice the typical length the last step took,
+    /// ns: time the loop did not run, since the work is the same each time.
+    pub excess_ns: u64,
+}
+
+impl WarmUp {
+    /// A shadow of `controller` as it is now (one clone, at the start).
+    pub fn new(controller: &Controller) -> WarmUp {
+        WarmUp {
+            shadow: controller.clone(),
+            last: Default::default(),
+            last_ns: 0,
+            typical_ns: 0,
+            excess_ns: 0,
+        }
+    }
+
+    /// Keeps `r`'s state, input and command for the next warm-up step.
+    #[inline]
+    pub fn remember(&mut self, r: &Received) {
+        self.last = (r.hdr, r.msg, r.s);
+    }
+
+    /// How long before the next state is due a warm-up step should start:
+    /// [`WARM_LEAD_NS`] and twice the typical step, ns.
+    pub fn lead_ns(&self) -> u64 {
+        WARM_LEAD_NS + 2 * self.typical_ns
+    }
+
+    /// The last state's header and message.
+    pub fn last_state(&self) -> (&StepHeader, &StateMsg) {
+        (&self.last.0, &self.last.1)
+    }
+
+    /// One whole step of the shadow on the last state, in the order the loop
+    /// steps (docs/model.md §2), and a read of every weight of `controller`;
+    /// its length is kept in [`WarmUp::last_ns`]. A shadow whose control is
+    /// no longer finite is cloned from `controller` again.
+    #[inline(never)]
+    pub fn step(&mut self, controller: &Controller) {
+        let t0 = now_ns();
+        let (n, m) = (self.shadow.n(), self.shadow.m());
+        let (shadow, (_, msg, s)) = (&mut self.shadow, &self.last);
+        shadow.hedge(&msg.u_applied[..m]);
+        shadow.observe(&msg.x[..n], *s);
+        shadow.memory_read();
+        shadow.control();
+        shadow.memory_write();
+        shadow.nn_update();
+        if !shadow.u().iter().all(|u| u.is_finite()) {
+            // Fed states it does not control, the shadow may drift away;
+            // it starts again from the controller (one clone, in the slack).
+            *shadow = controller.clone();
+        }
+        core::hint::black_box(touch(controller));
+        self.note_length(now_ns() - t0);
+    }
+
+    /// Keeps a step's length `ns`: the last, the typical and the excess.
+    fn note_length(&mut self, ns: u64) {
+        let typical = self.typical_ns;
+        self.excess_ns = if typical == 0 {
+            0
+        } else {
+            ns.saturating_sub(2 * typical)
+        };
+        self.typical_ns = if typical == 0 {
+            ns
+        } else {
+            ns.min(2 * typical)
+        };
+        self.last_ns = ns;
+    }
+}
+
+/// The sum of every weight and of the reference state of `controller`: a
+/// read that brings them into the cache.
+fn touch(controller: &Controller) -> f64 {
+    let w = controller.weights();
+    let parts = [
+        w.v.as_slice(),
+        w.b_v.as_slice(),
+        w.w.as_slice(),
+        w.b_w.as_slice(),
+        w.mu.as_slice(),
+        controller.x_ref(),
+    ];
+    parts.iter().flat_map(|p| p.iter()).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ScenarioConfig;
+    use crate::run::alloc_count::allocations_in;
+    use crate::scenario::Scenario;
+    use crate::transport::SeqClass;
+
+    fn received(x: [f64; 3], s: f64) -> Received {
+        let mut msg = StateMsg::default();
+        (msg.n, msg.m) = (3, 1);
+        msg.x[..3].copy_from_slice(&x);
+        Received {
+            hdr: Default::default(),
+            msg,
+            received_ns: 0,
+            wait_gap_ns: 0,
+            class: SeqClass::InOrder,
+            s,
+            states_lost: 0,
+            n_extra: 0,
+            warm_up_ns: 0,
+        }
+    }
+
+    /// A warm-up that took far longer than the ones before it did not run
+    /// for the excess, and the one long step hardly moves the lead.
+    #[test]
+    fn one_long_warm_up_is_its_excess_over_twice_the_typical_length() {
+        let config = ScenarioConfig::default();
+        let mut up = WarmUp::new(&Scenario::build(&config).unwrap().controller);
+        for ns in [6_000, 4_000, 5_000] {
+            up.note_length(ns);
+            assert_eq!(up.excess_ns, 0, "{ns} is within twice the typical");
+        }
+        assert_eq!(up.lead_ns(), WARM_LEAD_NS + 10_000, "typical: 5 µs");
+        up.note_length(3_700_000);
+        assert_eq!(up.excess_ns, 3_700_000 - 10_000);
+        assert_eq!(up.lead_ns(), WARM_LEAD_NS + 20_000, "typical: 10 µs");
+        up.note_length(4_000);
+        assert_eq!((up.excess_ns, up.lead_ns()), (0, WARM_LEAD_NS + 8_000));
+    }
+
+    /// A controller stepped with warm-ups in between computes bit for bit
+    /// what one stepped alone does, and the warm-ups allocate nothing.
+    #[test]
+    fn a_warm_up_changes_nothing_the_controller_computes_and_allocates_nothing() {
+        let config = ScenarioConfig::default();
+        let mut alone = Scenario::build(&config).unwrap().controller;
+        let mut warmed = alone.clone();
+        let mut up = WarmUp::new(&warmed);
+        let initial = warmed.weights().clone();
+        let mut allocations = 0;
+        for k in 0..200 {
+            let t = k as f64 * 1e-3;
+            let r = received([0.01 * t.sin(), 0.02 * t.cos(), 0.001 * k as f64], 0.05);
+            allocations += allocations_in(|| up.step(&warmed));
+            let u_warmed = warmed.step(&r.msg.x[..3], r.s)[0];
+            assert_eq!(
+                u_warmed.to_bits(),
+                alone.step(&r.msg.x[..3], r.s)[0].to_bits()
+            );
+            up.remember(&r);
+        }
+        assert_eq!(warmed.weights(), alone.weights());
+        assert_eq!(allocations, 0, "a warm-up step allocates nothing");
+        assert_ne!(up.shadow.weights(), &initial, "the shadow did learn");
+        assert!(up.last_ns > 0, "each warm-up step is timed");
+    }
+}
