@@ -69,8 +69,8 @@ fn lockstep_runs_equal_simulate_byte_for_byte_in_poll_and_event_mode() {
         assert_eq!(report["steps"], 6000);
         assert_eq!(report["deadline"]["misses"], 0, "lockstep has no deadlines");
         assert_eq!(
-            report["latency_ns"]["warm_up"]["count"], 0,
-            "lockstep has no slack to warm up in"
+            report["latency_ns"]["warm_step"]["count"], 0,
+            "lockstep has no slack to warm the step in"
         );
         assert_eq!(report["transport"]["state_seq"]["lost"], 0);
         assert_eq!(report["transport"]["control_seq"]["in_order"], 6000);
@@ -172,12 +172,12 @@ fn a_realtime_run_at_1khz_writes_a_complete_report_with_each_process_on_its_core
         (compute_mean - parts).abs() <= 0.01 * compute_mean + 5.0,
         "the parts add up to compute: {span}"
     );
-    // Every wait with slack runs one warm-up step, off the span.
-    let warm_ups = report["latency_ns"]["warm_up"]["count"].as_u64().unwrap();
+    // Every wait with slack runs one warm step, off the span.
+    let warm_steps = report["latency_ns"]["warm_step"]["count"].as_u64().unwrap();
     assert!(
-        warm_ups * 2 >= steps && warm_ups <= steps,
+        warm_steps * 2 >= steps && warm_steps <= steps,
         "{}",
-        report["latency_ns"]["warm_up"]
+        report["latency_ns"]["warm_step"]
     );
     // In a realtime poll run every wait with slack takes one usage mark;
     // the reads after slow spans are few.

@@ -1,7 +1,7 @@
 //! `cargo bench -p harness --bench cold_step`: what a wait costs the step
-//! after it, printed (docs/timing.md "Warm-up"). One MANN step is timed
+//! after it, printed (docs/timing.md "Warm step"). One MANN step is timed
 //! after the loop spun for a gap: cold, and with one step of a shadow
-//! controller 5 µs before the gap ends (what `run.warm_up` does). Pinned to
+//! controller 5 µs before the gap ends (what `run.warm_step` does). Pinned to
 //! the last core; takes `--steps N` per cell (default 1500).
 
 use std::hint::black_box;

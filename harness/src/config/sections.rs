@@ -197,9 +197,9 @@ pub struct RunSection {
     /// through the whole period, or 400 µs with `realtime_priority` (a
     /// SCHED_FIFO task that never sleeps is throttled by the kernel).
     pub spin_us: Option<f64>,
-    /// Run a warm-up step of a shadow controller in each wait's slack,
+    /// Run a warm step of a shadow controller in each wait's slack,
     /// shortly before the state is due (realtime poll waits only).
-    pub warm_up: bool,
+    pub warm_step: bool,
     /// A pause of at least this long in a busy-poll loop counts as the host
     /// taking the CPU away (a stall), µs.
     pub stall_us: f64,
@@ -248,7 +248,7 @@ impl Default for RunSection {
             on_stall: StallPolicy::Skip,
             abort_after_misses: 0,
             spin_us: None,
-            warm_up: true,
+            warm_step: true,
             stall_us: 50.0,
             startup_timeout_s: 10.0,
             peer_timeout_ms: 200.0,

@@ -234,7 +234,7 @@ mod tests {
             s: 0.0,
             states_lost: 0,
             n_extra: 0,
-            warm_up_ns: 0,
+            warm_step_ns: 0,
         };
         a.settle(&r, own_gap)
     }

@@ -24,7 +24,7 @@ use super::stepper::{StepTimes, timed_step};
 use super::tick_log::{TickTiming, sat32};
 use super::tick_stream::{MISS_BATCH, MISSES_PER_STEP, StepValues, TickStream};
 use super::timing::RunTiming;
-use super::warm_up::WarmUp;
+use super::warm_step::WarmStep;
 use crate::config::ScenarioConfig;
 use crate::record::MetricsAccumulator;
 use crate::scenario::Scenario;
@@ -71,8 +71,8 @@ pub fn run_controller(
 struct ControllerLoop {
     timing: RunTiming,
     controller: Controller,
-    /// The shadow stepped in each wait's slack (realtime poll, `run.warm_up`).
-    warm: Option<WarmUp>,
+    /// The shadow stepped in each wait's slack (realtime poll, `run.warm_step`).
+    warm: Option<WarmStep>,
     receiver: StateReceiver,
     view: PlantView,
     offer: PlantOffer,
@@ -108,11 +108,11 @@ impl ControllerLoop {
         let (n, m) = (scenario.plant.model().n(), scenario.plant.model().m());
         let change_times = scenario.plant.change_times();
         let h = timing.period.0 as f64 / 1e9;
-        let warm_up =
-            timing.warm_up && timing.realtime() && timing.wait == crate::config::WaitMode::Poll;
+        let warm_step =
+            timing.warm_step && timing.realtime() && timing.wait == crate::config::WaitMode::Poll;
         ControllerLoop {
             timing,
-            warm: warm_up.then(|| WarmUp::new(&scenario.controller)),
+            warm: warm_step.then(|| WarmStep::new(&scenario.controller)),
             controller: scenario.controller,
             receiver: StateReceiver::new(timing, n, m),
             view: PlantView::new(scenario.command.clone(), n, output_index, None),

@@ -63,9 +63,9 @@ pub enum Row {
     NnGrad,
     /// Controller received `x_k` → all updates done.
     StepTotal,
-    /// The shadow controller's warm-up step in the wait before `x_k`
-    /// (`run.warm_up`): off the receipt → publish path, in the slack.
-    WarmUp,
+    /// The shadow controller's warm step in the wait before `x_k`
+    /// (`run.warm_step`): off the receipt → publish path, in the slack.
+    WarmStep,
     /// Plant publishes `x_k` → the plant has received `u_k`.
     RoundTrip,
     /// The round trip less the controller's turnaround (`u_k` published −

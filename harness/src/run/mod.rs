@@ -49,7 +49,7 @@ mod tick_record;
 mod tick_stream;
 mod timing;
 mod transports;
-mod warm_up;
+mod warm_step;
 mod writer_cost;
 
 pub use clock_offset::{ClockOffsetSummary, OffsetWindow};

@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::error::{LoopError, Peer};
 use super::pauses::Pauses;
 use super::timing::RunTiming;
-use super::warm_up::WarmUp;
+use super::warm_step::WarmStep;
 use crate::clock::{MARK_SLACK_NS, SPIN_GAP_FLOOR_NS, now_ns, sleep_until_then_spin};
 use crate::config::{ClockMode, WaitMode as ConfigWait};
 use crate::transport::wire::StateMsg;
@@ -40,13 +40,13 @@ pub struct Received {
     pub states_lost: u64,
     /// Valid entries of `msg.extra` (the handshake's).
     pub n_extra: usize,
-    /// The warm-up step run in this wait's slack, ns (0: none ran).
-    pub warm_up_ns: u64,
+    /// The warm step run in this wait's slack, ns (0: none ran).
+    pub warm_step_ns: u64,
 }
 
-/// The controller's warm-up for a wait: its shadow, and the controller
+/// The controller's warm step for a wait: its shadow, and the controller
 /// whose weights it reads.
-pub type Warm<'a> = Option<(&'a mut WarmUp, &'a controller::Controller)>;
+pub type Warm<'a> = Option<(&'a mut WarmStep, &'a controller::Controller)>;
 
 /// Receives the states of one run.
 pub struct StateReceiver {
@@ -98,7 +98,7 @@ impl StateReceiver {
     /// 0 before the first); `None` after a signal and its grace period. In
     /// realtime poll mode it sleeps through most of the period first, and
     /// marks the usage probe while the next tick is still far enough away;
-    /// with `warm`, a warm-up step runs shortly before the state is due.
+    /// with `warm`, a warm step runs shortly before the state is due.
     pub fn receive(
         &mut self,
         endpoint: &mut ControllerEndpoint,
@@ -115,8 +115,8 @@ impl StateReceiver {
             last = now_ns();
         }
         let mut wait = WaitTimes::new(now_ns());
-        let mut warm_window = self.warm_up_window(warm.as_ref().map(|w| &*w.0), wait.started);
-        let mut warm_up_ns = 0;
+        let mut warm_window = self.warm_window(warm.as_ref().map(|w| &*w.0), wait.started);
+        let mut warm_step_ns = 0;
         loop {
             let received = match endpoint.wait_mode() {
                 WaitMode::Poll => endpoint.try_receive_state()?,
@@ -132,15 +132,15 @@ impl StateReceiver {
                 let due = now < warm_window.1;
                 warm_window = (u64::MAX, 0);
                 if let Some((up, controller)) = warm.as_mut().filter(|_| due) {
-                    last = self.warm_up(up, controller, endpoint, &mut wait);
-                    warm_up_ns = up.last_ns;
+                    last = self.warm_step(up, controller, endpoint, &mut wait);
+                    warm_step_ns = up.last_ns;
                     now = now_ns();
                 }
             }
             if let Some((hdr, msg)) = received {
                 let gap = self.pauses.within(hdr.publish_ns, now);
                 let mut r = self.check(hdr, msg, now, gap, endpoint.run_id().0)?;
-                r.warm_up_ns = warm_up_ns;
+                r.warm_step_ns = warm_step_ns;
                 return Ok(Some(r));
             }
             wait.check_silence(endpoint, now, peer_timeout, ticks_done)?;
@@ -168,12 +168,12 @@ impl StateReceiver {
         now
     }
 
-    /// When this wait, started at `started`, may run its warm-up: from its
-    /// lead ([`WarmUp::lead_ns`]) before the next tick until that tick (a
+    /// When this wait, started at `started`, may run its warm step: from its
+    /// lead ([`WarmStep::lead_ns`]) before the next tick until that tick (a
     /// wait that a pause carried past it skips it); never without `warm`,
     /// without a next tick or without that slack. `(u64::MAX, 0)`: never.
     #[inline]
-    fn warm_up_window(&self, warm: Option<&WarmUp>, started: u64) -> (u64, u64) {
+    fn warm_window(&self, warm: Option<&WarmStep>, started: u64) -> (u64, u64) {
         let (Some(up), Some(next)) = (warm, self.next_tick_ns) else {
             return (u64::MAX, 0);
         };
@@ -216,32 +216,32 @@ impl StateReceiver {
         None
     }
 
-    /// Runs the warm-up: the shadow's step, the last payload's checks and a
+    /// Runs the warm step: the shadow's step, the last payload's checks and a
     /// blank next control; returns when the step ended (what follows it is
     /// timed like any gap between polls).
-    fn warm_up(
+    fn warm_step(
         &mut self,
-        up: &mut WarmUp,
+        up: &mut WarmStep,
         controller: &controller::Controller,
         endpoint: &mut ControllerEndpoint,
         wait: &mut WaitTimes,
     ) -> u64 {
         up.step(controller);
         let step_end = now_ns();
-        self.note_warm_up(step_end, (up.last_ns, up.excess_ns), wait);
+        self.note_warm_step(step_end, (up.last_ns, up.excess_ns), wait);
         let (hdr, msg) = up.last_state();
         let _ = core::hint::black_box(self.check_payload(hdr, msg));
         endpoint.warm_control();
         step_end
     }
 
-    /// A warm-up step of `ns` that ended at `now` is the loop's own work.
+    /// A warm step of `ns` that ended at `now` is the loop's own work.
     /// One that reached the stall threshold did not run for the larger of
     /// its `excess` over its typical length (the same work each time) and
     /// the time the usage mark saw it off the CPU: a pause, like a gap
     /// between polls.
     #[inline]
-    fn note_warm_up(&mut self, now: u64, (ns, excess): (u64, u64), wait: &mut WaitTimes) {
+    fn note_warm_step(&mut self, now: u64, (ns, excess): (u64, u64), wait: &mut WaitTimes) {
         if ns < self.timing.stall.0 {
             return;
         }
@@ -306,7 +306,7 @@ impl StateReceiver {
             s: 0.0,
             states_lost: self.seq.counts().lost,
             n_extra: self.n_extra,
-            warm_up_ns: 0,
+            warm_step_ns: 0,
         })
     }
 

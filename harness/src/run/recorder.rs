@@ -62,8 +62,9 @@ impl StepObserver for Recorder {
         for (row, ns) in step.times.rows() {
             self.latency.record(row, ns);
         }
-        if step.received.warm_up_ns > 0 {
-            self.latency.record(Row::WarmUp, step.received.warm_up_ns);
+        if step.received.warm_step_ns > 0 {
+            self.latency
+                .record(Row::WarmStep, step.received.warm_step_ns);
         }
         // The plant's own step of the previous tick, as it measured it (an
         // external plant's only `plant_step`; the built-in plant's own

@@ -183,7 +183,7 @@ mod tests {
             s: 0.0,
             states_lost: 0,
             n_extra: 0,
-            warm_up_ns: 0,
+            warm_step_ns: 0,
         };
         let timing = TickTiming::default();
         let (x_ref, u) = ([0.5; 3], [0.25]);

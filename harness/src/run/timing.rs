@@ -55,7 +55,7 @@ pub struct RunTiming {
     /// How long before a tick a waiting process stops sleeping and spins.
     pub spin: Nanos,
     /// Whether the controller warms its step up in each wait's slack.
-    pub warm_up: bool,
+    pub warm_step: bool,
     /// A gap in a busy-poll loop at least this long is time the process did not run.
     pub stall: Nanos,
     /// Silence after which the peer counts as gone.
@@ -122,7 +122,7 @@ impl RunTiming {
             )?,
             budget: ns("budget_periods", run.budget_periods, run.budget_periods * h)?,
             spin,
-            warm_up: run.warm_up,
+            warm_step: run.warm_step,
             stall: ns("stall_us", run.stall_us, run.stall_us * 1e-6)?,
             peer_timeout: ns(
                 "peer_timeout_ms",

@@ -14,19 +14,19 @@ use crate::clock::now_ns;
 use crate::transport::StepHeader;
 use crate::transport::wire::StateMsg;
 
-/// How long before the next state is due the warm-up step starts, on top of
-/// the previous warm-up's length, ns.
+/// How long before the next state is due the warm step starts, on top of
+/// the previous warm step's length, ns.
 pub const WARM_LEAD_NS: u64 = 5_000;
 
 /// A shadow of the controller and the last state, stepped in the wait's slack.
-pub struct WarmUp {
+pub struct WarmStep {
     shadow: Controller,
     /// The last state's header and message (its `x` as the controller saw
     /// it) and its command.
     last: (StepHeader, StateMsg, f64),
-    /// The last warm-up step's length, ns (0 before the first).
+    /// The last warm step's length, ns (0 before the first).
     pub last_ns: u64,
-    /// What a warm-up step takes: follows a shorter one at once and a
+    /// What a warm step takes: follows a shorter one at once and a
     /// longer one at most twice as far per step, so one stall barely moves it.
     typical_ns: u64,
     /// How much longer than twice the typical length the last step took,
@@ -34,10 +34,10 @@ pub struct WarmUp {
     pub excess_ns: u64,
 }
 
-impl WarmUp {
+impl WarmStep {
     /// A shadow of `controller` as it is now (one clone, at the start).
-    pub fn new(controller: &Controller) -> WarmUp {
-        WarmUp {
+    pub fn new(controller: &Controller) -> WarmStep {
+        WarmStep {
             shadow: controller.clone(),
             last: Default::default(),
             last_ns: 0,
@@ -46,13 +46,13 @@ impl WarmUp {
         }
     }
 
-    /// Keeps `r`'s state, input and command for the next warm-up step.
+    /// Keeps `r`'s state, input and command for the next warm step.
     #[inline]
     pub fn remember(&mut self, r: &Received) {
         self.last = (r.hdr, r.msg, r.s);
     }
 
-    /// How long before the next state is due a warm-up step should start:
+    /// How long before the next state is due a warm step should start:
     /// [`WARM_LEAD_NS`] and twice the typical step, ns.
     pub fn lead_ns(&self) -> u64 {
         WARM_LEAD_NS + 2 * self.typical_ns
@@ -65,7 +65,7 @@ impl WarmUp {
 
     /// One whole step of the shadow on the last state, in the order the loop
     /// steps (docs/model.md §2), and a read of every weight of `controller`;
-    /// its length is kept in [`WarmUp::last_ns`]. A shadow whose control is
+    /// its length is kept in [`WarmStep::last_ns`]. A shadow whose control is
     /// no longer finite is cloned from `controller` again.
     #[inline(never)]
     pub fn step(&mut self, controller: &Controller) {
@@ -140,16 +140,16 @@ mod tests {
             s,
             states_lost: 0,
             n_extra: 0,
-            warm_up_ns: 0,
+            warm_step_ns: 0,
         }
     }
 
-    /// A warm-up that took far longer than the ones before it did not run
+    /// A warm step that took far longer than the ones before it did not run
     /// for the excess, and the one long step hardly moves the lead.
     #[test]
-    fn one_long_warm_up_is_its_excess_over_twice_the_typical_length() {
+    fn one_long_warm_step_is_its_excess_over_twice_the_typical_length() {
         let config = ScenarioConfig::default();
-        let mut up = WarmUp::new(&Scenario::build(&config).unwrap().controller);
+        let mut up = WarmStep::new(&Scenario::build(&config).unwrap().controller);
         for ns in [6_000, 4_000, 5_000] {
             up.note_length(ns);
             assert_eq!(up.excess_ns, 0, "{ns} is within twice the typical");
@@ -162,14 +162,14 @@ mod tests {
         assert_eq!((up.excess_ns, up.lead_ns()), (0, WARM_LEAD_NS + 8_000));
     }
 
-    /// A controller stepped with warm-ups in between computes bit for bit
-    /// what one stepped alone does, and the warm-ups allocate nothing.
+    /// A controller stepped with warm steps in between computes bit for bit
+    /// what one stepped alone does, and the warm steps allocate nothing.
     #[test]
-    fn a_warm_up_changes_nothing_the_controller_computes_and_allocates_nothing() {
+    fn a_warm_step_changes_nothing_the_controller_computes_and_allocates_nothing() {
         let config = ScenarioConfig::default();
         let mut alone = Scenario::build(&config).unwrap().controller;
         let mut warmed = alone.clone();
-        let mut up = WarmUp::new(&warmed);
+        let mut up = WarmStep::new(&warmed);
         let initial = warmed.weights().clone();
         let mut allocations = 0;
         for k in 0..200 {
@@ -184,8 +184,8 @@ mod tests {
             up.remember(&r);
         }
         assert_eq!(warmed.weights(), alone.weights());
-        assert_eq!(allocations, 0, "a warm-up step allocates nothing");
+        assert_eq!(allocations, 0, "a warm step allocates nothing");
         assert_ne!(up.shadow.weights(), &initial, "the shadow did learn");
-        assert!(up.last_ns > 0, "each warm-up step is timed");
+        assert!(up.last_ns > 0, "each warm step is timed");
     }
 }
