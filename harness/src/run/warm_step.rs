@@ -1,11 +1,11 @@
-//! Keeping the step warm: a step right after a long wait runs cold. Measured
-//! in process on this VM, one MANN N=4 step after 2 ms of spinning took 2.0 µs
-//! against 0.26 µs back to back (N=64, n_s=4: 5.8 against 2.6 µs). The
-//! code, its branches and its page mappings have gone from the core's caches.
-//! So in each wait's slack, shortly before the next state is due, a
-//! shadow copy of the controller runs one whole step on the last state.
-//! It brings the step's code back. The controller's own data are read too.
-//! Nothing the shadow computes reaches the plant or the real controller.
+//! Keeping the step warm: a step right after a long wait runs cold, its
+//! code, branch history and page mappings gone from the core's caches
+//! (`cargo bench -p harness --bench cold_step`: MANN N=4 0.22 µs back to
+//! back, 1.2–2.9 µs after 1 ms of spinning, on this VM). So in each wait's
+//! slack, shortly before the next state is due, a shadow copy of the
+//! controller runs one whole step on the last state, and the controller's
+//! own weights are read. Nothing the shadow computes reaches the plant or
+//! the real controller.
 
 use controller::{AdaptiveControl, Controller};
 
@@ -15,7 +15,7 @@ use crate::transport::StepHeader;
 use crate::transport::wire::StateMsg;
 
 /// How long before the next state is due the warm step starts, on top of
-/// the previous warm step's length, ns.
+/// twice its typical length, ns.
 pub const WARM_LEAD_NS: u64 = 5_000;
 
 /// A shadow of the controller and the last state, stepped in the wait's slack.
