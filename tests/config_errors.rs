@@ -48,7 +48,10 @@ fn out_of_range_values_name_the_key_and_value() {
 
 #[test]
 fn unknown_keys_and_wrong_types_name_the_key() {
-    rejected(&["--set", "controller.gama_w=3"], "unknown field `gama_w`");
+    rejected(
+        &["--set", "controller.gama_w=3"],
+        "controller.gama_w: unknown field `gama_w`",
+    );
     rejected(&["--set", "controller.N=four"], "controller.N");
     rejected(&["--set", "run.clock=sometimes"], "run.clock");
     rejected(

@@ -152,9 +152,11 @@ impl ScenarioConfig {
         }
         let mut config: ScenarioConfig =
             serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+                let section = e.path().to_string();
+                let message = e.into_inner().message().to_string();
                 ConfigError::Key {
-                    key: e.path().to_string(),
-                    message: e.into_inner().message().to_string(),
+                    key: key_named(section, &message),
+                    message,
                 }
             })?;
         config.base_dir = base_dir;
@@ -259,9 +261,44 @@ impl ScenarioConfig {
     }
 }
 
+/// The key an error of `section` is about: an unknown field is named in
+/// full (`controller.bogus_key`), like any other key.
+fn key_named(section: String, message: &str) -> String {
+    let unknown = message
+        .strip_prefix("unknown field `")
+        .and_then(|rest| rest.split_once('`'))
+        .map(|(field, _)| field);
+    match unknown {
+        Some(field) if section == "." || section.is_empty() => field.to_owned(),
+        Some(field) if section.rsplit('.').next() != Some(field) => format!("{section}.{field}"),
+        _ => section,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_unknown_key_is_named_with_its_section() {
+        let load = |text: &str| {
+            ScenarioConfig::from_toml_str(text, &[], Path::new("t.toml"), ".".into()).unwrap_err()
+        };
+        let e = load("[controller]\nbogus_key = 1\n").to_string();
+        assert!(
+            e.starts_with("controller.bogus_key: unknown field `bogus_key`"),
+            "{e}"
+        );
+        let e = load("[run]\nbogus_key = 1\n").to_string();
+        assert!(
+            e.starts_with("run.bogus_key: unknown field `bogus_key`"),
+            "{e}"
+        );
+        let e = load("[bogus]\nx = 1\n").to_string();
+        assert!(e.starts_with("bogus: unknown field `bogus`"), "{e}");
+        let e = load("[run]\nrate_hz = \"fast\"\n").to_string();
+        assert!(e.starts_with("run.rate_hz: invalid type"), "{e}");
+    }
 
     #[test]
     fn every_shipped_config_round_trips_through_its_resolved_text() {
