@@ -131,9 +131,9 @@ impl StateReceiver {
             if received.is_none() && now >= warm_window.0 {
                 let due = now < warm_window.1;
                 warm_window = (u64::MAX, 0);
-                if let Some((up, controller)) = warm.as_mut().filter(|_| due) {
-                    last = self.warm_step(up, controller, endpoint, &mut wait);
-                    warm_step_ns = up.last_ns;
+                if let Some((shadow, controller)) = warm.as_mut().filter(|_| due) {
+                    last = self.warm_step(shadow, controller, endpoint, &mut wait);
+                    warm_step_ns = shadow.last_ns;
                     now = now_ns();
                 }
             }
@@ -174,10 +174,10 @@ impl StateReceiver {
     /// without a next tick or without that slack. `(u64::MAX, 0)`: never.
     #[inline]
     fn warm_window(&self, warm: Option<&WarmStep>, started: u64) -> (u64, u64) {
-        let (Some(up), Some(next)) = (warm, self.next_tick_ns) else {
+        let (Some(shadow), Some(next)) = (warm, self.next_tick_ns) else {
             return (u64::MAX, 0);
         };
-        let at = next.saturating_sub(up.lead_ns());
+        let at = next.saturating_sub(shadow.lead_ns());
         if at > started {
             (at, next)
         } else {
@@ -221,15 +221,15 @@ impl StateReceiver {
     /// timed like any gap between polls).
     fn warm_step(
         &mut self,
-        up: &mut WarmStep,
+        shadow: &mut WarmStep,
         controller: &controller::Controller,
         endpoint: &mut ControllerEndpoint,
         wait: &mut WaitTimes,
     ) -> u64 {
-        up.step(controller);
+        shadow.step(controller);
         let step_end = now_ns();
-        self.note_warm_step(step_end, (up.last_ns, up.excess_ns), wait);
-        let (hdr, msg) = up.last_state();
+        self.note_warm_step(step_end, (shadow.last_ns, shadow.excess_ns), wait);
+        let (hdr, msg) = shadow.last_state();
         let _ = core::hint::black_box(self.check_payload(hdr, msg));
         endpoint.warm_control();
         step_end
@@ -248,7 +248,9 @@ impl StateReceiver {
         let off = self.probe.read().map_or(0, |off| off.ns);
         let pause = off.max(excess).min(ns);
         self.max_gap_ns = self.max_gap_ns.max(pause);
-        self.stalls += 1;
+        if pause >= self.timing.stall.0 {
+            self.stalls += 1;
+        }
         self.pauses.note(now, pause);
         wait.skip_pause(now, pause);
     }

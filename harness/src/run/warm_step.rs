@@ -149,17 +149,17 @@ mod tests {
     #[test]
     fn one_long_warm_step_is_its_excess_over_twice_the_typical_length() {
         let config = ScenarioConfig::default();
-        let mut up = WarmStep::new(&Scenario::build(&config).unwrap().controller);
+        let mut warm = WarmStep::new(&Scenario::build(&config).unwrap().controller);
         for ns in [6_000, 4_000, 5_000] {
-            up.note_length(ns);
-            assert_eq!(up.excess_ns, 0, "{ns} is within twice the typical");
+            warm.note_length(ns);
+            assert_eq!(warm.excess_ns, 0, "{ns} is within twice the typical");
         }
-        assert_eq!(up.lead_ns(), WARM_LEAD_NS + 10_000, "typical: 5 µs");
-        up.note_length(3_700_000);
-        assert_eq!(up.excess_ns, 3_700_000 - 10_000);
-        assert_eq!(up.lead_ns(), WARM_LEAD_NS + 20_000, "typical: 10 µs");
-        up.note_length(4_000);
-        assert_eq!((up.excess_ns, up.lead_ns()), (0, WARM_LEAD_NS + 8_000));
+        assert_eq!(warm.lead_ns(), WARM_LEAD_NS + 10_000, "typical: 5 µs");
+        warm.note_length(3_700_000);
+        assert_eq!(warm.excess_ns, 3_700_000 - 10_000);
+        assert_eq!(warm.lead_ns(), WARM_LEAD_NS + 20_000, "typical: 10 µs");
+        warm.note_length(4_000);
+        assert_eq!((warm.excess_ns, warm.lead_ns()), (0, WARM_LEAD_NS + 8_000));
     }
 
     /// A controller stepped with warm steps in between computes bit for bit
@@ -169,23 +169,23 @@ mod tests {
         let config = ScenarioConfig::default();
         let mut alone = Scenario::build(&config).unwrap().controller;
         let mut warmed = alone.clone();
-        let mut up = WarmStep::new(&warmed);
+        let mut warm = WarmStep::new(&warmed);
         let initial = warmed.weights().clone();
         let mut allocations = 0;
         for k in 0..200 {
             let t = k as f64 * 1e-3;
             let r = received([0.01 * t.sin(), 0.02 * t.cos(), 0.001 * k as f64], 0.05);
-            allocations += allocations_in(|| up.step(&warmed));
+            allocations += allocations_in(|| warm.step(&warmed));
             let u_warmed = warmed.step(&r.msg.x[..3], r.s)[0];
             assert_eq!(
                 u_warmed.to_bits(),
                 alone.step(&r.msg.x[..3], r.s)[0].to_bits()
             );
-            up.remember(&r);
+            warm.remember(&r);
         }
         assert_eq!(warmed.weights(), alone.weights());
         assert_eq!(allocations, 0, "a warm step allocates nothing");
-        assert_ne!(up.shadow.weights(), &initial, "the shadow did learn");
-        assert!(up.last_ns > 0, "each warm step is timed");
+        assert_ne!(warm.shadow.weights(), &initial, "the shadow did learn");
+        assert!(warm.last_ns > 0, "each warm step is timed");
     }
 }
