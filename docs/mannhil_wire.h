@@ -44,6 +44,15 @@
 #define MANNHIL_PREV_NONE 0u
 #define MANNHIL_PREV_ON_TIME 1u
 #define MANNHIL_PREV_MISSED 2u
+/* mannhil_state_t.wake_gap_us: bits 0-29 the gap in us (saturating at
+ * MANNHIL_WAKE_GAP_US_MAX), bits 30-31 its kind (MANNHIL_WAKE_GAP_KIND_*). */
+#define MANNHIL_WAKE_GAP_US_MAX 0x3FFFFFFFu
+#define MANNHIL_WAKE_GAP_KIND_SHIFT 30
+/* Kinds: untold (the plant does not say, or it blocked by itself), no context
+ * switch (the hypervisor), an involuntary switch (another task ran). */
+#define MANNHIL_WAKE_GAP_KIND_UNTOLD 0u
+#define MANNHIL_WAKE_GAP_KIND_HYPERVISOR 1u
+#define MANNHIL_WAKE_GAP_KIND_ANOTHER_TASK 2u
 /* end_code of an END state or control. */
 #define MANNHIL_END_NONE 0u
 #define MANNHIL_END_COMPLETE 1u
@@ -95,9 +104,9 @@ typedef struct mannhil_state {
     uint64_t late_discarded;            /* cumulative late controls discarded */
     uint64_t controls_lost;             /* cumulative gaps in the control seq */
     uint32_t prev_status;               /* MANNHIL_PREV_* */
-    uint32_t wake_gap_us;               /* longest time not running while waking, us */
+    uint32_t wake_gap_us;               /* longest time not running while waking, us, | kind << 30 */
     uint32_t end_code;                  /* MANNHIL_END_* on an END state, else 0 */
-    uint32_t prev_step_ns;              /* the plant's own step of the previous tick, ns; 0 = not measured */
+    uint32_t prev_step_ns;              /* the plant's longest step since the last state, ns; 0 = not measured */
     uint8_t end_text[MANNHIL_END_TEXT_LEN]; /* why, on an END state; UTF-8, NUL padded */
 } mannhil_state_t;
 

@@ -7,8 +7,9 @@ run with a :class:`~mannhil_plant.wire.Hello` and waits for the
 """
 
 import ctypes
+import resource
 import time
-from typing import Callable
+from typing import Callable, NamedTuple, Tuple
 
 import iceoryx2 as iox2
 
@@ -21,8 +22,14 @@ MAX_SUBSCRIBERS = 2
 #: How long a handshake wait sleeps between two looks, s.
 HANDSHAKE_POLL_S = 200e-6
 
+#: A pause shorter than this cannot hide a stall, so its kind is not read, ns.
+SLOW_NS = 50_000
+
 _now = time.clock_gettime_ns
 _MONO = time.CLOCK_MONOTONIC
+_cpu = time.thread_time_ns
+_getrusage = resource.getrusage
+_RUSAGE_THREAD = resource.RUSAGE_THREAD
 
 
 def now_ns() -> int:
@@ -30,27 +37,90 @@ def now_ns() -> int:
     return _now(_MONO)
 
 
-def sleep_until_then_spin(deadline_ns: int, spin_ns: int):
+class Usage(NamedTuple):
+    """One reading of the calling thread's scheduler accounting."""
+
+    #: CPU time the thread has run, ns (``CLOCK_THREAD_CPUTIME_ID``).
+    cpu_ns: int
+    #: Times the thread gave up its CPU by itself (blocked, slept, yielded).
+    voluntary: int
+    #: Times the kernel took its CPU for another task.
+    involuntary: int
+
+
+def thread_usage() -> Usage:
+    """The calling thread's usage now: its CPU clock and ``getrusage(RUSAGE_THREAD)``'s switches.
+
+    The CPU time is not getrusage's: that one has µs resolution and was seen
+    to jump by 1.8 ms over a 100 µs spin without any context switch.
+    """
+    r = _getrusage(_RUSAGE_THREAD)
+    return Usage(_cpu(), r.ru_nvcsw, r.ru_nivcsw)
+
+
+def pause_kind(before: Usage, after: Usage) -> int:
+    """Why the thread paused between two readings, as a ``wire.KIND_*``.
+
+    A voluntary switch means it blocked by itself (I/O, a sleep, a lock):
+    its own time, untold. Else an involuntary switch means another task ran;
+    no switch at all, the hypervisor.
+    """
+    if after.voluntary > before.voluntary:
+        return wire.KIND_UNTOLD
+    if after.involuntary > before.involuntary:
+        return wire.KIND_ANOTHER_TASK
+    return wire.KIND_HYPERVISOR
+
+
+def off_cpu(before: Usage, after: Usage, wall_ns: int) -> Tuple[int, int]:
+    """``(ns, kind)``: the time off the CPU in ``wall_ns`` of wall time between two readings.
+
+    Time the thread blocked by itself is its own, so it counts 0 (untold).
+    """
+    kind = pause_kind(before, after)
+    ns = 0 if kind == wire.KIND_UNTOLD else max(wall_ns - (after.cpu_ns - before.cpu_ns), 0)
+    return (ns, kind) if ns else (0, wire.KIND_UNTOLD)
+
+
+class Wake(NamedTuple):
+    """What :func:`sleep_until_then_spin` reached."""
+
+    #: The time reached, ns.
+    at_ns: int
+    #: The longest time the caller did not run on the way, ns.
+    gap_ns: int
+    #: The kind of that gap, a ``wire.KIND_*``.
+    kind: int
+
+
+def sleep_until_then_spin(deadline_ns: int, spin_ns: int) -> Wake:
     """Sleeps until ``spin_ns`` before ``deadline_ns``, then spins to it.
 
-    Returns ``(wake_ns, max_gap_ns)``: the time reached and the longest time
-    the caller did not run on the way (an oversleep or a pause in the spin),
-    as the Rust ``sleep_until_then_spin`` measures it.
+    The gap is an oversleep (untold) or a pause in the spin, as the Rust
+    ``sleep_until_then_spin`` measures it. The usage is read once the sleep
+    returned and, after a spin gap of at least :data:`SLOW_NS`, again, to
+    tell that gap's kind.
     """
     sleep_until = deadline_ns - spin_ns
+    ahead = sleep_until - _now(_MONO)
+    if ahead > 0:
+        time.sleep(ahead / 1e9)
+    # Read after the sleep returned, so the sleep's own switch is not counted.
+    mark = thread_usage()
     last = _now(_MONO)
-    max_gap = 0
-    if last < sleep_until:
-        time.sleep((sleep_until - last) / 1e9)
-        last = _now(_MONO)
-        max_gap = max(last - sleep_until, 0)
+    oversleep = max(last - sleep_until, 0) if ahead > 0 else 0
+    gap = 0
     while True:
         t = _now(_MONO)
-        if t - last > max_gap:
-            max_gap = t - last
+        if t - last > gap:
+            gap = t - last
         last = t
         if t >= deadline_ns:
-            return t, max_gap
+            break
+    if gap <= oversleep:
+        return Wake(t, oversleep, wire.KIND_UNTOLD)
+    kind = pause_kind(mark, thread_usage()) if gap >= SLOW_NS else wire.KIND_UNTOLD
+    return Wake(t, gap, kind)
 
 
 class PlantError(Exception):

@@ -14,7 +14,8 @@ import time
 import traceback
 
 from . import wire
-from .endpoint import Endpoint, PlantError, now_ns, sleep_until_then_spin
+from .endpoint import (SLOW_NS, Endpoint, PlantError, Wake, now_ns, off_cpu,
+                       sleep_until_then_spin, thread_usage)
 from .faults import inject
 from .simulator import Diverged, Outputs, RunParams, Simulator
 
@@ -26,7 +27,6 @@ POLLS_PER_PEER_CHECK = 4096
 
 _now = time.clock_gettime_ns
 _MONO = time.CLOCK_MONOTONIC
-_cpu = time.thread_time_ns
 _isfinite = math.isfinite
 _TAKEN, _LATE, _ENDED = 0, 1, 2
 
@@ -86,6 +86,8 @@ class TickLoop:
         self.extra = self.zeros_extra
         self.misses = self.late_discarded = self.skipped = self.controls_lost = 0
         self.max_gap_ns = self.tick_gap_ns = self.wake_gap_ns = self.busy_off_cpu_ns = 0
+        self.busy_kind = self.wake_gap_kind = wire.KIND_UNTOLD
+        # The longest step since the last state published (sent as prev_step_ns).
         self.step_ns = 0
         self.prev_status, self.prev_receive_ns = wire.PREV_NONE, 0
         self.catching_up = self.control_came = False
@@ -108,12 +110,9 @@ class TickLoop:
                     raise PlantError(wire.END_INTERRUPTED, "stopped by a signal")
                 if r.realtime:
                     tick_ns = start_ns + tick * period
-                    wake_ns, gap = sleep_until_then_spin(tick_ns, self.spin_ns)
-                    gap_here = max(gap, self.busy_off_cpu_ns)
-                    # While catching up after skipped ticks, the next state
-                    # carries the longest pause of the catch-up, not the last.
-                    self.wake_gap_ns = max(self.wake_gap_ns, gap_here) if self.catching_up else gap_here
-                    self.max_gap_ns = max(self.max_gap_ns, gap)
+                    wake = sleep_until_then_spin(tick_ns, self.spin_ns)
+                    wake_ns = wake.at_ns
+                    self.note_wake_gap(wake)
                     if wake_ns >= tick_ns + deadline:
                         self.skipped += 1
                         self.catching_up = True
@@ -140,6 +139,19 @@ class TickLoop:
             code = code if code != wire.END_COMPLETE else wire.END_FAILED
         return Outcome(self, tick, code, text, self.peer_end is not None)
 
+    def note_wake_gap(self, wake: Wake) -> None:
+        """Keeps the pause the next state reports and its kind: the wake-up's or the last step's.
+
+        While catching up after skipped ticks, the next state carries the
+        longest pause of the catch-up, not the last.
+        """
+        self.max_gap_ns = max(self.max_gap_ns, wake.gap_ns)
+        gap, kind = wake.gap_ns, wake.kind
+        if self.busy_off_cpu_ns > gap:
+            gap, kind = self.busy_off_cpu_ns, self.busy_kind
+        if not self.catching_up or gap > self.wake_gap_ns:
+            self.wake_gap_ns, self.wake_gap_kind = gap, kind
+
     def call(self, method, *args):
         """Calls a simulator method; an exception becomes a ``failed`` END with its message."""
         try:
@@ -162,15 +174,23 @@ class TickLoop:
         self.extra = self.zeros_extra if extra is None else _checked("extra", extra, self.n_extra)
 
     def advance(self) -> None:
-        """Integrates one period with the held ``u`` and ``s``, timing its time off the CPU."""
+        """Integrates one period with the held ``u`` and ``s``, timing its time off the CPU.
+
+        A plant busy with its own step is not stalled, nor one whose
+        simulator blocked by itself (a voluntary switch); one kept from its
+        CPU is. A step under ``SLOW_NS`` cannot hide a stall.
+        """
         sim = self.sim
         sim.s = self.held_s
-        wall0, cpu0 = _now(_MONO), _cpu()
+        before = thread_usage()
+        wall0 = _now(_MONO)
         out = self.call(sim.advance, self.held_u, self.run.period_s)
-        wall, cpu = _now(_MONO) - wall0, _cpu() - cpu0
-        # A plant busy with its own step is not stalled; one kept from its CPU is.
-        self.busy_off_cpu_ns = max(wall - cpu, 0)
-        self.step_ns = wall
+        wall = _now(_MONO) - wall0
+        if wall >= SLOW_NS:
+            self.busy_off_cpu_ns, self.busy_kind = off_cpu(before, thread_usage(), wall)
+        else:
+            self.busy_off_cpu_ns, self.busy_kind = 0, wire.KIND_UNTOLD
+        self.step_ns = max(self.step_ns, wall)
         self.take(out, self.held_u)
 
     def miss(self) -> None:
@@ -207,12 +227,14 @@ class TickLoop:
         msg.late_discarded = self.late_discarded
         msg.controls_lost = self.controls_lost
         msg.prev_status = self.prev_status
-        msg.wake_gap_us = min(self.wake_gap_ns // 1000, 0xFFFF_FFFF)
+        msg.wake_gap_us = wire.wake_gap_field(self.wake_gap_ns, self.wake_gap_kind)
         msg.prev_step_ns = min(self.step_ns, 0xFFFF_FFFF)
         if flags & wire.FLAG_END:
             msg.end_code = code
             wire.put_str(msg.end_text, text)
-        return self.ep.send(sample, tick, tick_ns, flags)
+        seq = self.ep.send(sample, tick, tick_ns, flags)
+        self.step_ns = 0
+        return seq
 
     def exchange(self, tick: int, tick_ns: int, wake_ns: int, deadline) -> bool:
         """Publishes the state of ``tick`` and waits for its control.

@@ -12,6 +12,7 @@ nanoseconds: both processes run on one host.
 """
 
 import ctypes
+from typing import Tuple
 
 #: Capacity of every state-sized array (``x``, ``x_ref``).
 MAX_STATE = 16
@@ -45,6 +46,16 @@ PREV_NONE = 0
 PREV_ON_TIME = 1
 #: ``StateMsg.prev_status``: the previous tick missed its deadline.
 PREV_MISSED = 2
+#: ``StateMsg.wake_gap_us`` bits 0-29: the gap in µs, saturating at this value.
+WAKE_GAP_US_MAX = (1 << 30) - 1
+#: ``StateMsg.wake_gap_us`` bits 30-31 hold the kind of the gap (``KIND_*``).
+WAKE_GAP_KIND_SHIFT = 30
+#: Gap kind: not told (the plant does not say, or the pause was its own blocking).
+KIND_UNTOLD = 0
+#: Gap kind: no context switch during the pause (the hypervisor took the vCPU).
+KIND_HYPERVISOR = 1
+#: Gap kind: an involuntary context switch (another task of the host ran).
+KIND_ANOTHER_TASK = 2
 #: The iceoryx2 version this package speaks, as put into ``Hello``.
 ICEORYX2_VERSION = "0.10.0"
 
@@ -71,6 +82,16 @@ END_NAMES = (
 def end_name(code: int) -> str:
     """The name of wire ``end_code`` ``code`` (``"unknown(N)"`` if undefined)."""
     return END_NAMES[code] if 0 <= code < len(END_NAMES) else f"unknown({code})"
+
+
+def wake_gap_field(gap_ns: int, kind: int) -> int:
+    """The ``wake_gap_us`` value of a gap of ``gap_ns`` of kind ``kind`` (a ``KIND_*``)."""
+    return min(max(gap_ns, 0) // 1000, WAKE_GAP_US_MAX) | (kind << WAKE_GAP_KIND_SHIFT)
+
+
+def wake_gap_parts(field: int) -> Tuple[int, int]:
+    """``(gap_us, kind)`` of a ``wake_gap_us`` value, as :func:`wake_gap_field` packed them."""
+    return field & WAKE_GAP_US_MAX, field >> WAKE_GAP_KIND_SHIFT
 
 
 class StepHeader(ctypes.Structure):
