@@ -77,8 +77,17 @@ def _positive(text: str) -> float:
 def plant_arguments(description: str = "", prog: Optional[str] = None) -> argparse.ArgumentParser:
     """The SDK's command line; add your simulator's own options to it, then call :func:`run`.
 
-    ``--run-id HEX`` (default: ``$MANNHIL_RUN_ID``), ``--startup-timeout-s``
-    and ``--spin-us``; ``--fault`` is a hidden test option.
+    Args:
+        description: The ``--help`` text above the options, kept as written.
+        prog: The program name in ``--help`` and in errors; ``None`` takes
+            it from ``sys.argv[0]``.
+
+    Returns:
+        A parser with ``--run-id HEX`` (default ``$MANNHIL_RUN_ID``),
+        ``--startup-timeout-s S`` (how long to wait for the controller's
+        answer, default 10), ``--spin-us US`` (realtime: spin this long
+        before each tick, default 300) and the hidden test option
+        ``--fault KIND@TICK``.
     """
     p = argparse.ArgumentParser(prog=prog, description=description or None,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -187,9 +196,24 @@ def _on_signals(stop: Stop) -> List[Tuple[int, object]]:
 def run(sim: Simulator, args: argparse.Namespace) -> int:
     """Runs ``sim`` for one run with the options ``args`` of :func:`plant_arguments`.
 
-    Prints a summary line (or an ``error:`` line) on stderr and returns the
-    exit status: 0 complete (or ended by the controller as diverged), 1
-    failed, 2 no run id.
+    It checks the simulator's attributes, offers the run to the controller,
+    runs every tick and sends the END state; SIGINT and SIGTERM (in the main
+    thread) end the run as ``interrupted``. It prints one summary line, or
+    an ``error:`` line, on stderr. A failed run does not raise: it is the
+    returned status.
+
+    Args:
+        sim: The simulator to run.
+        args: The parsed options of a :func:`plant_arguments` parser
+            (``run_id``, ``startup_timeout_s``, ``spin_us``, ``fault``), with
+            any options of the simulator's own beside them.
+
+    Returns:
+        The exit status: 0 every tick ran or the controller ended the run as
+        diverged; 1 it failed (the attributes, a refusal, no controller in
+        time, the controller vanished or broke the protocol, the simulator
+        raised, a signal); 2 no run id or an unusable transport setting
+        (``MANNHIL_TRANSPORT``, ``MANNHIL_ZENOH_*``).
     """
     if args.run_id is None:
         print(f"error: no run id: pass --run-id HEX (the id `mannhil run` prints) or set "
@@ -243,7 +267,21 @@ def _run(sim: Simulator, args: argparse.Namespace, stop: Stop) -> int:
 
 def serve(sim: Simulator, argv: Optional[List[str]] = None,
           parser: Optional[argparse.ArgumentParser] = None) -> NoReturn:
-    """Parses ``argv`` (default ``sys.argv[1:]``) with ``parser`` (default
-    :func:`plant_arguments`), runs ``sim`` and exits with the run's status."""
+    """Runs ``sim`` for the run its command line names, then exits with the run's status.
+
+    The whole ``main`` of a plant: it parses the options and calls
+    :func:`run`.
+
+    Args:
+        sim: The simulator to run.
+        argv: The command-line arguments; ``None`` reads ``sys.argv[1:]``.
+        parser: The parser of them, e.g. a :func:`plant_arguments` parser
+            with the simulator's own options added; ``None`` makes one with
+            the simulator class's docstring as its description.
+
+    Raises:
+        SystemExit: Always, with :func:`run`'s exit status, or 2 when
+            argparse rejects the arguments.
+    """
     args = (parser or plant_arguments(type(sim).__doc__ or "")).parse_args(argv)
     sys.exit(run(sim, args))

@@ -10,20 +10,33 @@ from typing import Optional, Sequence, Tuple, Union
 
 
 class Diverged(Exception):
-    """Raised by ``advance`` when the plant left its envelope (e.g. an
-    aircraft departing): the run ends with END ``diverged`` and this message."""
+    """Raise it from ``reset`` or ``advance`` when the plant left its envelope.
+
+    For example an aircraft departing from controlled flight. The run ends
+    with END ``diverged`` and ``str(exception)`` as its ``end_text`` (at most
+    96 bytes); the plant exits with status 1. Any other exception ends the
+    run with END ``failed`` instead.
+    """
 
 
 @dataclass
 class Outputs:
     """What :meth:`Simulator.reset` or :meth:`Simulator.advance` may return.
 
-    ``x``: the ``n_outputs`` values sent to the controller. ``f``: the true
-    matched uncertainty (``n_inputs`` values, logging only; ``None`` = zeros).
-    ``u_applied``: the input the simulator actually applied over the period
-    just integrated, as a deviation from trim (``None`` = the ``u`` it was
-    given, already clipped to ``u_min``/``u_max``). ``extra``: the values of
-    the ``extra_names`` signals (``None`` = zeros).
+    A plain sequence of floats may be returned instead: it means
+    ``Outputs(x)``. Every sequence given must have its declared length and
+    finite values, else the run ends with END ``failed``.
+
+    Attributes:
+        x: The ``n_outputs`` values sent to the controller as the state's ``x``.
+        f: The true matched uncertainty, ``n_inputs`` values, for logging
+            only; ``None`` sends zeros.
+        u_applied: The input the simulator actually applied over the period
+            just integrated, ``n_inputs`` values as deviations from trim;
+            ``None`` sends the ``u`` it was given, already clipped to
+            ``u_min``/``u_max``.
+        extra: The values of the ``extra_names`` signals, in their order;
+            ``None`` sends zeros.
     """
 
     x: Sequence[float]
@@ -34,32 +47,39 @@ class Outputs:
 
 @dataclass(frozen=True)
 class RunParams:
-    """The run's parameters, as the controller set them in its ``HelloAck``."""
+    """The run's parameters, as the controller set them in its ``HelloAck``.
 
-    #: The run id (the services live under ``mannhil/<run_id as 16 hex digits>/``).
+    The SDK builds it and hands it to :meth:`Simulator.reset`.
+
+    Attributes:
+        run_id: The run id; the run's services live under
+            ``mannhil/<run_id as 16 hex digits>/``.
+        realtime: True on the wall clock (realtime), False in lockstep.
+        rate_hz: The tick rate, Hz.
+        period_s: The control period ``h = 1 / rate_hz``, s: what
+            :meth:`Simulator.advance` gets as ``h``.
+        period_ns: The period in whole nanoseconds: the realtime tick spacing.
+        deadline_ns: A control is on time until this long after its tick, ns.
+        steps: The number of ticks of the run.
+        peer_timeout_ns: The silence after which a peer counts as gone, ns.
+        n: Outputs per state (the simulator's ``n_outputs``).
+        m: Inputs per control (the simulator's ``n_inputs``).
+    """
+
     run_id: int
-    #: True on the wall clock (realtime), False in lockstep.
     realtime: bool
-    #: The tick rate, Hz.
     rate_hz: float
-    #: The control period ``h = 1 / rate_hz``, s (what :meth:`Simulator.advance` gets).
     period_s: float
-    #: The period in whole nanoseconds (the realtime tick spacing).
     period_ns: int
-    #: A control is on time until this long after its tick, ns.
     deadline_ns: int
-    #: The number of ticks of the run.
     steps: int
-    #: The silence after which a peer counts as gone, ns.
     peer_timeout_ns: int
-    #: Outputs per state (``n_outputs``).
     n: int
-    #: Inputs per control (``n_inputs``).
     m: int
 
     @property
     def duration_s(self) -> float:
-        """Simulated duration ``steps · h``, s."""
+        """The simulated duration ``steps · h``, s."""
         return self.steps * self.period_s
 
 
@@ -70,25 +90,34 @@ Returned = Union[Sequence[float], Outputs]
 class Simulator:
     """Base class of a plant: set the class attributes, write ``reset`` and ``advance``.
 
-    Class (or instance) attributes the SDK reads once, before the handshake:
+    The SDK reads the attributes (on the class or the instance) once, before
+    the handshake, and refuses to start (exit status 1) when the protocol
+    cannot carry them. Only ``n_outputs``, ``n_inputs``, ``reset`` and
+    ``advance`` are required; the rest are optional. The SDK calls
+    ``reset`` once, then ``advance`` once per tick, from one thread.
 
-    - ``n_outputs`` (1..16): values of ``x`` sent per state;
-    - ``n_inputs`` (1..4): values of ``u`` received per control;
-    - ``extra_names``: names of extra logged signals (at most 8, each 1..23
-      bytes of UTF-8; they become columns of ``trajectory.csv``);
-    - ``u_min`` / ``u_max``: input limits as deviations from trim (both or
-      neither); the SDK clips every ``u`` to them before ``advance``;
-    - ``u_trim``: the operating-point input the simulator adds to ``u``
-      (information for the controller's report);
-    - ``plant_id``: what the plant is (at most 63 bytes), compared with the
-      config's ``plant.id`` when that is set;
-    - ``clock``: ``"lockstep"`` or ``"realtime"`` if the simulator needs one,
-      ``None`` (default) for either;
-    - ``rate_hz``: the tick rate the simulator needs, 0 (default) for any.
-
-    While running, ``self.s`` holds the controller's command ``s`` of the
-    tick being integrated (zero-order hold, 0 before the first control), for
-    models with a command input.
+    Attributes:
+        n_outputs: Values of ``x`` sent per state, 1..16.
+        n_inputs: Values of ``u`` received per control, 1..4.
+        extra_names: Names of extra logged signals, at most 8, each 1..23
+            bytes of UTF-8 (a tuple: mind a 1-tuple's trailing comma); they
+            become columns of ``trajectory.csv``, their values
+            :attr:`Outputs.extra`.
+        u_min: Lower input limits, ``n_inputs`` deviations from trim; set
+            both limits or neither. The SDK clips every ``u`` to them before
+            ``advance``.
+        u_max: Upper input limits, ``n_inputs`` deviations from trim, each
+            above its ``u_min``.
+        u_trim: The operating-point input the simulator adds to ``u``,
+            ``n_inputs`` values (information for the controller's report).
+        plant_id: What the plant is, at most 63 bytes of UTF-8; compared with
+            the config's ``plant.id`` when that is set.
+        clock: ``"lockstep"`` or ``"realtime"`` if the simulator needs that
+            clock, ``None`` for either.
+        rate_hz: The tick rate the simulator needs, Hz; 0 for any.
+        s: Set by the SDK, not by you: the controller's command ``s`` held
+            over the tick being integrated (0 before the first control), for
+            models with a command input.
     """
 
     n_outputs: int = 0
@@ -103,20 +132,49 @@ class Simulator:
     s: float = 0.0
 
     def reset(self, run: RunParams) -> Returned:
-        """Starts a run with ``run``'s parameters; returns the outputs at ``t = 0``."""
+        """Starts a run: puts the model at ``t = 0``. Required.
+
+        Args:
+            run: The run's parameters (clock, rate, period, number of ticks).
+
+        Returns:
+            The outputs at ``t = 0``: ``x`` alone or :class:`Outputs`.
+
+        Raises:
+            Diverged: The initial state is outside the envelope: END ``diverged``.
+        """
         raise NotImplementedError(f"{type(self).__name__}.reset")
 
     def advance(self, u: Sequence[float], h: float) -> Returned:
-        """Integrates one period ``h`` with ``u`` (and ``self.s``) held; returns the new outputs.
+        """Integrates one period with ``u`` (and ``self.s``) held. Required.
 
-        ``u`` is the SDK's list of ``n_inputs`` values, clipped to the
-        limits; it is overwritten by the next control, so copy it to keep it.
-        Any exception ends the run with END ``failed`` and its message.
+        Any exception other than :class:`Diverged` ends the run with END
+        ``failed`` and its message.
+
+        Args:
+            u: The SDK's list of ``n_inputs`` inputs, deviations from trim,
+                clipped to ``u_min``/``u_max``; it is overwritten by the next
+                control, so copy it to keep it.
+            h: The period to integrate, s (:attr:`RunParams.period_s`).
+
+        Returns:
+            The outputs at the end of the period: ``x`` alone or :class:`Outputs`.
+
+        Raises:
+            Diverged: The plant left its envelope: END ``diverged`` with its message.
         """
         raise NotImplementedError(f"{type(self).__name__}.advance")
 
     def limits(self) -> Optional[Tuple[Tuple[float, ...], Tuple[float, ...]]]:
-        """``(u_min, u_max)`` as tuples, or ``None`` when the simulator declares none."""
+        """The input limits the SDK declares and clips to; override to compute them.
+
+        Returns:
+            ``(u_min, u_max)`` as tuples of floats, or ``None`` when the
+            simulator declares no limits.
+
+        Raises:
+            ValueError: Only one of ``u_min`` and ``u_max`` is set.
+        """
         if self.u_min is None and self.u_max is None:
             return None
         if self.u_min is None or self.u_max is None:
