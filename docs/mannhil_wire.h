@@ -49,10 +49,15 @@
 #define MANNHIL_WAKE_GAP_US_MAX 0x3FFFFFFFu
 #define MANNHIL_WAKE_GAP_KIND_SHIFT 30
 /* Kinds: untold (the plant does not say, or it blocked by itself), no context
- * switch (the hypervisor), an involuntary switch (another task ran). */
+ * switch (the hypervisor), an involuntary switch (another task ran), a
+ * voluntary switch in a busy-poll wait (stopped). max_gap_ns carries the same
+ * kinds in bits 62-63 (MANNHIL_WAIT_GAP_NS_MAX, MANNHIL_WAIT_GAP_KIND_SHIFT). */
 #define MANNHIL_WAKE_GAP_KIND_UNTOLD 0u
 #define MANNHIL_WAKE_GAP_KIND_HYPERVISOR 1u
-#define MANNHIL_WAKE_GAP_KIND_ANOTHER_TASK 2u
+#define MANNHIL_WAKE_GAP_KIND_PREEMPTED 2u
+#define MANNHIL_WAKE_GAP_KIND_BLOCKED 3u
+#define MANNHIL_WAIT_GAP_NS_MAX 0x3FFFFFFFFFFFFFFFull
+#define MANNHIL_WAIT_GAP_KIND_SHIFT 62
 /* end_code of an END state or control. */
 #define MANNHIL_END_NONE 0u
 #define MANNHIL_END_COMPLETE 1u

@@ -26,13 +26,14 @@ fn signal(pid: u32, name: &str) -> bool {
         .success()
 }
 
-/// The misses of `misses.csv` as (tick, cause, host_stall), in settling order.
-fn misses(csv: &str) -> Vec<(u64, String, bool)> {
+/// The misses of `misses.csv` as (tick, cause, stall kind or ""), in
+/// settling order.
+fn misses(csv: &str) -> Vec<(u64, String, String)> {
     csv.lines()
         .skip(1)
         .map(|line| {
             let f: Vec<&str> = line.split(',').collect();
-            (f[0].parse().unwrap(), f[1].to_string(), f[2] == "true")
+            (f[0].parse().unwrap(), f[1].to_string(), f[2].to_string())
         })
         .collect()
 }
@@ -100,7 +101,7 @@ fn a_stopped_controller_is_a_pause_that_explains_its_misses() {
     // the stop's, and is left out here.
     let unexplained: Vec<_> = stop
         .iter()
-        .filter(|m| !m.2 && m.1 != "plant_woke_late")
+        .filter(|m| m.2.is_empty() && m.1 != "plant_woke_late")
         .collect();
     assert!(
         unexplained.is_empty(),
@@ -112,6 +113,65 @@ fn a_stopped_controller_is_a_pause_that_explains_its_misses() {
     assert!(
         causes.contains("no_control"),
         "the states lost in the ring during the stop: {causes:?}"
+    );
+    // A stop is a voluntary switch in a loop that never blocks by itself.
+    let blocked = stop.iter().filter(|m| m.2 == "blocked").count();
+    assert!(
+        blocked * 2 > stop.len(),
+        "the stop's misses are told as a stop (blocked), not the host's: {blocked} of {}",
+        stop.len()
+    );
+}
+
+#[test]
+#[file_serial(rt)]
+fn a_plant_blocked_in_its_own_step_is_an_overrun_not_a_host_stall() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let plant = format!(
+        "{} {}",
+        mannhil_e2e::plant_python().display(),
+        mannhil_e2e::fixture("slow_step_plant.py").display()
+    );
+    let cfg = config("msd_mann.toml");
+    let output = run(
+        &[
+            "run",
+            cfg.to_str().unwrap(),
+            "--set",
+            "run.duration_s=3",
+            "--plant-cmd",
+            &plant,
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        Duration::from_secs(120),
+    );
+    let (stdout, stderr) = text(&output);
+    assert_eq!(output.status.code(), Some(0), "{stdout}\n{stderr}");
+    let csv = std::fs::read_to_string(out.join("misses.csv")).unwrap();
+    let overruns: Vec<_> = misses(&csv)
+        .into_iter()
+        .filter(|m| m.1 == "plant_step_overrun")
+        .collect();
+    // 50 ms at 200 Hz: the plant skips the ~10 ticks its step ran past.
+    assert!(
+        overruns.len() >= 8,
+        "the blocked step's misses are the plant's overrun: {overruns:?}\n{csv}"
+    );
+    assert!(
+        overruns.iter().all(|m| m.2.is_empty()),
+        "its own step is never a stall: {overruns:?}"
+    );
+    let report = read_json(&out.join("report.json"));
+    let step_max = report["latency_ns"]["plant_step"]["max"].as_u64().unwrap();
+    assert!(
+        step_max >= 50_000_000,
+        "the 50 ms step reaches the plant_step row: max {step_max} ns"
+    );
+    assert!(
+        stdout.contains("plant_step_overrun"),
+        "the summary names it\n{stdout}"
     );
 }
 

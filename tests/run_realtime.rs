@@ -215,7 +215,7 @@ fn a_realtime_run_at_1khz_writes_a_complete_report_with_each_process_on_its_core
         "every miss is attributed to one cause: {d}"
     );
     assert_eq!(
-        d["explained_by_host_stall"].as_u64().unwrap() + d["unexplained"].as_u64().unwrap(),
+        d["explained_by_stall"].as_u64().unwrap() + d["unexplained"].as_u64().unwrap(),
         misses
     );
     let met = d["met"].as_u64().unwrap();

@@ -40,16 +40,74 @@ impl ThreadUsage {
 }
 
 /// Why a thread was off its CPU for a stretch of wall time.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    Default,
+    PartialEq,
+    Eq,
+    Hash,
+    serde::Serialize,
+    serde::Deserialize,
+    enum_map::Enum,
+    strum::VariantArray,
+    strum::IntoStaticStr,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum PauseKind {
     /// No context switch: the hypervisor took the vCPU (steal time).
     Hypervisor,
-    /// An involuntary context switch: another task of this machine ran.
+    /// An involuntary context switch: another task of this machine ran
+    /// (perhaps mannhil's own parent).
     Preempted,
-    /// A voluntary context switch: the thread blocked by itself (I/O, a
-    /// sleep, a lock), which is its own time, never a stall.
+    /// A voluntary context switch: the thread blocked or was stopped
+    /// (`SIGSTOP`). Inside a plant's own step (I/O, a sleep, a lock) that is
+    /// the plant's time, never a stall; in a busy-poll loop, a stop.
     Blocked,
+    /// Seen but not told apart: no usage mark was held (an oversleep, a
+    /// stretch without slack before it), or a plant that does not tell.
+    #[default]
+    Untold,
+}
+
+impl PauseKind {
+    /// Every kind, in report order.
+    pub const ALL: &'static [PauseKind] = <PauseKind as strum::VariantArray>::VARIANTS;
+
+    /// The snake_case name used in reports (the same as its serde name).
+    pub fn name(self) -> &'static str {
+        self.into()
+    }
+}
+
+/// One count per pause kind, serialised as a map keyed by kind name.
+pub type PerPause<T> = enum_map::EnumMap<PauseKind, T>;
+
+/// A stretch of wall time a thread did not run, and why.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Pause {
+    /// Its length, ns.
+    pub ns: u64,
+    /// Why the thread did not run.
+    pub kind: PauseKind,
+}
+
+impl Pause {
+    /// A pause of `ns` whose kind was not told.
+    pub const fn untold(ns: u64) -> Pause {
+        Pause {
+            ns,
+            kind: PauseKind::Untold,
+        }
+    }
+
+    /// The longer of two pauses, with its kind (the first on a tie).
+    #[inline]
+    pub fn longer(self, other: Pause) -> Pause {
+        if other.ns > self.ns { other } else { self }
+    }
 }
 
 /// What happened between two readings.
@@ -74,6 +132,14 @@ impl OffCpu {
             PauseKind::Preempted
         } else {
             PauseKind::Hypervisor
+        }
+    }
+
+    /// The off-CPU time as a pause, with its kind.
+    pub fn pause(&self) -> Pause {
+        Pause {
+            ns: self.ns,
+            kind: self.kind(),
         }
     }
 

@@ -12,8 +12,10 @@ use mannhil_sdk::transport::wire::{
     CLOCK_ANY, CLOCK_LOCKSTEP, CLOCK_REALTIME, ControlMsg, END_TEXT_LEN, EXTRA_NAME_LEN, EndCode,
     FLAG_END, HELLO_HAS_LIMITS, HELLO_HAS_TRIM, Hello, HelloAck, ICEORYX2_VERSION, MAX_EXTRA,
     MAX_INPUT, MAX_STATE, PLANT_ID_LEN, PREV_MISSED, PREV_NONE, PREV_ON_TIME, PROTOCOL_VERSION,
-    StateMsg, StepHeader,
+    StateMsg, StepHeader, WAIT_GAP_KIND_SHIFT, WAIT_GAP_NS_MAX, WAKE_GAP_KIND_SHIFT,
+    WAKE_GAP_US_MAX, kind_code,
 };
+use mannhil_sdk::usage::PauseKind;
 
 /// One line per fact, `key value`, from both languages.
 type Facts = BTreeMap<String, String>;
@@ -124,6 +126,14 @@ printf("RUN_ID_ENV %s\n", MANNHIL_RUN_ID_ENV);
 printf("PREV_NONE %u\n", MANNHIL_PREV_NONE);
 printf("PREV_ON_TIME %u\n", MANNHIL_PREV_ON_TIME);
 printf("PREV_MISSED %u\n", MANNHIL_PREV_MISSED);
+printf("WAKE_GAP_US_MAX %u\n", MANNHIL_WAKE_GAP_US_MAX);
+printf("WAKE_GAP_KIND_SHIFT %d\n", MANNHIL_WAKE_GAP_KIND_SHIFT);
+printf("WAIT_GAP_NS_MAX %llu\n", MANNHIL_WAIT_GAP_NS_MAX);
+printf("WAIT_GAP_KIND_SHIFT %d\n", MANNHIL_WAIT_GAP_KIND_SHIFT);
+printf("KIND_HYPERVISOR %u\n", MANNHIL_WAKE_GAP_KIND_HYPERVISOR);
+printf("KIND_PREEMPTED %u\n", MANNHIL_WAKE_GAP_KIND_PREEMPTED);
+printf("KIND_BLOCKED %u\n", MANNHIL_WAKE_GAP_KIND_BLOCKED);
+printf("KIND_UNTOLD %u\n", MANNHIL_WAKE_GAP_KIND_UNTOLD);
 printf("ICEORYX2_VERSION %s\n", MANNHIL_ICEORYX2_VERSION);
 printf("service.state ");
 printf(MANNHIL_SERVICE_NAME_FORMAT, 0xabULL, "state");
@@ -166,6 +176,10 @@ fn rust_constants() -> Facts {
         ("PREV_NONE", PREV_NONE.to_string()),
         ("PREV_ON_TIME", PREV_ON_TIME.to_string()),
         ("PREV_MISSED", PREV_MISSED.to_string()),
+        ("WAKE_GAP_US_MAX", WAKE_GAP_US_MAX.to_string()),
+        ("WAKE_GAP_KIND_SHIFT", WAKE_GAP_KIND_SHIFT.to_string()),
+        ("WAIT_GAP_NS_MAX", WAIT_GAP_NS_MAX.to_string()),
+        ("WAIT_GAP_KIND_SHIFT", WAIT_GAP_KIND_SHIFT.to_string()),
         ("ICEORYX2_VERSION", ICEORYX2_VERSION.to_string()),
         (
             "service.state",
@@ -173,6 +187,10 @@ fn rust_constants() -> Facts {
         ),
     ] {
         facts.insert(k.to_string(), v);
+    }
+    for &kind in PauseKind::ALL {
+        let key = format!("KIND_{}", kind.name().to_uppercase());
+        facts.insert(key, kind_code(kind).to_string());
     }
     for code in EndCode::ALL {
         let key = format!("END_{}", code.name().to_uppercase());

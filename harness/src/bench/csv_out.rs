@@ -56,10 +56,10 @@ struct Record {
     /// The plant's step, ns.
     plant_step_p50: Option<u64>,
     plant_step_p99: Option<u64>,
-    /// Misses in all, unexplained, explained by a host stall.
+    /// Misses in all, unexplained, explained by a stall.
     misses: Option<u64>,
     unexplained: Option<u64>,
-    host_stall: Option<u64>,
+    stall: Option<u64>,
     /// Steps per second of loop time.
     steps_per_s: Option<f64>,
     /// The ratios over the chosen floor.
@@ -161,7 +161,7 @@ fn run_record(r: &SweepRow) -> Record {
         plant_step_p99: Some(r.plant_step.p99),
         misses: Some(r.misses),
         unexplained: Some(r.unexplained),
-        host_stall: Some(r.host_stall),
+        stall: Some(r.stall),
         steps_per_s: Some(r.steps_per_s),
         overhead_p50: Some(r.overhead_p50),
         overhead_p99: Some(r.overhead_p99),

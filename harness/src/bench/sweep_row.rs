@@ -62,8 +62,8 @@ pub struct SweepRow {
     pub misses: u64,
     /// Misses by cause.
     pub by_cause: PerCause<u64>,
-    /// Misses a host stall explains.
-    pub host_stall: u64,
+    /// Misses a stall explains.
+    pub stall: u64,
     /// Misses nothing explains.
     pub unexplained: u64,
     /// Seconds between this run's start and its floor's measurement.
@@ -136,7 +136,7 @@ impl SweepRow {
                 .map_or(0.0, |i| compute.p50 as f64 / i.median_ns.max(1.0)),
             misses: d.map_or(0, |d| d.misses),
             by_cause: d.map(|d| d.by_cause).unwrap_or_default(),
-            host_stall: d.map_or(0, |d| d.explained_by_host_stall),
+            stall: d.map_or(0, |d| d.explained_by_stall),
             unexplained: d.map_or(0, |d| d.unexplained),
             floor_age_s,
             flags: RowFlag::of(report.complete, &floor, [overhead_p50, overhead_p99]),

@@ -72,6 +72,7 @@ fn repeated_floor_line(s: &mut String, f: &RepeatedFloor, when: FloorWhen) {
 fn short(cause: MissCause) -> &'static str {
     match cause {
         MissCause::PlantWokeLate => "wake",
+        MissCause::PlantStepOverrun => "pstep",
         MissCause::StateLate => "state",
         MissCause::ComputeOverrun => "comp",
         MissCause::ControlLate => "ctrl",
@@ -263,7 +264,7 @@ mod tests {
             compute_over_isolated: 0.0,
             misses: 0,
             by_cause: Default::default(),
-            host_stall: 0,
+            stall: 0,
             unexplained: 0,
             floor_age_s: 0.0,
             floor_after: after,

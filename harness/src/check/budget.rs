@@ -83,13 +83,14 @@ impl Gate {
     }
 }
 
-/// Why there were the misses there were: causes, host stalls, the worst one.
+/// Why there were the misses there were: causes, stalls, the worst one.
 fn miss_why(d: &DeadlineSummary) -> String {
     let mut why = format!(
-        "by cause: {}; host stalls explain {} of {} misses",
+        "by cause: {}; stalls explain {} of {} misses ({})",
         d.causes_text(),
-        d.explained_by_host_stall,
-        d.misses
+        d.explained_by_stall,
+        d.misses,
+        d.stall_text()
     );
     if let Some(w) = d.worst.first() {
         why.push_str(&format!(
@@ -100,7 +101,7 @@ fn miss_why(d: &DeadlineSummary) -> String {
             w.state_ns,
             w.compute_ns,
             w.max_gap_ns,
-            if w.host_stall { ", a host stall" } else { "" }
+            w.stall_note()
         ));
     }
     why
@@ -108,12 +109,12 @@ fn miss_why(d: &DeadlineSummary) -> String {
 
 fn latency_why(name: &str, q: &str, value: u64, s: &LatencySummary, d: &DeadlineSummary) -> String {
     format!(
-        "{name} p50 {} ns, {q} {value} ns ({:.1}x the median), max {} ns over {} samples; host stalls explain {} of {} misses",
+        "{name} p50 {} ns, {q} {value} ns ({:.1}x the median), max {} ns over {} samples; stalls explain {} of {} misses",
         s.p50,
         value as f64 / s.p50.max(1) as f64,
         s.max,
         s.count,
-        d.explained_by_host_stall,
+        d.explained_by_stall,
         d.misses
     )
 }
@@ -173,12 +174,7 @@ fn miss_gates(b: &BudgetSection, d: &DeadlineSummary) -> Vec<Gate> {
             b.unexplained_misses,
             &why,
         ),
-        count_gate(
-            "host_stall_misses",
-            d.explained_by_host_stall,
-            b.host_stall_misses,
-            &why,
-        ),
+        count_gate("stall_misses", d.explained_by_stall, b.stall_misses, &why),
     ];
     for &cause in MissCause::ALL {
         gates.push(count_gate(

@@ -40,7 +40,7 @@ pub fn markdown_summary(outcomes: &[ScenarioOutcome]) -> String {
             o.word(),
             metric(o, "misses"),
             metric(o, "unexplained_misses"),
-            metric(o, "host_stall_misses"),
+            metric(o, "stall_misses"),
             metric(o, "compute_cpu_p999_ns"),
             metric(o, "compute_p999_ns"),
             metric(o, "round_trip_p99_ns"),

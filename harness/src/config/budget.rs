@@ -30,7 +30,7 @@ pub struct BudgetSection {
     /// Allowed misses no host stall explains (the harness's own).
     pub unexplained_misses: Option<u64>,
     /// Allowed misses a host stall explains.
-    pub host_stall_misses: Option<u64>,
+    pub stall_misses: Option<u64>,
     /// Allowed misses of each cause (`<cause>_misses`).
     pub by_cause: PerCause<Option<u64>>,
     /// Allowed fraction of ticks missed, any cause (0–1).
@@ -54,7 +54,7 @@ impl Default for BudgetSection {
         BudgetSection {
             misses: None,
             unexplained_misses: None,
-            host_stall_misses: None,
+            stall_misses: None,
             by_cause: PerCause::default(),
             max_miss_rate: None,
             max_unexplained_rate: Some(0.001),
@@ -81,7 +81,7 @@ fn count_slots(b: &mut BudgetSection) -> Vec<(String, &mut Option<u64>)> {
     let mut slots = vec![
         ("misses".to_string(), &mut b.misses),
         ("unexplained_misses".to_string(), &mut b.unexplained_misses),
-        ("host_stall_misses".to_string(), &mut b.host_stall_misses),
+        ("stall_misses".to_string(), &mut b.stall_misses),
         ("max_streak".to_string(), &mut b.max_streak),
         ("overruns".to_string(), &mut b.overruns),
         ("rss_growth_kb".to_string(), &mut b.rss_growth_kb),

@@ -100,12 +100,7 @@ fn differences(runs: &[RunDir]) -> String {
             }
         }
     }
-    let deadline_keys = [
-        "misses",
-        "unexplained",
-        "explained_by_host_stall",
-        "max_streak",
-    ];
+    let deadline_keys = ["misses", "unexplained", "explained_by_stall", "max_streak"];
     for key in deadline_keys {
         let v: Vec<f64> = runs
             .iter()

@@ -131,8 +131,8 @@ pub struct Miss {
     pub tick: u64,
     /// The attributed cause (snake_case).
     pub cause: String,
-    /// Whether a host stall explains it.
-    pub host_stall: bool,
+    /// The kind of the pause that explains it (`None`: none does).
+    pub stall: Option<String>,
     /// How late, ns.
     pub late_ns: f64,
 }
@@ -145,7 +145,7 @@ fn parse_misses(text: &str) -> Vec<Miss> {
             Some(Miss {
                 tick: f.first()?.parse().ok()?,
                 cause: f.get(1)?.to_string(),
-                host_stall: *f.get(2)? == "true",
+                stall: Some(f.get(2)?.to_string()).filter(|k| !k.is_empty()),
                 late_ns: f.get(3)?.parse().ok()?,
             })
         })
@@ -279,9 +279,9 @@ mod tests {
         assert_eq!(c.col("x_0"), Some(&[1.0, 3.0][..]));
         assert!(c.col("x_1").unwrap()[1].is_nan());
         assert_eq!(c.cols_with("x_").len(), 2);
-        let m = parse_misses("tick,cause,host_stall,late_ns\n7,state_late,true,12\n");
+        let m = parse_misses("tick,cause,stall,late_ns\n7,state_late,hypervisor,12\n");
         assert_eq!(m[0].tick, 7);
-        assert!(m[0].host_stall);
+        assert_eq!(m[0].stall.as_deref(), Some("hypervisor"));
     }
 
     #[test]

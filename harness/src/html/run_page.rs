@@ -62,7 +62,7 @@ pub fn misses_text(deadline: &Value) -> String {
         } else {
             causes.join(", ")
         },
-        num(deadline.get("explained_by_host_stall")),
+        num(deadline.get("explained_by_stall")),
         num(deadline.get("unexplained")),
         num(deadline.get("max_streak")),
     )

@@ -13,6 +13,7 @@ use crate::run::MissCause;
 fn colour(cause: MissCause) -> &'static str {
     match cause {
         MissCause::PlantWokeLate => "#e8a21a",
+        MissCause::PlantStepOverrun => "#a0522d",
         MissCause::StateLate => "#1f5fbf",
         MissCause::ComputeOverrun => "#d0462c",
         MissCause::ControlLate => "#8444b0",
@@ -57,13 +58,13 @@ fn series_of(ticks: &Csv, col: &str, period: f64, range: Option<(u64, u64)>) -> 
         .collect()
 }
 
-/// Host-stall intervals, s: ticks whose wait gap reached the stall threshold
+/// Stall intervals, s: ticks whose wait gap reached the stall threshold
 /// and misses a stall explains, merged when adjacent.
 fn stall_bands(run: &RunDir, misses: &[Miss], period: f64) -> Vec<(f64, f64)> {
     let stall_ns = run.config.as_ref().map_or(50e3, |c| c.run.stall_us * 1e3);
     let mut ticks: Vec<u64> = misses
         .iter()
-        .filter(|m| m.host_stall)
+        .filter(|m| m.stall.is_some())
         .map(|m| m.tick)
         .collect();
     if let Some(t) = &run.ticks
@@ -108,7 +109,10 @@ fn marks(misses: &[Miss], period: f64, class: &str, range: Option<(u64, u64)>) -
                     m.tick,
                     m.cause,
                     m.late_ns / 1e3,
-                    if m.host_stall { ", host stall" } else { "" }
+                    m.stall
+                        .as_ref()
+                        .map(|k| format!(", a stall ({k})"))
+                        .unwrap_or_default()
                 )
             } else {
                 String::new()
@@ -261,7 +265,7 @@ mod tests {
         Miss {
             tick,
             cause: "state_late".into(),
-            host_stall: false,
+            stall: None,
             late_ns: late,
         }
     }

@@ -7,6 +7,7 @@ use super::monitor::{DeadlineMonitor, DeadlineSummary, MissCause, TickTimes};
 use super::receiver::Received;
 use crate::transport::SeqClass;
 use crate::transport::wire::PREV_MISSED;
+use mannhil_sdk::usage::Pause;
 
 /// A tick's round trip as the plant's next state tells it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -103,7 +104,7 @@ impl TickAccounts {
     /// longest time the controller itself did not run since: its wait's pause
     /// or its previous step's wall time off the CPU. Returns the previous
     /// tick's round trip when it is known.
-    pub fn settle(&mut self, r: &Received, own_gap: u64) -> Option<RoundTrip> {
+    pub fn settle(&mut self, r: &Received, own_gap: Pause) -> Option<RoundTrip> {
         let msg = &r.msg;
         self.late_discarded = msg.late_discarded;
         let mut delta = msg.misses.saturating_sub(self.plant_misses);
@@ -111,7 +112,7 @@ impl TickAccounts {
         let mut first_unseen = 0;
         let mut round_trip = None;
         if let Some(mut prev) = self.pending.take() {
-            prev.max_gap_ns = prev.max_gap_ns.max(msg.max_gap_ns);
+            prev.max_gap = prev.max_gap.longer(msg.wait_gap());
             let between = r.hdr.tick.saturating_sub(prev.tick + 1);
             let prev_missed = if between == 0 {
                 msg.prev_status == PREV_MISSED
@@ -152,21 +153,22 @@ impl TickAccounts {
     pub fn silent(&mut self, silent_ns: u64, period_ns: u64, steps: u64) {
         let first = self.pending.map_or(0, |p| p.tick + 1);
         let due = (silent_ns / period_ns.max(1)).min(steps.saturating_sub(first));
-        self.monitor.unseen(first, due, MissCause::Network, 0);
+        self.monitor
+            .unseen(first, due, MissCause::Network, Pause::default());
     }
 
     /// The unseen ticks are states lost in the ring (the seq jumped) and
     /// ticks the plant skipped (the tick jumped further). Lost states: the
     /// controller was away, its pauses tell. Skipped ticks:
     /// the plant woke at least a deadline late; its own pauses tell whether
-    /// it was kept from its CPU or busy with its own work.
-    fn unseen(&mut self, r: &Received, delta: u64, first_unseen: u64, own_gap: u64) {
+    /// it was kept from its CPU, and its step whether it was busy with it.
+    fn unseen(&mut self, r: &Received, delta: u64, first_unseen: u64, own_gap: Pause) {
         let lost = match r.class {
             SeqClass::Lost(k) => k.min(delta),
             _ => 0,
         };
         let skipped = delta - lost;
-        let plant_gap = r.msg.max_gap_ns.max(u64::from(r.msg.wake_gap_us) * 1_000);
+        let plant_gap = r.msg.wait_gap().longer(r.msg.wake_gap());
         if lost > 0 {
             // A state is lost when the controller did not read it in time (or,
             // across hosts, the network dropped it); a pause of the plant only
@@ -175,12 +177,10 @@ impl TickAccounts {
             self.monitor.unseen(first_unseen, lost, cause, own_gap);
         }
         if skipped > 0 {
-            self.monitor.unseen(
-                first_unseen + lost,
-                skipped,
-                MissCause::PlantWokeLate,
-                plant_gap,
-            );
+            let step = u64::from(r.msg.prev_step_ns);
+            let cause = self.monitor.plant_cause(step, plant_gap);
+            self.monitor
+                .unseen(first_unseen + lost, skipped, cause, plant_gap);
         }
     }
 }
@@ -202,7 +202,8 @@ mod tests {
             state_received_ns: tick * MS + 3_000,
             control_published_ns: tick * MS + 4_000,
             compute_cpu_ns: 1_000,
-            max_gap_ns: gap,
+            max_gap: Pause::untold(gap),
+            plant_step_ns: 0,
         });
     }
 
@@ -214,6 +215,7 @@ mod tests {
         (misses, prev_status, plant_gap): (u64, u32, u64),
         own_gap: u64,
     ) -> Option<RoundTrip> {
+        let own_gap = Pause::untold(own_gap);
         let r = Received {
             hdr: StepHeader {
                 tick,
@@ -229,7 +231,7 @@ mod tests {
                 ..StateMsg::default()
             },
             received_ns: tick * MS + 3_000,
-            wait_gap_ns: 0,
+            wait_gap: Default::default(),
             class: seq_tracker.observe(seq),
             s: 0.0,
             states_lost: 0,
@@ -291,7 +293,7 @@ mod tests {
         let s = a.summary(0);
         assert_eq!(s.misses, 92, "ticks 8..=99, the rest of the run: {s:?}");
         assert_eq!(s.by_cause[MissCause::Network], 92);
-        assert_eq!(s.explained_by_host_stall, 0, "silence is no stall: {s:?}");
+        assert_eq!(s.explained_by_stall, 0, "silence is no stall: {s:?}");
         let mut b = TickAccounts::new(DeadlineMonitor::new(MS, 50_000)).over_network(true);
         seen(&mut b, 7, 0);
         b.silent(2_500_000, MS, 10_000);

@@ -6,6 +6,7 @@
 //! previous control.
 
 use controller::{AdaptiveControl, Controller};
+use mannhil_sdk::usage::Pause;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
@@ -120,7 +121,9 @@ impl ControllerLoop {
             clamp: InputClamp::default(),
             controls_lost: 0,
             accounts: TickAccounts::new(
-                DeadlineMonitor::new(timing.deadline.0, timing.stall.0).with_miss_log(MISS_BATCH),
+                DeadlineMonitor::new(timing.deadline.0, timing.stall.0)
+                    .with_period(timing.period.0)
+                    .with_miss_log(MISS_BATCH),
             )
             .with_steps(timing.steps),
             recorder: Recorder {
@@ -247,7 +250,9 @@ impl ControllerLoop {
     /// the tick; the step becomes the previous one.
     #[inline]
     fn record_step(&mut self, r: &Received, times: &StepTimes, x_ref: &[f64; MAX_STATE]) {
-        self.receiver.pauses.note(times.end_ns, times.off_cpu);
+        self.receiver
+            .pauses
+            .note(times.end_ns, times.off_cpu_pause());
         self.account_step(r, times);
         let n = self.controller.n();
         self.recorder.on_step(&StepRecord {
@@ -324,14 +329,18 @@ impl ControllerLoop {
     /// when that pause outlasted the previous step's own CPU time and that
     /// fit the deadline, since a controller computing for 20 ms loses those
     /// states however it is scheduled.
-    fn own_pause_since_last(&self, r: &Received) -> u64 {
+    fn own_pause_since_last(&self, r: &Received) -> Pause {
         let pause = self.receiver.pauses.within(self.last_ns, r.received_ns);
         let step_cpu = self
             .previous
             .step_total
             .saturating_sub(self.previous.off_cpu);
         let fits = step_cpu < self.timing.deadline.0;
-        if fits && pause >= step_cpu { pause } else { 0 }
+        if fits && pause.ns >= step_cpu {
+            pause
+        } else {
+            Pause::default()
+        }
     }
 
     /// Holds the tick for the plant's verdict, with every pause of this tick
@@ -340,7 +349,11 @@ impl ControllerLoop {
         if times.step_total > self.timing.budget.0 {
             self.overruns += 1;
         }
-        let wake_gap = u64::from(r.msg.wake_gap_us) * 1_000;
+        let own = times.compute_off_cpu();
+        let own = Pause {
+            ns: r.wait_gap.ns + own.ns,
+            kind: r.wait_gap.longer(own).kind,
+        };
         self.accounts.hold(TickTimes {
             tick: r.hdr.tick,
             tick_ns: r.hdr.tick_time_ns,
@@ -349,7 +362,8 @@ impl ControllerLoop {
             state_received_ns: r.received_ns,
             control_published_ns: times.published_ns,
             compute_cpu_ns: times.compute_cpu,
-            max_gap_ns: (r.wait_gap_ns + times.compute_off_cpu()).max(wake_gap),
+            max_gap: own.longer(r.msg.wake_gap()),
+            plant_step_ns: u64::from(r.msg.prev_step_ns),
         });
     }
 
@@ -369,7 +383,7 @@ impl ControllerLoop {
             publish: sat32(times.publish),
             mem_write: sat32(times.mem_write),
             nn_grad: sat32(times.nn_grad),
-            wait_gap: sat32(r.wait_gap_ns),
+            wait_gap: sat32(r.wait_gap.ns),
             probe: 0,
             signals: 0,
         };

@@ -20,6 +20,7 @@
 //! moved onto the plant's clock by the running offset estimate before a tick
 //! is judged.
 
+use mannhil_sdk::usage::{Pause, PauseKind, PerPause};
 use serde::{Deserialize, Serialize};
 
 /// Why a control missed its deadline. Adding a cause is adding a variant
@@ -45,6 +46,9 @@ use serde::{Deserialize, Serialize};
 pub enum MissCause {
     /// The plant woke up late for the tick (or skipped it after a stall).
     PlantWokeLate,
+    /// The plant's own step (its simulator's advance) ran past the tick:
+    /// the plant could not wake in time however it was scheduled.
+    PlantStepOverrun,
     /// The state reached the controller late (it was busy or descheduled).
     StateLate,
     /// The controller's compute overran.
@@ -90,11 +94,14 @@ pub struct TickTimes {
     /// The controller's CPU time from the state's receipt to the control's
     /// publication, ns.
     pub compute_cpu_ns: u64,
-    /// How long a process did not run during the tick, ns: for the
+    /// How long a process did not run during the tick, and why: for the
     /// controller, its pauses while the state waited for it plus its
     /// compute's wall time off the CPU; for the plant, its longest pause
     /// (busy-poll gap, oversleep, step time off the CPU); whichever is longer.
-    pub max_gap_ns: u64,
+    pub max_gap: Pause,
+    /// The plant's longest step since its previous state, ns
+    /// (`StateMsg::prev_step_ns`; 0 when it does not tell).
+    pub plant_step_ns: u64,
 }
 
 /// One missed deadline, as kept among the worst events.
@@ -104,8 +111,8 @@ pub struct MissEvent {
     pub tick: u64,
     /// The attributed cause.
     pub cause: MissCause,
-    /// Whether a host stall explains it.
-    pub host_stall: bool,
+    /// The pause that explains it, by kind; `None`: no pause does.
+    pub stall: Option<PauseKind>,
     /// How late the control was past the deadline, ns: from its arrival when
     /// known, else from its publication (0 when it was published in time but
     /// arrived late), or the whole deadline window when no control came.
@@ -118,6 +125,15 @@ pub struct MissEvent {
     pub compute_ns: u64,
     /// The largest scheduling gap seen during the tick, ns.
     pub max_gap_ns: u64,
+}
+
+impl MissEvent {
+    /// `, a stall (kind)` when a pause explains it, else empty.
+    pub fn stall_note(&self) -> String {
+        self.stall
+            .map(|k| format!(", a stall ({})", k.name()))
+            .unwrap_or_default()
+    }
 }
 
 /// How many of the worst misses a report keeps.
@@ -138,9 +154,13 @@ pub struct DeadlineSummary {
     pub late_discarded: u64,
     /// Misses by cause.
     pub by_cause: PerCause<u64>,
-    /// Misses a host stall explains.
-    pub explained_by_host_stall: u64,
-    /// Misses no host stall explains: the harness's own.
+    /// Misses a pause of a process (a stall) explains.
+    pub explained_by_stall: u64,
+    /// The explained misses by what the pause was: the hypervisor, another
+    /// task, a stop, or untold.
+    pub stall_kinds: PerPause<u64>,
+    /// Misses no stall explains: the harness's, the controller's or the
+    /// plant's own.
     pub unexplained: u64,
     /// The unexplained misses by cause.
     pub unexplained_by_cause: PerCause<u64>,
@@ -149,6 +169,22 @@ pub struct DeadlineSummary {
 }
 
 impl DeadlineSummary {
+    /// The explained misses by pause kind, as `hypervisor n, preempted n`
+    /// (the non-zero ones), or `none`.
+    pub fn stall_text(&self) -> String {
+        let kinds: Vec<String> = self
+            .stall_kinds
+            .iter()
+            .filter(|(_, n)| **n > 0)
+            .map(|(k, n)| format!("{} {n}", k.name()))
+            .collect();
+        if kinds.is_empty() {
+            "none".to_string()
+        } else {
+            kinds.join(", ")
+        }
+    }
+
     /// The non-zero causes as `cause n, cause n`, or `none`.
     pub fn causes_text(&self) -> String {
         let causes: Vec<String> = self
@@ -169,6 +205,7 @@ impl DeadlineSummary {
 #[derive(Debug, Clone)]
 pub struct DeadlineMonitor {
     deadline_ns: u64,
+    period_ns: u64,
     stall_ns: u64,
     met: u64,
     misses: u64,
@@ -176,7 +213,7 @@ pub struct DeadlineMonitor {
     max_streak: u64,
     by_cause: PerCause<u64>,
     unexplained_by_cause: PerCause<u64>,
-    host_stall: u64,
+    stall_kinds: PerPause<u64>,
     worst: [Option<MissEvent>; WORST_KEPT],
     log: std::collections::VecDeque<MissEvent>,
     networked: bool,
@@ -188,6 +225,7 @@ impl DeadlineMonitor {
     pub fn new(deadline_ns: u64, stall_ns: u64) -> DeadlineMonitor {
         DeadlineMonitor {
             deadline_ns,
+            period_ns: deadline_ns,
             stall_ns,
             met: 0,
             misses: 0,
@@ -195,11 +233,17 @@ impl DeadlineMonitor {
             max_streak: 0,
             by_cause: PerCause::default(),
             unexplained_by_cause: PerCause::default(),
-            host_stall: 0,
+            stall_kinds: PerPause::default(),
             worst: [None; WORST_KEPT],
             log: std::collections::VecDeque::new(),
             networked: false,
         }
+    }
+
+    /// Ticks come every `period_ns` (without this call: the deadline).
+    pub fn with_period(mut self, period_ns: u64) -> DeadlineMonitor {
+        self.period_ns = period_ns;
+        self
     }
 
     /// The messages cross a network: late deliveries are
@@ -256,8 +300,9 @@ impl DeadlineMonitor {
         } else if t.control_published_ns <= deadline {
             self.delivery_cause(MissCause::ControlLate)
         } else {
+            let woke = self.plant_cause(t.plant_step_ns, t.max_gap);
             [
-                (MissCause::PlantWokeLate, wake_late),
+                (woke, wake_late),
                 (self.delivery_cause(MissCause::StateLate), state),
                 (MissCause::ComputeOverrun, compute),
             ]
@@ -271,34 +316,49 @@ impl DeadlineMonitor {
             None if t.control_published_ns == 0 => self.deadline_ns,
             None => t.control_published_ns.saturating_sub(deadline),
         };
+        let explains = cause != MissCause::PlantStepOverrun
+            && self.stall_explains(t.max_gap.ns, late_ns)
+            && t.compute_cpu_ns < self.deadline_ns;
         let event = MissEvent {
             tick: t.tick,
             cause,
-            host_stall: self.stall_explains(t.max_gap_ns, late_ns)
-                && t.compute_cpu_ns < self.deadline_ns,
+            stall: explains.then_some(t.max_gap.kind),
             late_ns,
             wake_late_ns: wake_late,
             state_ns: state,
             compute_ns: compute,
-            max_gap_ns: t.max_gap_ns,
+            max_gap_ns: t.max_gap.ns,
         };
         self.record(event);
     }
 
     /// `count` ticks the controller never saw, all missed for `cause`
-    /// (a plant stall or lost states); `host_stall` as observed.
-    pub fn unseen(&mut self, first_tick: u64, count: u64, cause: MissCause, gap_ns: u64) {
+    /// (a plant stall or lost states); a stall as `gap` tells.
+    pub fn unseen(&mut self, first_tick: u64, count: u64, cause: MissCause, gap: Pause) {
+        let explains =
+            cause != MissCause::PlantStepOverrun && self.stall_explains(gap.ns, self.deadline_ns);
         for i in 0..count {
             self.record(MissEvent {
                 tick: first_tick + i,
                 cause,
-                host_stall: self.stall_explains(gap_ns, self.deadline_ns),
+                stall: explains.then_some(gap.kind),
                 late_ns: self.deadline_ns,
                 wake_late_ns: 0,
                 state_ns: 0,
                 compute_ns: 0,
-                max_gap_ns: gap_ns,
+                max_gap_ns: gap.ns,
             });
+        }
+    }
+
+    /// Why the plant woke late: its own step, when that step (less the
+    /// pause seen in it, `gap`) took longer than a period by itself; else
+    /// its wake-up.
+    pub fn plant_cause(&self, plant_step_ns: u64, gap: Pause) -> MissCause {
+        if plant_step_ns.saturating_sub(gap.ns) >= self.period_ns {
+            MissCause::PlantStepOverrun
+        } else {
+            MissCause::PlantWokeLate
         }
     }
 
@@ -319,8 +379,8 @@ impl DeadlineMonitor {
         self.streak += 1;
         self.max_streak = self.max_streak.max(self.streak);
         self.by_cause[event.cause] += 1;
-        if event.host_stall {
-            self.host_stall += 1;
+        if let Some(kind) = event.stall {
+            self.stall_kinds[kind] += 1;
         } else {
             self.unexplained_by_cause[event.cause] += 1;
         }
@@ -336,16 +396,6 @@ impl DeadlineMonitor {
         if let Some(i) = slot {
             self.worst[i] = Some(event);
         }
-    }
-
-    /// The current run of consecutive misses.
-    pub fn streak(&self) -> u64 {
-        self.streak
-    }
-
-    /// The deadline after the scheduled tick, ns.
-    pub fn deadline_ns(&self) -> u64 {
-        self.deadline_ns
     }
 
     /// Misses so far.
@@ -364,8 +414,9 @@ impl DeadlineMonitor {
             overruns,
             late_discarded,
             by_cause: self.by_cause,
-            explained_by_host_stall: self.host_stall,
-            unexplained: self.misses - self.host_stall,
+            explained_by_stall: self.stall_kinds.values().sum(),
+            stall_kinds: self.stall_kinds,
+            unexplained: self.misses - self.stall_kinds.values().sum::<u64>(),
             unexplained_by_cause: self.unexplained_by_cause,
             worst,
         }

@@ -12,7 +12,7 @@ use crate::clock::{MARK_SLACK_NS, SPIN_GAP_FLOOR_NS, now_ns, sleep_until_then_sp
 use crate::config::{ClockMode, WaitMode as ConfigWait};
 use crate::transport::wire::StateMsg;
 use crate::transport::{ControllerEndpoint, SeqClass, SeqTracker, StepHeader, WaitMode};
-use mannhil_sdk::usage::UsageProbe;
+use mannhil_sdk::usage::{Pause, PauseKind, UsageProbe};
 
 /// How long the controller keeps waiting for the plant's final message after a signal.
 const STOP_GRACE_NS: u64 = 500_000_000;
@@ -30,8 +30,9 @@ pub struct Received {
     /// When the controller had it (the one clock read of its receipt).
     pub received_ns: u64,
     /// How long the controller did not run while the state waited for it
-    /// (from its publication to its receipt), in this wait or an earlier one, ns.
-    pub wait_gap_ns: u64,
+    /// (from its publication to its receipt), in this wait or an earlier one,
+    /// and why.
+    pub wait_gap: Pause,
     /// How its sequence number continued the previous one.
     pub class: SeqClass,
     /// The command `s(t_k)` for it (the controller's; set after receipt).
@@ -162,7 +163,8 @@ impl StateReceiver {
             // Recording the step is the loop's own work, which never blocks;
             // the rest of the time it did not run.
             if let Some(off) = self.probe.read() {
-                self.pauses.note(now, off.ns.min(now - step_end));
+                let ns = off.ns.min(now - step_end);
+                self.pauses.note(now, Pause { ns, ..off.pause() });
             }
         }
         now
@@ -210,7 +212,8 @@ impl StateReceiver {
         let wake = next_tick.saturating_sub(self.timing.spin.0);
         if now_ns() < wake {
             let woke = sleep_until_then_spin(wake, 0);
-            self.pauses.note(woke.at_ns, woke.max_gap_ns);
+            // An oversleep: the sleep's own switch hides why it was late.
+            self.pauses.note(woke.at_ns, Pause::untold(woke.max_gap_ns));
             return Some(woke.at_ns);
         }
         None
@@ -245,13 +248,14 @@ impl StateReceiver {
         if ns < self.timing.stall.0 {
             return;
         }
-        let off = self.probe.read().map_or(0, |off| off.ns);
-        let pause = off.max(excess).min(ns);
+        let off = self.probe.read();
+        let kind = off.map_or(PauseKind::Untold, |off| off.kind());
+        let pause = off.map_or(0, |off| off.ns).max(excess).min(ns);
         self.max_gap_ns = self.max_gap_ns.max(pause);
         if pause >= self.timing.stall.0 {
             self.stalls += 1;
         }
-        self.pauses.note(now, pause);
+        self.pauses.note(now, Pause { ns: pause, kind });
         wait.skip_pause(now, pause);
     }
 
@@ -267,7 +271,12 @@ impl StateReceiver {
             // Time this process did not run is not the plant's silence
             // (a SIGSTOP or a host stall of the controller itself).
             self.stalls += 1;
-            self.pauses.note(now, gap);
+            // Why it did not run: one system call, after the pause.
+            let kind = self
+                .probe
+                .read()
+                .map_or(PauseKind::Untold, |off| off.kind());
+            self.pauses.note(now, Pause { ns: gap, kind });
             wait.skip_pause(now, gap);
         }
     }
@@ -282,7 +291,7 @@ impl StateReceiver {
         hdr: StepHeader,
         msg: StateMsg,
         received_ns: u64,
-        wait_gap_ns: u64,
+        wait_gap: Pause,
         run_id: u64,
     ) -> Result<Received, LoopError> {
         if hdr.run_id != run_id {
@@ -303,7 +312,7 @@ impl StateReceiver {
             hdr,
             msg,
             received_ns,
-            wait_gap_ns,
+            wait_gap,
             class,
             s: 0.0,
             states_lost: self.seq.counts().lost,

@@ -27,8 +27,9 @@ pub struct Topic {
 const TRAJECTORY_MSG: &str = "uint64 tick\nfloat64 t\nfloat64[] x\nfloat64[] x_ref\nfloat64 s\n\
      float64[] u\nfloat64[] u_ad\nfloat64 f\n";
 
-/// `/misses`: one settled miss, `cause` as its name.
-const MISS_MSG: &str = "uint64 tick\nstring cause\nbool host_stall\nuint64 late_ns\n\
+/// `/misses`: one settled miss, `cause` and the `stall` that explains it as
+/// their names (`stall` empty: none does).
+const MISS_MSG: &str = "uint64 tick\nstring cause\nstring stall\nuint64 late_ns\n\
      uint64 wake_late_ns\nuint64 state_ns\nuint64 compute_ns\nuint64 max_gap_ns\n";
 
 /// The three topics, in channel order: `/trajectory`, `/ticks`, `/misses`.
@@ -102,7 +103,7 @@ impl Serialize for TickMsg<'_> {
 pub struct MissMsg {
     tick: u64,
     cause: &'static str,
-    host_stall: bool,
+    stall: &'static str,
     late_ns: u64,
     wake_late_ns: u64,
     state_ns: u64,
@@ -116,7 +117,7 @@ impl MissMsg {
         MissMsg {
             tick: e.tick,
             cause: e.cause.name(),
-            host_stall: e.host_stall,
+            stall: e.stall.map_or("", |k| k.name()),
             late_ns: e.late_ns,
             wake_late_ns: e.wake_late_ns,
             state_ns: e.state_ns,
@@ -227,7 +228,7 @@ mod tests {
         let miss = MissEvent {
             tick: 3,
             cause: MissCause::StateLate,
-            host_stall: true,
+            stall: Some(mannhil_sdk::usage::PauseKind::Hypervisor),
             late_ns: 5,
             wake_late_ns: 0,
             state_ns: 0,
@@ -235,11 +236,13 @@ mod tests {
             max_gap_ns: 8,
         };
         let b = &buffer.encode(&MissMsg::of(&miss)).unwrap()[4..];
-        // tick; the cause as a CDR string (length with its NUL); the flag.
+        // tick; the cause and the stall as CDR strings (length with its
+        // NUL, each aligned to 4); then the u64s, aligned to 8.
         assert_eq!((u64_at(b, 0), u32_at(b, 8)), (3, 11));
         assert_eq!(&b[12..23], b"state_late\0");
-        assert_eq!(b[23], 1);
-        assert_eq!((u64_at(b, 24), u64_at(b, 56)), (5, 8));
+        assert_eq!(u32_at(b, 24), 11);
+        assert_eq!(&b[28..39], b"hypervisor\0");
+        assert_eq!((u64_at(b, 40), u64_at(b, 72)), (5, 8));
     }
 
     #[test]

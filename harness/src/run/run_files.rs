@@ -244,7 +244,7 @@ mod tests {
         miss.set_miss(&crate::run::MissEvent {
             tick: 1,
             cause: MissCause::ComputeOverrun,
-            host_stall: false,
+            stall: None,
             late_ns: 5,
             wake_late_ns: 0,
             state_ns: 0,
@@ -269,10 +269,7 @@ mod tests {
         let round_trips: Vec<&str> = ticks.lines().skip(1).map(|l| &l[2..5]).collect();
         assert_eq!(round_trips, ["901", "902", "77,"]);
         let misses = std::fs::read_to_string(dir.path().join("misses.csv")).unwrap();
-        assert_eq!(
-            misses.lines().nth(1),
-            Some("1,compute_overrun,false,5,0,0,9,0")
-        );
+        assert_eq!(misses.lines().nth(1), Some("1,compute_overrun,,5,0,0,9,0"));
         let trajectory = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
         assert_eq!(trajectory.lines().count(), 4);
         let topics: Vec<String> = (0..counts.segments)

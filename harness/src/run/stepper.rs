@@ -7,7 +7,7 @@
 //! from time it spent computing.
 
 use controller::{AdaptiveControl, Controller};
-use mannhil_sdk::usage::UsageProbe;
+use mannhil_sdk::usage::{Pause, PauseKind, UsageProbe};
 
 use super::error::LoopError;
 use super::latency::Row;
@@ -51,6 +51,8 @@ pub struct StepTimes {
     /// Wall time from the state's receipt to the step's end that its thread
     /// was measured not on the CPU.
     pub off_cpu: u64,
+    /// Why it was off the CPU (the kind of the longer of the two reads).
+    pub off_kind: PauseKind,
     /// When the step ended.
     pub end_ns: u64,
 }
@@ -59,8 +61,19 @@ impl StepTimes {
     /// Wall time from the state's receipt to `u_k`'s publication that the
     /// thread was not on the CPU: the part of this tick's lateness the
     /// controller's compute did not cause.
-    pub fn compute_off_cpu(&self) -> u64 {
-        self.compute.saturating_sub(self.compute_cpu)
+    pub fn compute_off_cpu(&self) -> Pause {
+        Pause {
+            ns: self.compute.saturating_sub(self.compute_cpu),
+            kind: self.off_kind,
+        }
+    }
+
+    /// The step's whole time off the CPU as a pause.
+    pub fn off_cpu_pause(&self) -> Pause {
+        Pause {
+            ns: self.off_cpu,
+            kind: self.off_kind,
+        }
     }
 
     /// The latency rows this step times, with their values.
@@ -85,11 +98,14 @@ impl StepTimes {
 /// The controller's own code never blocks, so a voluntary switch is a stop
 /// (`SIGSTOP`) and counts as a pause like any other.
 #[inline]
-fn off_cpu_if_slow(probe: &mut UsageProbe, wall_ns: u64, stall_ns: u64) -> u64 {
+fn off_cpu_if_slow(probe: &mut UsageProbe, wall_ns: u64, stall_ns: u64) -> Pause {
     if wall_ns < stall_ns {
-        return 0;
+        return Pause::default();
     }
-    probe.read().map_or(0, |off| off.ns.min(wall_ns))
+    probe.read().map_or(Pause::default(), |off| Pause {
+        ns: off.ns.min(wall_ns),
+        kind: off.kind(),
+    })
 }
 
 /// Runs one step for the state in `r` and publishes `u_k` as soon as it is
@@ -130,7 +146,7 @@ pub fn timed_step(
     Ok(StepTimes {
         published_ns: published.publish_ns,
         compute,
-        compute_cpu: compute - compute_off,
+        compute_cpu: compute - compute_off.ns,
         receipt_checks: t0.saturating_sub(r.received_ns),
         hedge_observe: t1 - t0,
         mem_read: t2 - t1,
@@ -139,7 +155,8 @@ pub fn timed_step(
         mem_write: t5 - t4,
         nn_grad: t6 - t5,
         step_total: t6 - r.received_ns,
-        off_cpu: compute_off + updates_off,
+        off_cpu: compute_off.ns + updates_off.ns,
+        off_kind: compute_off.longer(updates_off).kind,
         end_ns: t6,
     })
 }

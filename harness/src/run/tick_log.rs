@@ -86,7 +86,7 @@ pub fn ticks_header() -> String {
 
 /// The header of `misses.csv` (docs/files.md).
 pub const MISSES_HEADER: &str =
-    "tick,cause,host_stall,late_ns,wake_late_ns,state_ns,compute_ns,max_gap_ns";
+    "tick,cause,stall,late_ns,wake_late_ns,state_ns,compute_ns,max_gap_ns";
 
 /// Appends one row of `ticks.csv`: a tick the controller handled.
 pub fn write_tick_row(out: &mut impl Write, t: &TickTiming) -> std::io::Result<()> {
@@ -104,7 +104,7 @@ pub fn write_miss_row(out: &mut impl Write, m: &MissEvent) -> std::io::Result<()
         "{},{},{},{},{},{},{},{}",
         m.tick,
         m.cause.name(),
-        m.host_stall,
+        m.stall.map_or("", |k| k.name()),
         m.late_ns,
         m.wake_late_ns,
         m.state_ns,
@@ -131,7 +131,7 @@ mod tests {
         let miss = MissEvent {
             tick: 1,
             cause: MissCause::StateLate,
-            host_stall: true,
+            stall: Some(mannhil_sdk::usage::PauseKind::Hypervisor),
             late_ns: 5,
             wake_late_ns: 0,
             state_ns: 0,
@@ -145,7 +145,7 @@ mod tests {
             lines,
             [
                 "3,1234,7,0,0,0,0,0,0,0,0,0,0,0",
-                "1,state_late,true,5,0,0,0,0"
+                "1,state_late,hypervisor,5,0,0,0,0"
             ]
         );
         assert_eq!(ticks_header().split(',').count(), 14);

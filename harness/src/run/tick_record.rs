@@ -24,6 +24,7 @@ use crate::config::ClockMode;
 use crate::transport::RunId;
 use crate::transport::services::SERVICE_PREFIX;
 use crate::transport::wire::{MAX_EXTRA, MAX_INPUT, MAX_STATE};
+use mannhil_sdk::usage::PauseKind;
 
 /// Records the parent's subscriber holds: 1.6 s at 10 kHz, against a drain
 /// every 10 ms (docs/files.md); about 8 MB of shared memory.
@@ -53,8 +54,9 @@ pub struct TickRecord {
     pub n: u32,
     /// Valid entries of `u`, `u_ad`.
     pub m: u32,
-    /// Miss: whether a host stall explains it (0/1).
-    pub host_stall: u32,
+    /// Miss: the kind of the stall that explains it, as 1 + its index in
+    /// [`PauseKind::ALL`]; 0: none does.
+    pub stall: u32,
     /// The step's (or the missed) tick.
     pub tick: u64,
     /// Misses the controller has settled so far, this record's included.
@@ -115,7 +117,9 @@ impl TickRecord {
             .iter()
             .position(|c| *c == e.cause)
             .unwrap_or(0) as u32;
-        self.host_stall = u32::from(e.host_stall);
+        self.stall = e.stall.map_or(0, |k| {
+            1 + PauseKind::ALL.iter().position(|x| *x == k).unwrap_or(0) as u32
+        });
         self.miss = [
             e.late_ns,
             e.wake_late_ns,
@@ -131,7 +135,9 @@ impl TickRecord {
         MissEvent {
             tick: self.tick,
             cause: MissCause::ALL[(self.cause as usize).min(MissCause::ALL.len() - 1)],
-            host_stall: self.host_stall != 0,
+            stall: (self.stall as usize)
+                .checked_sub(1)
+                .and_then(|i| PauseKind::ALL.get(i).copied()),
             late_ns,
             wake_late_ns,
             state_ns,

@@ -178,7 +178,7 @@ mod tests {
             hdr: Default::default(),
             msg: Default::default(),
             received_ns: 0,
-            wait_gap_ns: 0,
+            wait_gap: Default::default(),
             class: SeqClass::InOrder,
             s: 0.0,
             states_lost: 0,

@@ -135,7 +135,7 @@ mod tests {
             hdr: Default::default(),
             msg,
             received_ns: 0,
-            wait_gap_ns: 0,
+            wait_gap: Default::default(),
             class: SeqClass::InOrder,
             s,
             states_lost: 0,

@@ -68,7 +68,7 @@ def pause_kind(before: Usage, after: Usage) -> int:
     if after.voluntary > before.voluntary:
         return wire.KIND_UNTOLD
     if after.involuntary > before.involuntary:
-        return wire.KIND_ANOTHER_TASK
+        return wire.KIND_PREEMPTED
     return wire.KIND_HYPERVISOR
 
 

@@ -55,7 +55,9 @@ KIND_UNTOLD = 0
 #: Gap kind: no context switch during the pause (the hypervisor took the vCPU).
 KIND_HYPERVISOR = 1
 #: Gap kind: an involuntary context switch (another task of the host ran).
-KIND_ANOTHER_TASK = 2
+KIND_PREEMPTED = 2
+#: Gap kind: a voluntary switch in a busy-poll wait (the plant was stopped).
+KIND_BLOCKED = 3
 #: The iceoryx2 version this package speaks, as put into ``Hello``.
 ICEORYX2_VERSION = "0.10.0"
 

@@ -111,20 +111,20 @@ class WakeGapField(unittest.TestCase):
     """``wake_gap_us``: the gap in bits 0-29, its kind in bits 30-31."""
 
     def test_it_packs_and_unpacks_the_gap_and_kind(self):
-        for kind in (wire.KIND_UNTOLD, wire.KIND_HYPERVISOR, wire.KIND_ANOTHER_TASK):
+        for kind in (wire.KIND_UNTOLD, wire.KIND_HYPERVISOR, wire.KIND_PREEMPTED):
             field = wire.wake_gap_field(1_234_567, kind)
             self.assertEqual(field, 1234 | kind << 30)
             self.assertEqual(wire.wake_gap_parts(field), (1234, kind))
 
     def test_it_saturates_the_gap_but_keeps_the_kind(self):
-        field = wire.wake_gap_field(10**15, wire.KIND_ANOTHER_TASK)
-        self.assertEqual(wire.wake_gap_parts(field), (wire.WAKE_GAP_US_MAX, wire.KIND_ANOTHER_TASK))
+        field = wire.wake_gap_field(10**15, wire.KIND_PREEMPTED)
+        self.assertEqual(wire.wake_gap_parts(field), (wire.WAKE_GAP_US_MAX, wire.KIND_PREEMPTED))
         self.assertEqual(wire.WAKE_GAP_US_MAX, 2**30 - 1)
         self.assertEqual(wire.wake_gap_parts(wire.wake_gap_field(-5, wire.KIND_UNTOLD)), (0, 0))
 
     def test_every_value_fits_the_u32_field(self):
         msg = wire.StateMsg()
-        field = wire.wake_gap_field(10**15, wire.KIND_ANOTHER_TASK)
+        field = wire.wake_gap_field(10**15, wire.KIND_PREEMPTED)
         msg.wake_gap_us = field
         self.assertEqual(msg.wake_gap_us, field)
 
@@ -167,7 +167,7 @@ class Step(unittest.TestCase):
         start = Usage(1_000_000, 5, 5)
         cases = [
             (Usage(1_030_000, 5, 5), (70_000, wire.KIND_HYPERVISOR, 2)),
-            (Usage(1_030_000, 5, 6), (70_000, wire.KIND_ANOTHER_TASK, 2)),
+            (Usage(1_030_000, 5, 6), (70_000, wire.KIND_PREEMPTED, 2)),
             (Usage(1_030_000, 6, 6), (0, wire.KIND_UNTOLD, 2)),
         ]
         for after, expected in cases:
@@ -204,7 +204,7 @@ class WakeUp(unittest.TestCase):
 
     def test_a_spin_gap_is_told_by_the_context_switches_around_the_spin(self):
         start = Usage(0, 3, 3)
-        cases = [(Usage(0, 3, 3), wire.KIND_HYPERVISOR), (Usage(0, 3, 4), wire.KIND_ANOTHER_TASK),
+        cases = [(Usage(0, 3, 3), wire.KIND_HYPERVISOR), (Usage(0, 3, 4), wire.KIND_PREEMPTED),
                  (Usage(0, 4, 4), wire.KIND_UNTOLD)]
         for after, kind in cases:
             # No sleep (the spin covers it all); a 200 µs gap in the spin.
@@ -236,11 +236,11 @@ class WakeUp(unittest.TestCase):
         loop.note_wake_gap(Wake(0, 20_000, wire.KIND_UNTOLD))
         loop.catching_up = True
         loop.note_wake_gap(Wake(0, 300_000, wire.KIND_HYPERVISOR))
-        loop.note_wake_gap(Wake(0, 100_000, wire.KIND_ANOTHER_TASK))
+        loop.note_wake_gap(Wake(0, 100_000, wire.KIND_PREEMPTED))
         self.assertEqual((loop.wake_gap_ns, loop.wake_gap_kind), (300_000, wire.KIND_HYPERVISOR))
-        loop.busy_off_cpu_ns, loop.busy_kind = 500_000, wire.KIND_ANOTHER_TASK
+        loop.busy_off_cpu_ns, loop.busy_kind = 500_000, wire.KIND_PREEMPTED
         loop.note_wake_gap(Wake(0, 10, wire.KIND_UNTOLD))
-        self.assertEqual((loop.wake_gap_ns, loop.wake_gap_kind), (500_000, wire.KIND_ANOTHER_TASK))
+        self.assertEqual((loop.wake_gap_ns, loop.wake_gap_kind), (500_000, wire.KIND_PREEMPTED))
         loop.catching_up, loop.busy_off_cpu_ns = False, 0
         loop.note_wake_gap(Wake(0, 10, wire.KIND_UNTOLD))
         self.assertEqual((loop.wake_gap_ns, loop.wake_gap_kind), (10, wire.KIND_UNTOLD))

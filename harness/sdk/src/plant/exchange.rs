@@ -9,6 +9,7 @@ use super::tick::{Exchange, POLLS_PER_PEER_CHECK, TickLoop, TickPlan};
 use crate::clock::now_ns;
 use crate::transport::wire::{EndCode, PREV_ON_TIME};
 use crate::transport::{ControlMsg, ReceiveError, StepHeader, WaitMode};
+use crate::usage::{Pause, PauseKind};
 
 /// How an exchange ends the run: the report's ending and its error.
 type Failure = (PlantEnding, String);
@@ -86,7 +87,7 @@ impl TickLoop<'_> {
         // control came: after ticks without one (the controller away, its
         // states perhaps lost in the ring) those of all of them.
         if self.c.control_came {
-            self.c.tick_gap_ns = 0;
+            self.c.tick_gap = Pause::default();
         }
         self.c.control_came = false;
         self.c.catching_up = false;
@@ -130,8 +131,25 @@ impl TickLoop<'_> {
             self.c.probe.explained(gap);
         }
         wait.last = now;
-        self.c.tick_gap_ns = self.c.tick_gap_ns.max(gap);
         self.c.max_gap_ns = self.c.max_gap_ns.max(gap);
+        if gap > self.c.tick_gap.ns {
+            self.c.tick_gap = self.wait_pause(gap);
+        }
+    }
+
+    /// A wait's gap of `gap_ns`, with its kind when it reached a stall (read
+    /// against the usage mark: one system call, late anyway).
+    #[inline]
+    fn wait_pause(&mut self, gap_ns: u64) -> Pause {
+        if gap_ns < super::tick::STALL_NS {
+            return Pause::untold(gap_ns);
+        }
+        let kind = self
+            .c
+            .probe
+            .read()
+            .map_or(PauseKind::Untold, |off| off.kind());
+        Pause { ns: gap_ns, kind }
     }
 
     /// Takes a message received at `now` while waiting for the control of

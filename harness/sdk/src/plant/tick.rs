@@ -13,16 +13,17 @@ use super::runner::{OnStall, PlantRunner};
 use crate::clock::{now_ns, sleep_until_then_spin_marking};
 use crate::transport::wire::{EndCode, FLAG_END, MAX_INPUT, PREV_MISSED, PREV_NONE};
 use crate::transport::{PeerStatus, PlantEndpoint, SeqTracker, StepHeader};
-use crate::usage::UsageProbe;
+use crate::usage::{Pause, PauseKind, UsageProbe};
 
 /// Polls between two peer-liveness checks while waiting.
 pub(super) const POLLS_PER_PEER_CHECK: u32 = 4096;
 /// The first tick is scheduled this many periods (at least 1 ms each) after
 /// the loop starts, so that both sides are spinning when it comes.
 const START_PERIODS: u64 = 2;
-/// A step of at least this wall time is read against the usage mark: a
-/// shorter one cannot hide a stall (the controller's default `run.stall_us`).
-pub(super) const SLOW_STEP_NS: u64 = 50_000;
+/// A step or a gap of at least this wall time is read against the usage
+/// mark: a shorter one cannot hide a stall (the controller's default
+/// `run.stall_us`).
+pub(super) const STALL_NS: u64 = 50_000;
 
 /// The evidence and counters the states carry (docs/protocol.md §4).
 #[derive(Default)]
@@ -34,12 +35,13 @@ pub(super) struct Counters {
     pub(super) max_gap_ns: u64,
     pub(super) prev_status: u32,
     pub(super) prev_receive_ns: u64,
-    pub(super) tick_gap_ns: u64,
-    pub(super) wake_gap_ns: u64,
-    pub(super) busy_off_cpu_ns: u64,
+    pub(super) tick_gap: Pause,
+    pub(super) wake_gap: Pause,
+    pub(super) busy_off_cpu: Pause,
     /// The usage mark taken in the wake's slack, read after a slow step.
     pub(super) probe: UsageProbe,
-    /// The wall time of the last step, ns (sent as `prev_step_ns`).
+    /// The longest step since the last state went out, ns (sent as
+    /// `prev_step_ns`, so a slow step outlives the ticks skipped after it).
     pub(super) step_ns: u64,
     /// Ticks were skipped since the last state went out.
     pub(super) catching_up: bool,
@@ -203,7 +205,7 @@ impl<'r> TickLoop<'r> {
         let p = self.params;
         if !p.realtime() {
             let now = now_ns();
-            self.c.wake_gap_ns = 0;
+            self.c.wake_gap = Pause::default();
             return TickPlan {
                 tick,
                 tick_ns: now,
@@ -215,12 +217,12 @@ impl<'r> TickLoop<'r> {
         let tick_ns = start_ns + tick * p.period_ns;
         let spin = self.runner.spin_ns.unwrap_or(p.period_ns);
         let wake = sleep_until_then_spin_marking(tick_ns, spin, &mut self.c.probe);
-        let gap = wake.max_gap_ns.max(self.c.busy_off_cpu_ns);
+        let gap = self.wake_pause(wake.max_gap_ns).longer(self.c.busy_off_cpu);
         // While catching up after skipped ticks, the pause that made the plant
         // late was seen by an earlier wake-up or step of the catch-up: the
         // next state carries the longest, not the last.
-        self.c.wake_gap_ns = if self.c.catching_up {
-            self.c.wake_gap_ns.max(gap)
+        self.c.wake_gap = if self.c.catching_up {
+            self.c.wake_gap.longer(gap)
         } else {
             gap
         };
@@ -233,6 +235,20 @@ impl<'r> TickLoop<'r> {
             wait_until: if passed { wake.at_ns } else { tick_ns } + p.deadline_ns,
             deadline: tick_ns + p.deadline_ns,
         }
+    }
+
+    /// The wake-up's longest gap, with its kind when it reached a stall
+    /// (read against the mark of the spin: one system call, late anyway).
+    fn wake_pause(&mut self, gap_ns: u64) -> Pause {
+        if gap_ns < STALL_NS {
+            return Pause::untold(gap_ns);
+        }
+        let kind = match self.c.probe.read() {
+            // The sleep's own switch came before the mark.
+            Some(off) if off.kind() != PauseKind::Blocked => off.kind(),
+            _ => PauseKind::Untold,
+        };
+        Pause { ns: gap_ns, kind }
     }
 
     /// Whether the controller is still there. A controller that answered
@@ -282,12 +298,20 @@ impl<'r> TickLoop<'r> {
         let start = now_ns();
         let result = sim.advance(&step, &mut self.out);
         let wall = now_ns() - start;
-        // Off the CPU since the wake's mark, read only after a slow step.
-        self.c.busy_off_cpu_ns = match wall >= SLOW_STEP_NS {
-            true => self.c.probe.read().map_or(0, |off| off.pause_ns()),
-            false => 0,
+        // Off the CPU since the wake's mark, read only after a slow step; a
+        // step that blocked by itself (I/O, a sleep, a lock) is its own time.
+        self.c.busy_off_cpu = match wall >= STALL_NS {
+            true => self
+                .c
+                .probe
+                .read()
+                .map_or(Pause::default(), |off| match off.kind() {
+                    PauseKind::Blocked => Pause::default(),
+                    _ => off.pause(),
+                }),
+            false => Pause::default(),
         };
-        self.c.step_ns = wall;
+        self.c.step_ns = self.c.step_ns.max(wall);
         monitor.plant_step(wall);
         result
     }
@@ -316,11 +340,11 @@ impl<'r> TickLoop<'r> {
                 msg.wake_ns = wake_ns;
                 msg.prev_status = c.prev_status;
                 msg.prev_control_receive_ns = c.prev_receive_ns;
-                msg.max_gap_ns = c.tick_gap_ns;
+                msg.set_wait_gap(c.tick_gap);
                 msg.misses = c.misses;
                 msg.late_discarded = c.late_discarded;
                 msg.controls_lost = controls_lost;
-                msg.wake_gap_us = u32::try_from(c.wake_gap_ns / 1_000).unwrap_or(u32::MAX);
+                msg.set_wake_gap(c.wake_gap);
                 msg.prev_step_ns = u32::try_from(c.step_ns).unwrap_or(u32::MAX);
                 if let Some((code, text)) = end {
                     hdr.flags = FLAG_END;
@@ -328,6 +352,7 @@ impl<'r> TickLoop<'r> {
                 }
             })
             .map_err(|e| e.to_string())?;
+        self.c.step_ns = 0;
         Ok(published.seq)
     }
 }

@@ -14,6 +14,7 @@
 //! | `hello`        | none           | [`Hello`]      | plant → controller  |
 //! | `hello_ack`    | none           | [`HelloAck`]   | controller → plant  |
 
+use crate::usage::{Pause, PauseKind};
 use iceoryx2::prelude::ZeroCopySend;
 
 mod hello;
@@ -165,8 +166,9 @@ pub struct StateMsg {
     /// missed): the controller derives the previous round trip from it.
     pub prev_control_receive_ns: u64,
     /// The longest pause the plant saw in its wait loop during the previous
-    /// tick, or during all the waits since the last control came, ns (a host
-    /// stall shows up here).
+    /// tick, or during all the waits since the last control came (a host
+    /// stall shows up here): ns in bits 0–61, its kind in bits 62–63 (see
+    /// [`StateMsg::wait_gap`]).
     pub max_gap_ns: u64,
     /// Deadline misses so far (cumulative, including the previous tick).
     pub misses: u64,
@@ -178,13 +180,15 @@ pub struct StateMsg {
     /// The previous tick's outcome: 0 none (first tick), 1 on time, 2 missed.
     pub prev_status: u32,
     /// The longest time the plant did not run while waking for this tick
-    /// (an oversleep or a pause in its spin), µs, saturating; 0 when it does
-    /// not measure it.
+    /// (an oversleep, a pause in its spin, or its previous step's time off
+    /// the CPU): µs in bits 0–29, saturating, its kind in bits 30–31 (see
+    /// [`StateMsg::wake_gap`]); 0 when it does not measure it.
     pub wake_gap_us: u32,
     /// On an END state: why the plant ends ([`EndCode`]); otherwise 0.
     pub end_code: u32,
-    /// How long the plant's own step (its simulator's advance) took for the
-    /// previous tick, ns, saturating; 0 when it does not measure it.
+    /// How long the plant's own step (its simulator's advance) took: the
+    /// longest since its previous state (so a slow step survives the ticks
+    /// skipped after it), ns, saturating; 0 when it does not measure it.
     pub prev_step_ns: u32,
     /// On an END state: the reason in words, UTF-8, NUL padded.
     pub end_text: [u8; END_TEXT_LEN],
@@ -215,7 +219,70 @@ impl Default for StateMsg {
     }
 }
 
+/// The kind of a pause as the two top bits of a gap field: 0 untold, 1 the
+/// hypervisor, 2 another task (preempted), 3 blocked (stopped in a wait).
+pub fn kind_code(kind: PauseKind) -> u64 {
+    match kind {
+        PauseKind::Untold => 0,
+        PauseKind::Hypervisor => 1,
+        PauseKind::Preempted => 2,
+        PauseKind::Blocked => 3,
+    }
+}
+
+/// The kind a gap field's two top bits name.
+fn kind_of_code(code: u64) -> PauseKind {
+    match code & 3 {
+        1 => PauseKind::Hypervisor,
+        2 => PauseKind::Preempted,
+        3 => PauseKind::Blocked,
+        _ => PauseKind::Untold,
+    }
+}
+
+/// Bits of `wake_gap_us` that hold the µs.
+pub const WAKE_GAP_US_MAX: u64 = (1 << 30) - 1;
+/// Where the kind starts in `wake_gap_us`.
+pub const WAKE_GAP_KIND_SHIFT: u32 = 30;
+/// Bits of `max_gap_ns` that hold the ns.
+pub const WAIT_GAP_NS_MAX: u64 = (1 << 62) - 1;
+/// Where the kind starts in `max_gap_ns`.
+pub const WAIT_GAP_KIND_SHIFT: u32 = 62;
+
 impl StateMsg {
+    /// Sets `wake_gap_us` to `pause` (µs, saturating, and its kind).
+    #[inline]
+    pub fn set_wake_gap(&mut self, pause: Pause) {
+        let us = (pause.ns / 1_000).min(WAKE_GAP_US_MAX);
+        self.wake_gap_us = (us | kind_code(pause.kind) << WAKE_GAP_KIND_SHIFT) as u32;
+    }
+
+    /// The pause `wake_gap_us` carries (ns at µs resolution).
+    #[inline]
+    pub fn wake_gap(&self) -> Pause {
+        let field = u64::from(self.wake_gap_us);
+        Pause {
+            ns: (field & WAKE_GAP_US_MAX) * 1_000,
+            kind: kind_of_code(field >> WAKE_GAP_KIND_SHIFT),
+        }
+    }
+
+    /// Sets `max_gap_ns` to `pause` (ns, saturating, and its kind).
+    #[inline]
+    pub fn set_wait_gap(&mut self, pause: Pause) {
+        self.max_gap_ns =
+            pause.ns.min(WAIT_GAP_NS_MAX) | kind_code(pause.kind) << WAIT_GAP_KIND_SHIFT;
+    }
+
+    /// The pause `max_gap_ns` carries: the plant's longest in its waits.
+    #[inline]
+    pub fn wait_gap(&self) -> Pause {
+        Pause {
+            ns: self.max_gap_ns & WAIT_GAP_NS_MAX,
+            kind: kind_of_code(self.max_gap_ns >> WAIT_GAP_KIND_SHIFT),
+        }
+    }
+
     /// Marks this state as the plant's END with `code` and `text` (truncated).
     pub fn set_end(&mut self, code: EndCode, text: &str) {
         self.end_code = code as u32;

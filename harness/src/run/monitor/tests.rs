@@ -14,7 +14,8 @@ fn tick(k: u64) -> TickTimes {
         state_received_ns: t0 + 3_500,
         control_published_ns: t0 + 4_000,
         compute_cpu_ns: 500,
-        max_gap_ns: 0,
+        max_gap: Pause::default(),
+        plant_step_ns: 0,
     }
 }
 
@@ -29,7 +30,7 @@ fn the_largest_segment_past_the_deadline_is_blamed() {
     woke.state_published_ns = woke.wake_ns + 500;
     woke.state_received_ns = woke.wake_ns + 1_500;
     woke.control_published_ns = woke.wake_ns + 2_000;
-    woke.max_gap_ns = 2 * MS;
+    woke.max_gap = Pause::untold(2 * MS);
     m.missed(&woke, None);
     let s = m.summary(0, 1);
     assert_eq!(s.misses, 2);
@@ -37,7 +38,7 @@ fn the_largest_segment_past_the_deadline_is_blamed() {
     assert_eq!(s.by_cause[MissCause::ComputeOverrun], 1);
     assert_eq!(s.by_cause[MissCause::PlantWokeLate], 1);
     assert_eq!(
-        s.explained_by_host_stall, 1,
+        s.explained_by_stall, 1,
         "only the late wake-up comes with time the plant did not run"
     );
     assert_eq!(
@@ -54,7 +55,7 @@ fn no_pause_excuses_a_compute_that_needs_more_cpu_than_the_deadline() {
     let mut t = tick(0);
     t.control_published_ns = t.state_received_ns + 30 * MS;
     t.compute_cpu_ns = 20 * MS;
-    t.max_gap_ns = 40 * MS;
+    t.max_gap = Pause::untold(40 * MS);
     m.missed(&t, None);
     t.compute_cpu_ns = 100_000;
     m.missed(&t, None);
@@ -64,7 +65,7 @@ fn no_pause_excuses_a_compute_that_needs_more_cpu_than_the_deadline() {
         "20 ms of CPU misses a 1 ms deadline on any host"
     );
     assert_eq!(
-        s.explained_by_host_stall, 1,
+        s.explained_by_stall, 1,
         "a 40 ms pause around 0.1 ms of CPU"
     );
 }
@@ -75,9 +76,9 @@ fn a_control_published_in_time_but_received_late_is_control_late() {
     let mut t = tick(3);
     m.missed(&t, Some(t.tick_ns + 10_000));
     m.missed(&t, Some(t.tick_ns + 200_000));
-    t.max_gap_ns = 190_000;
+    t.max_gap = Pause::untold(190_000);
     m.missed(&t, Some(t.tick_ns + 200_000));
-    t.max_gap_ns = 200_000;
+    t.max_gap = Pause::untold(200_000);
     m.missed(&t, Some(t.tick_ns + 200_000));
     let s = m.summary(0, 0);
     assert_eq!(s.by_cause[MissCause::ControlLate], 4);
@@ -87,7 +88,7 @@ fn a_control_published_in_time_but_received_late_is_control_late() {
          190 µs pause when the control came 195 µs late"
     );
     assert_eq!(
-        s.explained_by_host_stall, 1,
+        s.explained_by_stall, 1,
         "the plant saw a 200 µs pause in its wait, more than the 195 µs it was late"
     );
     assert_eq!(s.worst[0].late_ns, 195_000);
@@ -122,6 +123,62 @@ fn over_a_network_late_deliveries_are_the_networks() {
 }
 
 #[test]
+fn a_plant_busy_with_its_own_step_is_an_overrun_never_a_stall() {
+    let mut m = DeadlineMonitor::new(MS, 50_000).with_period(MS);
+    let mut t = tick(0);
+    t.wake_ns = t.tick_ns + 2 * MS;
+    t.state_published_ns = t.wake_ns + 500;
+    t.state_received_ns = t.wake_ns + 1_000;
+    t.control_published_ns = t.wake_ns + 1_500;
+    // A 3 ms step that blocked by itself: no pause seen in it.
+    t.plant_step_ns = 3 * MS;
+    m.missed(&t, None);
+    m.unseen(
+        1,
+        2,
+        m.plant_cause(3 * MS, Pause::default()),
+        Pause::default(),
+    );
+    // The same step, 2.9 ms of it with the vCPU taken by the hypervisor.
+    let host = Pause {
+        ns: 2_900_000,
+        kind: PauseKind::Hypervisor,
+    };
+    t.max_gap = host;
+    m.missed(&t, None);
+    let s = m.summary(0, 0);
+    assert_eq!(s.by_cause[MissCause::PlantStepOverrun], 3);
+    assert_eq!(s.unexplained_by_cause[MissCause::PlantStepOverrun], 3);
+    assert_eq!(s.by_cause[MissCause::PlantWokeLate], 1);
+    assert_eq!(s.stall_kinds[PauseKind::Hypervisor], 1, "{s:?}");
+    assert_eq!(s.worst.iter().filter(|w| w.stall.is_some()).count(), 1);
+}
+
+#[test]
+fn stalls_are_counted_by_kind() {
+    let mut m = DeadlineMonitor::new(MS, 50_000);
+    for (k, kind) in PauseKind::ALL.iter().enumerate() {
+        let mut t = tick(k as u64);
+        t.control_published_ns = t.tick_ns + 2 * MS;
+        t.max_gap = Pause {
+            ns: 3 * MS,
+            kind: *kind,
+        };
+        m.missed(&t, None);
+    }
+    let s = m.summary(0, 0);
+    assert!(
+        PauseKind::ALL.iter().all(|k| s.stall_kinds[*k] == 1),
+        "{s:?}"
+    );
+    assert_eq!(s.explained_by_stall, PauseKind::ALL.len() as u64);
+    assert_eq!(
+        s.stall_text(),
+        "hypervisor 1, preempted 1, blocked 1, untold 1"
+    );
+}
+
+#[test]
 fn streaks_reset_on_time_and_the_worst_are_kept_by_lateness() {
     let mut m = DeadlineMonitor::new(MS, 50_000);
     for k in 0..30 {
@@ -132,7 +189,7 @@ fn streaks_reset_on_time_and_the_worst_are_kept_by_lateness() {
             m.on_time();
         }
     }
-    m.unseen(100, 3, MissCause::NoControl, 0);
+    m.unseen(100, 3, MissCause::NoControl, Pause::default());
     let s = m.summary(4, 0);
     assert_eq!(s.misses, 33);
     assert_eq!(s.max_streak, 7);

@@ -96,9 +96,10 @@ impl RunReport {
 fn write_deadline(s: &mut String, d: &DeadlineSummary) {
     let _ = writeln!(
         s,
-        "  deadline misses {} (host stalls explain {}, unexplained {}; {}), longest streak {}, overruns {}, late discarded {}",
+        "  deadline misses {} (stalls explain {}: {}; unexplained {}; {}), longest streak {}, overruns {}, late discarded {}",
         d.misses,
-        d.explained_by_host_stall,
+        d.explained_by_stall,
+        d.stall_text(),
         d.unexplained,
         d.causes_text(),
         d.max_streak,
@@ -112,7 +113,7 @@ fn write_deadline(s: &mut String, d: &DeadlineSummary) {
             w.tick,
             w.cause.name(),
             w.late_ns / 1000,
-            if w.host_stall { ", host stall" } else { "" }
+            w.stall_note()
         );
     }
 }
