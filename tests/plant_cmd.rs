@@ -132,9 +132,59 @@ fn a_plant_command_that_fails_is_reported_with_its_status_and_output() {
     assert_eq!(output.status.code(), Some(3), "{:?}", text(&output));
     let report = read_json(&out.path().join("report.json"));
     let errors = report["errors"].to_string();
-    assert!(errors.contains("ended with exit status: 7"), "{errors}");
+    assert!(errors.contains("exited with status 7"), "{errors}");
     assert!(errors.contains("no simulator here"), "{errors}");
     assert!(errors.contains("no plant offered run"), "{errors}");
+}
+
+#[test]
+#[file_serial(rt)]
+fn a_plant_that_exits_is_reported_as_exited_with_its_status_never_as_hung() {
+    let exit_plant = format!(
+        "{} {}",
+        plant_python().display(),
+        mannhil_e2e::fixture("exit_plant.py").display()
+    );
+    for clock in ["realtime", "lockstep"] {
+        let out = tempfile::tempdir().unwrap();
+        let cfg = config("msd_mann.toml");
+        let clock_set = format!("run.clock={clock}");
+        let args = [
+            "run",
+            cfg.to_str().unwrap(),
+            "--set",
+            &clock_set,
+            "--set",
+            "run.duration_s=5",
+            "--plant-cmd",
+            &exit_plant,
+            "--no-report",
+            "--out",
+            out.path().to_str().unwrap(),
+        ];
+        let output = run(&args, LIMIT);
+        assert_eq!(
+            output.status.code(),
+            Some(1),
+            "{clock}: {:?}",
+            text(&output)
+        );
+        let report = read_json(&out.path().join("report.json"));
+        let errors = report["errors"].to_string();
+        assert!(errors.contains("exited with status 3"), "{clock}: {errors}");
+        assert!(
+            errors.contains("leaving with status 3 at tick 300"),
+            "{clock}: the end of its output: {errors}"
+        );
+        assert!(
+            errors.contains("the plant process is gone: nothing from it for "),
+            "{clock}: {errors}"
+        );
+        assert!(
+            !errors.contains("hangs"),
+            "{clock}: it did not hang: {errors}"
+        );
+    }
 }
 
 #[test]
@@ -156,4 +206,37 @@ fn check_refuses_an_external_plant_it_cannot_start() {
         "{:?}",
         text(&output)
     );
+}
+
+#[test]
+#[file_serial(rt)]
+fn a_loop_that_cannot_keep_its_rate_says_so_with_the_rate_it_ran() {
+    // The built-in plant at the documented maximum, and the Python plant at
+    // 100 kHz: both fall behind for good within the first ticks.
+    let msd = msd_cmd();
+    let cases: [(&str, &str, &[&str]); 2] = [
+        ("ex1_mann_n4.toml", "run.rate_hz=1e6", &[]),
+        ("msd_mann.toml", "run.rate_hz=1e5", &["--plant-cmd", &msd]),
+    ];
+    for (name, rate, plant) in cases {
+        let out = tempfile::tempdir().unwrap();
+        let cfg = config(name);
+        let mut args = vec!["run", cfg.to_str().unwrap(), "--set", rate];
+        args.extend_from_slice(&["--set", "run.duration_s=10"]);
+        args.extend_from_slice(plant);
+        args.extend(["--no-report", "--out", out.path().to_str().unwrap()]);
+        let output = run(&args, LIMIT);
+        assert_eq!(output.status.code(), Some(1), "{name}: {:?}", text(&output));
+        let report = read_json(&out.path().join("report.json"));
+        let errors = report["errors"].to_string();
+        assert!(
+            errors.contains("the loop cannot keep run.rate_hz = "),
+            "{name}: {errors}"
+        );
+        assert!(
+            errors.contains(" ticks/s, skipping all for "),
+            "{name}: {errors}"
+        );
+        assert!(!errors.contains("hangs"), "{name}: nothing hung: {errors}");
+    }
 }

@@ -28,25 +28,29 @@ impl fmt::Display for Peer {
 /// Why a loop stopped before its last tick.
 #[derive(Debug, thiserror::Error)]
 pub enum LoopError {
-    /// The peer's process is gone.
-    #[error("the {peer} process is gone: nothing from it for {silent_ms} ms after tick {tick}")]
+    /// The peer's process is gone (it exited or was killed).
+    #[error(
+        "the {peer} process is gone: nothing from it for {silent_ms:.0} ms {}",
+        after(*ticks)
+    )]
     PeerGone {
         /// Who.
         peer: Peer,
-        /// The last tick handled.
-        tick: u64,
+        /// The ticks handled before it went.
+        ticks: u64,
         /// How long it had been silent, ms.
         silent_ms: f64,
     },
     /// The peer's process lives but sends nothing.
     #[error(
-        "the {peer} hangs: its process lives but sent nothing for {silent_ms} ms after tick {tick}"
+        "the {peer} hangs: its process lives but sent nothing for {silent_ms:.0} ms {}",
+        after(*ticks)
     )]
     PeerHung {
         /// Who.
         peer: Peer,
-        /// The last tick handled.
-        tick: u64,
+        /// The ticks handled before it fell silent.
+        ticks: u64,
         /// How long it had been silent, ms.
         silent_ms: f64,
     },
@@ -119,6 +123,14 @@ impl LoopError {
     }
 }
 
+/// `after tick N` (the last of `ticks` handled), or `before its first tick`.
+fn after(ticks: u64) -> String {
+    match ticks.checked_sub(1) {
+        Some(last) => format!("after tick {last}"),
+        None => "before its first tick".to_string(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -128,9 +140,13 @@ mod tests {
     fn each_kind_keeps_its_ending_and_exit_code() {
         let gone = LoopError::PeerGone {
             peer: Peer::Plant,
-            tick: 7,
+            ticks: 8,
             silent_ms: 200.0,
         };
+        assert!(
+            gone.to_string().ends_with("for 200 ms after tick 7"),
+            "{gone}"
+        );
         assert_eq!(gone.ending(), Ending::PeerLost);
         assert!(gone.to_string().contains("plant process is gone"), "{gone}");
         let nan = LoopError::NonFinite {

@@ -5,7 +5,7 @@
 //! killed with its group when the run fails or is stopped.
 
 use std::fs::File;
-use std::os::unix::process::CommandExt;
+use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 
@@ -37,8 +37,13 @@ impl PlantCommand {
         let text = std::fs::read_to_string(&self.log).unwrap_or_default();
         let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
         let tail = lines[lines.len().saturating_sub(TAIL_LINES)..].join(" | ");
+        let how = match (status.code(), status.signal()) {
+            (Some(code), _) => format!("exited with status {code}"),
+            (None, Some(sig)) => format!("was killed by signal {sig}"),
+            (None, None) => format!("ended with {status}"),
+        };
         errors.push(format!(
-            "the plant command `{}` ended with {status} (its output: {}): {tail}",
+            "the plant process (`{}`) {how}; the end of its output ({}): {tail}",
             self.cmd,
             self.log.display()
         ));

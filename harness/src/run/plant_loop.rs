@@ -125,6 +125,7 @@ pub fn ending_of(ending: PlantEnding) -> Ending {
             Ending::Interrupted
         }
         PlantEnding::Aborted => Ending::Aborted,
+        PlantEnding::Overloaded => Ending::Overloaded,
         PlantEnding::ControllerEnded(EndCode::Diverged) => Ending::Diverged,
         PlantEnding::ControllerEnded(EndCode::ProtocolViolation)
         | PlantEnding::ProtocolViolation => Ending::ProtocolViolation,

@@ -11,7 +11,9 @@ use super::warm_step::WarmStep;
 use crate::clock::{MARK_SLACK_NS, SPIN_GAP_FLOOR_NS, now_ns, sleep_until_then_spin};
 use crate::config::{ClockMode, WaitMode as ConfigWait};
 use crate::transport::wire::StateMsg;
-use crate::transport::{ControllerEndpoint, SeqClass, SeqTracker, StepHeader, WaitMode};
+use crate::transport::{
+    ControllerEndpoint, PeerStatus, SeqClass, SeqTracker, StepHeader, WaitMode,
+};
 use mannhil_sdk::usage::{Pause, PauseKind, UsageProbe};
 
 /// How long the controller keeps waiting for the plant's final message after a signal.
@@ -433,19 +435,24 @@ impl WaitTimes {
     ) -> Result<(), LoopError> {
         if now - self.silent_since >= peer_timeout {
             let silent_ms = (now - self.started) as f64 / 1e6;
-            if !endpoint.peer_alive() {
-                let (peer, tick) = (Peer::Plant, ticks_done);
+            let gone = match endpoint.peer_status() {
+                PeerStatus::Gone => true,
+                // A plant heard from whose publisher is no longer listed
+                // closed its ports: a clean exit removes its node.
+                PeerStatus::NotSeen => ticks_done > 0,
+                PeerStatus::Alive => false,
+            };
+            if gone {
                 return Err(LoopError::PeerGone {
-                    peer,
-                    tick,
+                    peer: Peer::Plant,
+                    ticks: ticks_done,
                     silent_ms,
                 });
             }
             if now - self.started >= HANG_PEER_TIMEOUTS * peer_timeout {
-                let (peer, tick) = (Peer::Plant, ticks_done);
                 return Err(LoopError::PeerHung {
-                    peer,
-                    tick,
+                    peer: Peer::Plant,
+                    ticks: ticks_done,
                     silent_ms,
                 });
             }

@@ -51,6 +51,9 @@ pub enum Ending {
     Interrupted,
     /// `run.abort_after_misses` consecutive misses.
     Aborted,
+    /// The loop could not keep `run.rate_hz`: the plant skipped every tick
+    /// for a peer time-out.
+    Overloaded,
     /// The closed loop diverged (docs/model.md §3) and the controller ended the run.
     Diverged,
     /// The plant sent a non-finite value.
@@ -107,6 +110,7 @@ impl Ending {
             Ending::Complete => Verdict::Success,
             Ending::Interrupted
             | Ending::Aborted
+            | Ending::Overloaded
             | Ending::Diverged
             | Ending::NonFinite
             | Ending::PeerLost

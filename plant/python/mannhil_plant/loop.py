@@ -91,6 +91,8 @@ class TickLoop:
         self.step_ns = 0
         self.prev_status, self.prev_receive_ns = wire.PREV_NONE, 0
         self.catching_up = self.control_came = False
+        #: (since when, how many ticks) every tick has been skipped, or None.
+        self.behind = None
         self.next_control_seq = 0
         self.peer_check_ns = min(PEER_CHECK_NS, run.peer_timeout_ns or PEER_CHECK_NS)
         self.next_peer_check = 0
@@ -117,8 +119,11 @@ class TickLoop:
                         self.skipped += 1
                         self.catching_up = True
                         self.miss()
-                    elif not self.exchange(tick, tick_ns, wake_ns, tick_ns + deadline):
-                        break
+                        self.check_overload(wake_ns)
+                    else:
+                        self.behind = None
+                        if not self.exchange(tick, tick_ns, wake_ns, tick_ns + deadline):
+                            break
                 else:
                     tick_ns = wake_ns = now_ns()
                     if not self.exchange(tick, tick_ns, wake_ns, None):
@@ -151,6 +156,23 @@ class TickLoop:
             gap, kind = self.busy_off_cpu_ns, self.busy_kind
         if not self.catching_up or gap > self.wake_gap_ns:
             self.wake_gap_ns, self.wake_gap_kind = gap, kind
+
+    def check_overload(self, now: int) -> None:
+        """Counts a skipped tick; after a peer time-out of skipping every tick, ends the run.
+
+        A catch-up after a stall takes a few ticks; one that never ends means
+        each tick's own work takes longer than its period.
+        """
+        since, ticks = self.behind or (now, 0)
+        self.behind = (since, ticks + 1)
+        behind_ns = now - since
+        if behind_ns < max(self.run.peer_timeout_ns, 1):
+            return
+        achieved = (ticks + 1) / (behind_ns / 1e9)
+        raise PlantError(
+            wire.END_FAILED,
+            f"the loop cannot keep run.rate_hz = {self.run.rate_hz:g} Hz: it ran {achieved:.0f} "
+            f"ticks/s, skipping all for {behind_ns // 1_000_000} ms")
 
     def call(self, method, *args):
         """Calls a simulator method; an exception becomes a ``failed`` END with its message."""

@@ -14,6 +14,9 @@ pub enum PlantEnding {
     Interrupted,
     /// `abort_after_misses` consecutive misses.
     Aborted,
+    /// The plant skipped every tick for a peer time-out: the loop cannot
+    /// keep the rate.
+    Overloaded,
     /// The controller ended the run with this code (e.g. diverged).
     ControllerEnded(EndCode),
     /// The simulator's `reset` or `advance` failed.
@@ -36,7 +39,9 @@ impl PlantEnding {
         match self {
             PlantEnding::Complete => EndCode::Complete,
             PlantEnding::Interrupted => EndCode::Interrupted,
-            PlantEnding::Aborted | PlantEnding::SimulatorFailed => EndCode::Failed,
+            PlantEnding::Aborted | PlantEnding::Overloaded | PlantEnding::SimulatorFailed => {
+                EndCode::Failed
+            }
             PlantEnding::ControllerEnded(code) => code,
             PlantEnding::PeerGone => EndCode::PeerGone,
             PlantEnding::ProtocolViolation => EndCode::ProtocolViolation,

@@ -47,6 +47,9 @@ pub(super) struct Counters {
     pub(super) catching_up: bool,
     /// A control came in the last wait.
     pub(super) control_came: bool,
+    /// Since when (ns) and for how many ticks the plant has skipped every
+    /// tick: behind its schedule, catching up.
+    pub(super) behind: Option<(u64, u64)>,
 }
 
 /// One tick's schedule: when it was due, when the plant woke, and until when
@@ -170,7 +173,11 @@ impl<'r> TickLoop<'r> {
                 self.c.skipped += 1;
                 self.c.catching_up = true;
                 self.miss();
+                if let Some(e) = self.overloaded(plan.wake_ns) {
+                    return (PlantEnding::Overloaded, Some(e), tick);
+                }
             } else {
+                self.c.behind = None;
                 match self.exchange(plan) {
                     Ok(Exchange::Continue) => {}
                     Ok(Exchange::ControllerEnded(code, text)) => {
@@ -197,6 +204,26 @@ impl<'r> TickLoop<'r> {
             }
         }
         (PlantEnding::Complete, None, tick)
+    }
+
+    /// Counts a skipped tick that woke at `now`; after a peer time-out spent
+    /// skipping every tick, the loop cannot keep the rate: why, in words.
+    /// A catch-up after a stall takes a few ticks; one that never ends means
+    /// each tick's own work takes longer than its period.
+    fn overloaded(&mut self, now: u64) -> Option<String> {
+        let (since, ticks) = self.c.behind.get_or_insert((now, 0));
+        *ticks += 1;
+        let behind_ns = now - *since;
+        if behind_ns < self.params.peer_timeout_ns.max(1) {
+            return None;
+        }
+        let achieved = *ticks as f64 / (behind_ns as f64 / 1e9);
+        // Short enough for the END's text (96 bytes).
+        Some(format!(
+            "the loop cannot keep run.rate_hz = {} Hz: it ran {achieved:.0} ticks/s, skipping all for {} ms",
+            self.params.rate_hz,
+            behind_ns / 1_000_000,
+        ))
     }
 
     /// Waits for `tick` (realtime: its absolute time, sleeping then spinning;
