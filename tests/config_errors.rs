@@ -330,3 +330,24 @@ fn zenoh_settings_are_checked_before_the_work() {
         "run.zenoh.tls.certificate needs tls.private_key",
     );
 }
+
+#[test]
+fn simulate_refuses_an_external_plant_and_says_what_to_run() {
+    let cfg = config("msd_mann.toml");
+    let output = run(
+        &[
+            "simulate",
+            cfg.to_str().unwrap(),
+            "--out",
+            "/dev/null/never",
+        ],
+        Duration::from_secs(60),
+    );
+    let (_, stderr) = text(&output);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("plant.model = \"external\"")
+            && stderr.contains("--set run.clock=lockstep"),
+        "{stderr}"
+    );
+}

@@ -160,6 +160,58 @@ fn check_follows_the_table() {
 }
 
 #[test]
+#[file_serial(rt)]
+fn an_external_plant_that_never_comes_fails_the_run_with_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let msd = config("msd_mann.toml");
+    let d = dir.path().to_str().unwrap();
+    let args = [
+        "run",
+        msd.to_str().unwrap(),
+        "--out",
+        d,
+        "--set",
+        "run.startup_timeout_s=1",
+        "--no-report",
+    ];
+    let output = run(&args, Duration::from_secs(60));
+    let (stdout, stderr) = text(&output);
+    assert_eq!(output.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(stderr.contains("no plant offered run"), "{stderr}");
+    let report = mannhil_e2e::read_json(&dir.path().join("report.json"));
+    assert_eq!(report["ending"]["controller"], "no_plant", "{report}");
+}
+
+#[test]
+#[file_serial(rt)]
+fn check_stopped_by_a_signal_says_no_budget_was_judged_and_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = cfg();
+    let d = dir.path().to_str().unwrap();
+    let args = ["check", &c, "--out", d, "--set", "run.duration_s=30"];
+    let child = mannhil_e2e::spawn(&args);
+    mannhil_e2e::wait_for_child(child.id(), " controller ", Duration::from_secs(20));
+    std::thread::sleep(Duration::from_millis(1500));
+    // SAFETY: SIGINT to the mannhil check process we started.
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let output = mannhil_e2e::wait_bounded(child, Duration::from_secs(60));
+    let (stdout, stderr) = text(&output);
+    assert_eq!(output.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(
+        stderr.contains("interrupted by SIGINT (Ctrl-C): 0 of 1 scenarios judged"),
+        "{stderr}"
+    );
+    assert!(
+        stdout.contains("1 ended before a budget could be judged"),
+        "{stdout}"
+    );
+    assert!(
+        !stdout.contains("over budget:"),
+        "no budget was judged\n{stdout}"
+    );
+}
+
+#[test]
 fn bench_and_paper_refuse_bad_input_with_2() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().to_str().unwrap();

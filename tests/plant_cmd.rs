@@ -129,7 +129,8 @@ fn a_plant_command_that_fails_is_reported_with_its_status_and_output() {
         "--plant-cmd",
         "echo no simulator here >&2; exit 7",
     ]);
-    assert_eq!(output.status.code(), Some(3), "{:?}", text(&output));
+    // The user's plant never came: the run failed (1), not the harness (3).
+    assert_eq!(output.status.code(), Some(1), "{:?}", text(&output));
     let report = read_json(&out.path().join("report.json"));
     let errors = report["errors"].to_string();
     assert!(errors.contains("exited with status 7"), "{errors}");
@@ -239,4 +240,39 @@ fn a_loop_that_cannot_keep_its_rate_says_so_with_the_rate_it_ran() {
         );
         assert!(!errors.contains("hangs"), "{name}: nothing hung: {errors}");
     }
+}
+
+#[test]
+#[file_serial(rt)]
+fn a_plant_command_on_a_built_in_config_is_an_external_plant_of_any_id() {
+    // configs/ex1_mann_n4.toml names the built-in B747 (example 1); the
+    // command is the Python B747 with example 2, which says so in its id.
+    let cmd = format!("{} -m mannhil_plant --example 2", plant_python().display());
+    let out = tempfile::tempdir().unwrap();
+    let cfg = config("ex1_mann_n4.toml");
+    let args = [
+        "run",
+        cfg.to_str().unwrap(),
+        "--set",
+        "run.clock=lockstep",
+        "--set",
+        "run.duration_s=1",
+        "--plant-cmd",
+        &cmd,
+        "--no-report",
+        "--out",
+        out.path().to_str().unwrap(),
+    ];
+    let output = run(&args, LIMIT);
+    let (stdout, stderr) = text(&output);
+    assert_eq!(output.status.code(), Some(0), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("plant       external `")
+            && stdout.contains("(designed on the b747 model)"),
+        "the heading says the plant is the command\n{stdout}"
+    );
+    assert!(
+        stdout.contains(r#"the plant offered "mannhil-b747 example=2 substeps=10", n 3, m 1"#),
+        "the summary says what the plant offered\n{stdout}"
+    );
 }

@@ -61,8 +61,16 @@ pub fn describe_scenario(config: &ScenarioConfig) -> String {
         ControllerKind::Nn => String::new(),
     };
     let p = &config.plant;
-    let plant = match (&p.model, &p.fmu) {
-        (crate::config::PlantModel::Fmu, Some(fmu)) => format!("FMU {}", fmu.display()),
+    let design = match p.model {
+        crate::config::PlantModel::External => "the config's a, b, b_r".to_string(),
+        model => format!("the {model} model"),
+    };
+    let plant = match (&p.model, &p.fmu, &p.cmd) {
+        (_, _, Some(cmd)) => format!("external `{cmd}` (designed on {design})"),
+        (crate::config::PlantModel::External, _, None) => {
+            format!("external, attached by hand (designed on {design})")
+        }
+        (crate::config::PlantModel::Fmu, Some(fmu), None) => format!("FMU {}", fmu.display()),
         _ => format!(
             "{}, example {}, {} RK4 sub-steps",
             p.model, p.example, p.substeps

@@ -37,6 +37,11 @@ pub fn junit_report(outcomes: &[ScenarioOutcome]) -> Report {
                     .set_description(why.join("\n"));
                 status
             }
+            Verdict::RunFailed(why) => {
+                let mut status = TestCaseStatus::non_success(NonSuccessKind::Failure);
+                status.set_type("run failed").set_message(why.clone());
+                status
+            }
             Verdict::HarnessFailed(why) => {
                 let mut status = TestCaseStatus::non_success(NonSuccessKind::Error);
                 status.set_type("harness failure").set_message(why.clone());

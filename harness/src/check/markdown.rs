@@ -26,7 +26,7 @@ pub fn markdown_summary(outcomes: &[ScenarioOutcome]) -> String {
         "{passed} of {} scenarios within budget.\n",
         outcomes.len()
     );
-    s.push_str("| scenario | result | steps | misses | unexplained | host stall | compute on CPU p99.9 (ns) | compute p99.9 (ns) | round trip p99 (ns) | run dir |\n");
+    s.push_str("| scenario | result | steps | misses | unexplained | stall | compute on CPU p99.9 (ns) | compute p99.9 (ns) | round trip p99 (ns) | run dir |\n");
     s.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n");
     for o in outcomes {
         let steps = o
@@ -51,10 +51,11 @@ pub fn markdown_summary(outcomes: &[ScenarioOutcome]) -> String {
         let lines: Vec<String> = match &o.verdict {
             Verdict::Passed => continue,
             Verdict::OverBudget(why) => why.iter().map(|w| format!("- over budget: {w}")).collect(),
+            Verdict::RunFailed(why) => vec![format!("- run failed: {why}")],
             Verdict::HarnessFailed(why) => vec![format!("- harness failure: {why}")],
         };
         let _ = writeln!(s, "\n### {} ({})\n\n{}", o.name, o.word(), lines.join("\n"));
     }
-    s.push_str("\nHost-stall misses are counted when a process saw the host take its core away for at least as long as the control was late; they are gated only where a scenario's `[budget]` says so.\n");
+    s.push_str("\nStall misses are counted when a process saw itself kept from its core (the hypervisor, another task, a stop) for at least as long as the control was late; they are gated only where a scenario's `[budget]` says so.\n");
     s
 }

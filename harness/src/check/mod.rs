@@ -26,6 +26,9 @@ pub enum Verdict {
     Passed,
     /// At least one gate was exceeded; the messages say which, by how much and why.
     OverBudget(Vec<String>),
+    /// The run failed or was stopped before its end, so no budget was
+    /// judged; the message says how it ended.
+    RunFailed(String),
     /// The harness could not run the scenario to the end.
     HarnessFailed(String),
 }
@@ -61,11 +64,11 @@ impl ScenarioOutcome {
         gates: Vec<Gate>,
     ) -> ScenarioOutcome {
         let verdict = match report.verdict() {
-            RunVerdict::RunFailed => Verdict::OverBudget(vec![format!(
-                "the run failed ({}): {}",
+            RunVerdict::RunFailed => Verdict::RunFailed(format!(
+                "the run ended early ({}), so no budget was judged: {}",
                 ending_text(&report),
                 report.errors.join("; ")
-            )]),
+            )),
             RunVerdict::HarnessFailed => Verdict::HarnessFailed(format!(
                 "the run is incomplete ({}): {}",
                 ending_text(&report),
@@ -95,11 +98,12 @@ impl ScenarioOutcome {
         }
     }
 
-    /// The short word for the verdict: `pass`, `FAIL` or `ERROR`.
+    /// The short word for the verdict: `pass`, `FAIL`, `ENDED` or `ERROR`.
     pub fn word(&self) -> &'static str {
         match self.verdict {
             Verdict::Passed => "pass",
             Verdict::OverBudget(_) => "FAIL",
+            Verdict::RunFailed(_) => "ENDED",
             Verdict::HarnessFailed(_) => "ERROR",
         }
     }
@@ -124,6 +128,7 @@ impl ScenarioOutcome {
             Verdict::OverBudget(why) => why
                 .iter()
                 .for_each(|w| s.push_str(&format!("  over budget: {w}\n"))),
+            Verdict::RunFailed(why) => s.push_str(&format!("  run failed: {why}\n")),
             Verdict::HarnessFailed(why) => s.push_str(&format!("  harness failure: {why}\n")),
         }
         s

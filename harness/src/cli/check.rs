@@ -205,23 +205,31 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
         .iter()
         .filter(|o| matches!(o.verdict, Verdict::OverBudget(_)))
         .count();
+    let ended = outcomes
+        .iter()
+        .filter(|o| matches!(o.verdict, Verdict::RunFailed(_)))
+        .count();
     println!(
-        "{} of {} scenarios within budget, {over} over budget, {harness} harness failures",
-        outcomes.len() - over - harness,
+        "{} of {} scenarios within budget, {over} over budget, {ended} ended before a budget \
+         could be judged, {harness} harness failures",
+        outcomes.len() - over - ended - harness,
         planned.len()
     );
     crate::html::finish_check(&args.out, &outcomes, args.no_report);
     if stop.load(Ordering::Relaxed) {
         Err(CliError::failed(anyhow::anyhow!(
-            crate::signals::interrupted()
+            "{}: {} of {} scenarios judged, no budget for the rest",
+            crate::signals::interrupted(),
+            outcomes.len() - ended,
+            planned.len()
         )))
     } else if harness > 0 {
         Err(CliError::harness(anyhow::anyhow!(
             "{harness} scenario(s) could not be run to the end"
         )))
-    } else if over > 0 {
+    } else if over + ended > 0 {
         Err(CliError::failed(anyhow::anyhow!(
-            "{over} scenario(s) exceeded their budget"
+            "{over} scenario(s) exceeded their budget, {ended} ended early"
         )))
     } else {
         Ok(ExitCode::SUCCESS)

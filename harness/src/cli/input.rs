@@ -42,6 +42,13 @@ pub fn check_scenario(
     usage: Use,
     host: &HostLimits,
 ) -> anyhow::Result<()> {
+    if usage == Use::Offline && config.plant.model == crate::config::PlantModel::External {
+        anyhow::bail!(
+            "plant.model = \"external\": the plant is a program of yours, which `simulate` \
+             cannot run (it would simulate only the design model a, b, b_r); run it \
+             deterministically with `mannhil run CONFIG --plant-cmd \"…\" --set run.clock=lockstep`"
+        );
+    }
     let model = nominal_model(config)?;
     let (n, m) = (model.n(), model.m());
     config.check_memory(n, m, host)?;

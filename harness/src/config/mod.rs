@@ -200,13 +200,20 @@ impl ScenarioConfig {
         }
     }
 
+    /// Whether the plant is another program: `plant.model = "external"`, or
+    /// a `plant.cmd` (`--plant-cmd`), which runs the command whatever model
+    /// names the design.
+    pub fn plant_is_external(&self) -> bool {
+        self.plant.model == PlantModel::External || self.plant.cmd.is_some()
+    }
+
     /// The id the controller requires of the plant's offer: the config's
     /// `plant.id`, else (for a built-in plant) the built-in's own.
     pub fn expected_plant_id(&self) -> Option<String> {
-        match (&self.plant.id, self.plant.model) {
-            (Some(id), _) => Some(id.clone()),
-            (None, PlantModel::External) => None,
-            (None, _) => Some(self.plant_id()),
+        match &self.plant.id {
+            Some(id) => Some(id.clone()),
+            None if self.plant_is_external() => None,
+            None => Some(self.plant_id()),
         }
     }
 

@@ -171,6 +171,7 @@ pub fn write_check_json(out: &Path, outcomes: &[ScenarioOutcome]) -> anyhow::Res
             let (passed, text) = match &o.verdict {
                 Verdict::Passed => (true, "within budget".to_string()),
                 Verdict::OverBudget(m) => (false, format!("over budget: {}", m.join("; "))),
+                Verdict::RunFailed(e) => (false, format!("run failed: {e}")),
                 Verdict::HarnessFailed(e) => (false, format!("harness failed: {e}")),
             };
             let gates: Vec<Value> = o

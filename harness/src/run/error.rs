@@ -92,6 +92,17 @@ pub enum LoopError {
     /// Receiving failed.
     #[error("receiving failed: {0}")]
     Receive(#[from] ReceiveError),
+    /// No external plant offered the run within the start-up time-out.
+    #[error(
+        "no plant offered run {run_id} within {ms} ms (run.startup_timeout_s); a plant built \
+         for an older protocol cannot open these services (docs/protocol.md)"
+    )]
+    NoPlant {
+        /// The run it was waited for on.
+        run_id: crate::transport::RunId,
+        /// How long, ms.
+        ms: u64,
+    },
     /// Setting the process up failed (pinning, services, handshake).
     #[error("{0:#}")]
     Setup(anyhow::Error),
@@ -113,6 +124,7 @@ impl LoopError {
             },
             LoopError::Receive(ReceiveError::ProtocolVersion { .. }) => Ending::ProtocolViolation,
             LoopError::Send(_) | LoopError::Receive(_) => Ending::TransportFailed,
+            LoopError::NoPlant { .. } => Ending::NoPlant,
             LoopError::Setup(_) => Ending::SetupFailed,
         }
     }

@@ -8,6 +8,12 @@ use crate::transport::wire::{HELLO_HAS_LIMITS, HELLO_HAS_TRIM, Hello, MAX_INPUT}
 pub struct PlantOffer {
     /// What the plant says it is.
     pub id: String,
+    /// Its outputs.
+    #[serde(default)]
+    pub n: usize,
+    /// Its inputs.
+    #[serde(default)]
+    pub m: usize,
     /// Its operating-point input, when it stated one.
     pub u_trim: Option<Vec<f64>>,
     /// Its input limits `(u_min, u_max)` as deviations from trim, when stated.
@@ -22,6 +28,8 @@ impl PlantOffer {
         let m = (hello.m as usize).min(MAX_INPUT);
         PlantOffer {
             id: hello.plant_id_str().to_owned(),
+            n: hello.n as usize,
+            m,
             u_trim: (hello.flags & HELLO_HAS_TRIM != 0).then(|| hello.u_trim[..m].to_vec()),
             limits: (hello.flags & HELLO_HAS_LIMITS != 0)
                 .then(|| (hello.u_min[..m].to_vec(), hello.u_max[..m].to_vec())),
@@ -59,6 +67,23 @@ impl Default for InputClamp {
     }
 }
 
+impl std::fmt::Display for PlantOffer {
+    /// `"id", n 3, m 1, u_trim [..], u in [lo, hi], extras a, b`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?}, n {}, m {}", self.id, self.n, self.m)?;
+        if let Some(trim) = &self.u_trim {
+            write!(f, ", u_trim {trim:?}")?;
+        }
+        if let Some((lo, hi)) = &self.limits {
+            write!(f, ", u from {lo:?} to {hi:?} (from trim)")?;
+        }
+        if !self.extra_names.is_empty() {
+            write!(f, ", extras {}", self.extra_names.join(" "))?;
+        }
+        Ok(())
+    }
+}
+
 impl InputClamp {
     /// `u[i]` clamped to the bounds of input `i`.
     #[inline]
@@ -87,5 +112,9 @@ mod tests {
         assert_eq!(clamp.apply(0, 5.0), 0.1);
         assert_eq!(clamp.apply(0, -5.0), -0.3);
         assert_eq!(InputClamp::default().apply(0, 1e9), 1e9);
+        assert_eq!(
+            offer.to_string(),
+            r#""", n 0, m 1, u from [-0.3] to [0.1] (from trim), extras airspeed_kt"#
+        );
     }
 }

@@ -37,9 +37,10 @@ impl PlantChoice {
         if config.plant.remote {
             return PlantChoice::Remote;
         }
-        match (config.plant.model, &config.plant.cmd) {
-            (crate::config::PlantModel::External, _) | (_, Some(_)) => PlantChoice::External,
-            _ => PlantChoice::Builtin,
+        if config.plant_is_external() {
+            PlantChoice::External
+        } else {
+            PlantChoice::Builtin
         }
     }
 }

@@ -64,6 +64,9 @@ pub enum Ending {
     PlantFailed,
     /// The other process lives but stopped answering.
     PeerHung,
+    /// No external plant offered the run in time: the user's plant did not
+    /// come (for the built-in plant that is the harness's [`Ending::SetupFailed`]).
+    NoPlant,
     /// The other side broke the wire protocol (docs/protocol.md).
     ProtocolViolation,
     /// An iceoryx2 send or receive failed.
@@ -115,6 +118,7 @@ impl Ending {
             | Ending::NonFinite
             | Ending::PeerLost
             | Ending::PeerHung
+            | Ending::NoPlant
             | Ending::ProtocolViolation
             | Ending::PlantFailed => Verdict::RunFailed,
             Ending::TransportFailed | Ending::SetupFailed => Verdict::HarnessFailed,

@@ -35,7 +35,7 @@ pub(super) fn start(
         .open_or_create()
         .with_context(|| format!("opening the controller's {name} services"))
         .map_err(LoopError::Setup)?;
-    let hello = wait_for_hello(&endpoint, &timing, run_id)?;
+    let hello = wait_for_hello(&endpoint, &timing, run_id, config.plant_is_external())?;
     let expected = Expected {
         run_id,
         n: view.plant_outputs() as u32,
@@ -70,21 +70,21 @@ fn plant_view(config: &ScenarioConfig, scenario: &Scenario) -> PlantView {
 }
 
 /// The plant's offer for run `run_id`, waited for up to the run's startup
-/// time-out.
+/// time-out. An external plant that never came is the run's failure; the
+/// built-in one is the harness's own process.
 fn wait_for_hello(
     endpoint: &ControllerEndpoint,
     timing: &RunTiming,
     run_id: RunId,
+    external: bool,
 ) -> Result<Hello, LoopError> {
-    endpoint
-        .wait_hello(timing.startup_timeout.duration())?
-        .ok_or_else(|| {
-            LoopError::setup(anyhow::anyhow!(
-                "no plant offered run {run_id} within {} ms (run.startup_timeout_s); \
-                 a plant built for an older protocol cannot open these services (docs/protocol.md)",
-                timing.startup_timeout.ms()
-            ))
-        })
+    let ms = timing.startup_timeout.ms() as u64;
+    let absent = LoopError::NoPlant { run_id, ms };
+    match endpoint.wait_hello(timing.startup_timeout.duration())? {
+        Some(hello) => Ok(hello),
+        None if external => Err(absent),
+        None => Err(LoopError::setup(anyhow::anyhow!("{absent}"))),
+    }
 }
 
 /// Accepts the plant's offer `hello` when it matches `expected`, else

@@ -10,6 +10,9 @@ impl RunReport {
     pub fn summary(&self) -> String {
         let mut s = String::new();
         self.write_headline(&mut s);
+        if let Some(offer) = &self.plant_offer {
+            let _ = writeln!(s, "  the plant offered {offer}");
+        }
         self.write_latency_table(&mut s);
         self.write_probes(&mut s);
         if let Some(d) = &self.deadline {
