@@ -113,3 +113,59 @@ fn the_children_run_the_config_the_parent_read_from_a_pipe() {
     let recorded = std::fs::read_to_string(out.join("config.toml")).unwrap();
     assert!(recorded.contains("duration_s = 0.3"), "{recorded}");
 }
+
+/// A run started from a directory whose `config/iceoryx2.toml` gives
+/// iceoryx2 a private prefix and root: the run uses them, and an empty
+/// dynamic-config file under that prefix (what a killed run can leave) is
+/// found and named with its fix before the run starts, as under the default.
+#[test]
+#[file_serial(rt)]
+fn a_private_iceoryx2_config_is_checked_for_leftovers_under_its_own_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let id = std::process::id();
+    let prefix = format!("mhtest{id}_");
+    let root = dir.path().join("iox2-root");
+    std::fs::create_dir_all(dir.path().join("config")).unwrap();
+    std::fs::write(
+        dir.path().join("config/iceoryx2.toml"),
+        format!(
+            "[global]\nprefix = \"{prefix}\"\nroot-path = \"{}/\"\n",
+            root.display()
+        ),
+    )
+    .unwrap();
+    let cfg = config("ex1_mann_n4.toml");
+    let run_here = |out: &str| {
+        let output = Command::new(mannhil())
+            .args(["run", cfg.to_str().unwrap(), "--set", "run.duration_s=0.3"])
+            .args(["--set", "run.clock=lockstep", "--no-report", "--out", out])
+            .current_dir(dir.path())
+            .output()
+            .expect("mannhil runs");
+        let (stdout, stderr) = text(&output);
+        (output.status.code(), format!("{stdout}\n{stderr}"))
+    };
+    let (code, said) = run_here("clean");
+    assert_eq!(code, Some(0), "{said}");
+    assert!(root.is_dir(), "iceoryx2 used the private root\n{said}");
+    let stale = std::path::PathBuf::from(format!("/dev/shm/{prefix}left_by_a_kill.dynamic"));
+    std::fs::write(&stale, b"").unwrap();
+    let started = Instant::now();
+    let (code, said) = run_here("after");
+    // The private prefix's files are this test's alone.
+    for entry in std::fs::read_dir("/dev/shm")
+        .into_iter()
+        .flatten()
+        .flatten()
+    {
+        if entry.file_name().to_string_lossy().starts_with(&prefix) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+    assert_eq!(code, Some(3), "{said}");
+    assert!(said.contains(&format!("rm {}", stale.display())), "{said}");
+    assert!(
+        started.elapsed() < Duration::from_secs(30),
+        "found before the run, not hung on"
+    );
+}

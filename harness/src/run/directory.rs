@@ -50,7 +50,8 @@ pub fn run_in_dir(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", config.display()))?;
     // A quarter of the startup timeout: iceoryx2 must be usable well within it.
     let bound = std::time::Duration::from_secs_f64(request.config.run.startup_timeout_s / 4.0);
-    super::stale::check_stale(std::path::Path::new(super::stale::SHM_DIR), bound)?;
+    let names = super::stale::DynamicNames::of_global_config();
+    super::stale::check_stale(std::path::Path::new(super::stale::SHM_DIR), &names, bound)?;
     let report = orchestrate(request)?;
     write_json(&out.join("report.json"), &report)?;
     Ok(report)
