@@ -51,6 +51,69 @@ fn the_children_die_with_a_killed_parent() {
     remove_what_the_killed_children_left();
 }
 
+/// A parent SIGKILLed mid-run writes no `report.json`; `mannhil report DIR`
+/// rebuilds it from what was streamed, marked incomplete and saying so.
+#[test]
+#[file_serial(rt)]
+fn the_report_of_a_killed_run_is_rebuilt_from_what_it_streamed() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let cfg = config("ex1_mann_n4.toml");
+    let args = ["run", cfg.to_str().unwrap(), "--set", "run.duration_s=60"];
+    let mut parent = spawn(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
+    wait_for_child(parent.id(), " controller ", Duration::from_secs(20));
+    let started = Instant::now();
+    let ticks = out.join("ticks.csv");
+    while std::fs::read_to_string(&ticks).map_or(0, |t| t.lines().count()) < 2000 {
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "no ticks streamed"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    parent.kill().unwrap();
+    parent.wait().unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    remove_what_the_killed_children_left();
+    assert!(
+        !out.join("report.json").exists(),
+        "the parent died before it"
+    );
+    let output = Command::new(mannhil())
+        .args(["report", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let (stdout, stderr) = text(&output);
+    assert_eq!(output.status.code(), Some(0), "{stdout}\n{stderr}");
+    assert!(stdout.contains("recovered"), "{stdout}");
+    let report = read_json(&out.join("report.json"));
+    assert_eq!(report["complete"], false);
+    assert!(
+        report["errors"][0].as_str().unwrap().contains("rebuilt"),
+        "{report}"
+    );
+    let steps = report["steps"].as_u64().unwrap();
+    assert!(steps >= 1999, "every streamed tick counts: {steps}");
+    assert_eq!(
+        report["latency_ns"]["compute"]["count"].as_u64(),
+        Some(steps)
+    );
+    let d = &report["deadline"];
+    // Every tick up to the last is met or missed, the ticks the controller
+    // never saw (skipped, lost) among the misses.
+    let rows = std::fs::read_to_string(out.join("misses.csv")).unwrap();
+    assert_eq!(
+        d["misses"].as_u64().unwrap(),
+        rows.lines().count() as u64 - 1,
+        "{d}"
+    );
+    assert!(
+        d["met"].as_u64().unwrap() + d["misses"].as_u64().unwrap() >= steps,
+        "{d}"
+    );
+    assert!(out.join("report.html").is_file());
+}
+
 /// The children were SIGKILLed at any point of their start, perhaps between
 /// creating an iceoryx2 `.dynamic` file and sizing it; such a file stays
 /// empty and every later run refuses to start until it is removed (the

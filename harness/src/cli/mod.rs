@@ -106,6 +106,9 @@ pub enum Command {
     ///
     /// run, simulate, bench and check write the page themselves at the end
     /// (unless --no-report); this redraws it, e.g. for an older directory.
+    /// A run whose parent was killed before writing report.json gets one
+    /// rebuilt from the ticks.csv and misses.csv it streamed, marked
+    /// incomplete (endings, probes and transport counts are lost).
     #[command(
         after_help = "Examples:\n  mannhil report runs/run-ex1_mann_n4\n  mannhil report runs/bench\n  # MANN against NN, side by side\n  mannhil report runs/run-ex1_mann_n4 runs/run-ex1_nn_n5 --out mann-vs-nn.html"
     )]

@@ -24,6 +24,7 @@ pub struct ReportArgs {
 pub fn run(args: ReportArgs) -> Result<ExitCode, CliError> {
     let mut kinds = Vec::new();
     for dir in &args.dirs {
+        recover_if_lost(dir)?;
         kinds.push(dir_kind(dir).map_err(CliError::input)?);
     }
     if args.dirs.len() == 1 {
@@ -48,4 +49,22 @@ pub fn run(args: ReportArgs) -> Result<ExitCode, CliError> {
     let path = write_comparison(&args.dirs, &out).map_err(CliError::harness)?;
     println!("  report {}", path.display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// Rebuilds the `report.json` of a run directory whose parent died before
+/// writing it, from the files the run streamed, marked incomplete.
+fn recover_if_lost(dir: &std::path::Path) -> Result<(), CliError> {
+    if !crate::run::needs_recovery(dir) {
+        return Ok(());
+    }
+    let report = crate::run::recover_report(dir).map_err(CliError::input)?;
+    let path = dir.join("report.json");
+    crate::output::write_json(&path, &report).map_err(CliError::harness)?;
+    println!(
+        "  recovered {} from the streamed ticks.csv and misses.csv ({} steps, {} misses): incomplete",
+        path.display(),
+        report.steps,
+        report.deadline.as_ref().map_or(0, |d| d.misses)
+    );
+    Ok(())
 }

@@ -371,6 +371,12 @@ impl DeadlineMonitor {
         pause_ns >= self.stall_ns && pause_ns >= late_ns
     }
 
+    /// A miss settled before, counted again (a report rebuilt from
+    /// `misses.csv`).
+    pub fn replay(&mut self, event: MissEvent) {
+        self.record(event);
+    }
+
     fn record(&mut self, event: MissEvent) {
         if self.log.len() < self.log.capacity() {
             self.log.push_back(event);
