@@ -3,7 +3,7 @@
 
 use controller::ControllerKind;
 
-use crate::config::WaitMode;
+use crate::config::{ClockMode, WaitMode};
 
 /// `N` hidden neurons and `n_s` memory locations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -56,6 +56,15 @@ pub fn parse_wait(text: &str) -> Result<WaitMode, String> {
     }
 }
 
+/// Parses a clock mode: `realtime` or `lockstep`.
+pub fn parse_clock(text: &str) -> Result<ClockMode, String> {
+    match text.trim() {
+        "realtime" => Ok(ClockMode::Realtime),
+        "lockstep" => Ok(ClockMode::Lockstep),
+        _ => Err(format!("{text:?} is not a clock (realtime or lockstep)")),
+    }
+}
+
 /// Parses a controller kind: `mann` or `nn`.
 pub fn parse_kind(text: &str) -> Result<ControllerKind, String> {
     match text.trim() {
@@ -85,6 +94,9 @@ pub struct BenchScenario {
     pub wait: WaitMode,
     /// MANN or NN.
     pub kind: ControllerKind,
+    /// Paced in real time, or in lockstep (each control awaited: the loop
+    /// runs as fast as it can, and its step is never cold).
+    pub clock: ClockMode,
 }
 
 impl BenchScenario {
@@ -95,29 +107,40 @@ impl BenchScenario {
             ControllerKind::Nn => format!("N={}", self.size.n_hidden),
         };
         format!(
-            "{} {size} @{} {}",
+            "{} {size} @{} {}{}",
             self.kind,
             rate_label(self.rate_hz),
-            self.wait
+            self.wait,
+            self.clock_suffix(" ")
         )
+    }
+
+    /// Nothing for real time (the labels baselines already hold), else
+    /// `sep` and `lockstep`.
+    fn clock_suffix(&self, sep: &str) -> String {
+        match self.clock {
+            ClockMode::Realtime => String::new(),
+            ClockMode::Lockstep => format!("{sep}lockstep"),
+        }
     }
 
     /// The run directory's name, e.g. `1k_mann_N4_ns1_poll`.
     pub fn slug(&self) -> String {
         format!(
-            "{}_{}_N{}_ns{}_{}",
+            "{}_{}_N{}_ns{}_{}{}",
             rate_label(self.rate_hz),
             self.kind,
             self.size.n_hidden,
             self.size.n_s,
-            self.wait
+            self.wait,
+            self.clock_suffix("_")
         )
     }
 
     /// The `--set` overrides that turn the base config into this point.
     pub fn overrides(&self, duration_s: f64) -> Vec<String> {
         vec![
-            "run.clock=realtime".into(),
+            format!("run.clock={}", self.clock),
             format!("run.rate_hz={}", self.rate_hz),
             format!("run.duration_s={duration_s}"),
             format!("run.wait={}", self.wait),
@@ -128,30 +151,44 @@ impl BenchScenario {
     }
 }
 
-/// Every point, grouped by rate (in the order given); the NN appears once per `N`.
-pub fn matrix(
-    rates: &[f64],
-    sizes: &[Size],
-    waits: &[WaitMode],
-    kinds: &[ControllerKind],
-) -> Vec<BenchScenario> {
+/// The axes of a sweep, each in the order given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axes {
+    /// Loop rates, Hz.
+    pub rates: Vec<f64>,
+    /// Controller sizes.
+    pub sizes: Vec<Size>,
+    /// Wait modes.
+    pub waits: Vec<WaitMode>,
+    /// MANN, NN.
+    pub kinds: Vec<ControllerKind>,
+    /// Real time, lockstep.
+    pub clocks: Vec<ClockMode>,
+}
+
+/// Every point, grouped by rate (in the order given); the NN appears once
+/// per `N`; a lockstep point follows its real-time twin.
+pub fn matrix(axes: &Axes) -> Vec<BenchScenario> {
     let mut points: Vec<BenchScenario> = Vec::new();
-    for &rate_hz in rates {
-        for &size in sizes {
-            for &wait in waits {
-                for &kind in kinds {
-                    let size = match kind {
-                        ControllerKind::Mann => size,
-                        ControllerKind::Nn => Size { n_s: 1, ..size },
-                    };
-                    let point = BenchScenario {
-                        rate_hz,
-                        size,
-                        wait,
-                        kind,
-                    };
-                    if !points.contains(&point) {
-                        points.push(point);
+    for &rate_hz in &axes.rates {
+        for &size in &axes.sizes {
+            for &wait in &axes.waits {
+                for &kind in &axes.kinds {
+                    for &clock in &axes.clocks {
+                        let size = match kind {
+                            ControllerKind::Mann => size,
+                            ControllerKind::Nn => Size { n_s: 1, ..size },
+                        };
+                        let point = BenchScenario {
+                            rate_hz,
+                            size,
+                            wait,
+                            kind,
+                            clock,
+                        };
+                        if !points.contains(&point) {
+                            points.push(point);
+                        }
                     }
                 }
             }
@@ -187,14 +224,19 @@ mod tests {
     #[test]
     fn the_nn_runs_once_per_n() {
         let sizes = [parse_size("4:1").unwrap(), parse_size("4:4").unwrap()];
-        let points = matrix(
-            &[1000.0],
-            &sizes,
-            &[WaitMode::Poll],
-            &[ControllerKind::Mann, ControllerKind::Nn],
-        );
-        assert_eq!(points.len(), 3);
+        let points = matrix(&Axes {
+            rates: vec![1000.0],
+            sizes: sizes.to_vec(),
+            waits: vec![WaitMode::Poll],
+            kinds: vec![ControllerKind::Mann, ControllerKind::Nn],
+            clocks: vec![ClockMode::Realtime, ClockMode::Lockstep],
+        });
+        assert_eq!(points.len(), 6);
         assert_eq!(points[0].label(), "mann N=4 n_s=1 @1k poll");
-        assert_eq!(points[1].label(), "nn N=4 @1k poll");
+        assert_eq!(points[1].label(), "mann N=4 n_s=1 @1k poll lockstep");
+        assert_eq!(points[1].slug(), "1k_mann_N4_ns1_poll_lockstep");
+        assert_eq!(points[2].label(), "nn N=4 @1k poll");
+        assert!(points[1].overrides(1.0).contains(&"run.clock=lockstep".to_string()));
+        assert_eq!(parse_clock("lockstep"), Ok(ClockMode::Lockstep));
     }
 }

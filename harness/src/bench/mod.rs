@@ -33,7 +33,7 @@ pub use floor_choice::{FLOOR_REPEAT_S, FLOOR_REPEATS, FLOOR_STALL_FACTOR, RATIO_
 pub use floor_rows::state_payload_bytes;
 pub use hlog::read_tagged;
 pub use isolated::{IsolatedStep, isolated_step};
-pub use matrix::{Size, matrix, parse_kind, parse_rate, parse_size, parse_wait};
+pub use matrix::{Axes, Size, matrix, parse_clock, parse_kind, parse_rate, parse_size, parse_wait};
 pub use plot::{plot_percentiles, plot_scaling};
 pub use scaling::{ScalingGrid, fit_scaling, run_scaling};
 pub use sweep::{

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::floor_choice::{ChosenFloor, RepeatedFloor, RowFlag};
 use super::isolated::IsolatedStep;
 use super::sweep::{PARTS, PlannedRun};
+use crate::config::ClockMode;
 use crate::run::{LatencySummary, PerCause, Row, RunReport, SPAN_PARTS};
 
 /// One harness row of the table.
@@ -139,7 +140,18 @@ impl SweepRow {
             stall: d.map_or(0, |d| d.explained_by_stall),
             unexplained: d.map_or(0, |d| d.unexplained),
             floor_age_s,
-            flags: RowFlag::of(report.complete, &floor, [overhead_p50, overhead_p99]),
+            // A lockstep row's legs run back to back, not on the paced
+            // path its floors measure: neither its ratios nor those floors
+            // flag it.
+            flags: match s.clock {
+                ClockMode::Realtime => {
+                    RowFlag::of(report.complete, &floor, [overhead_p50, overhead_p99])
+                }
+                ClockMode::Lockstep => (!report.complete)
+                    .then_some(RowFlag::Incomplete)
+                    .into_iter()
+                    .collect(),
+            },
             overhead_p50,
             overhead_p99,
             floor,

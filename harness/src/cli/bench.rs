@@ -12,9 +12,10 @@ use super::CliError;
 use super::input::writable_file;
 use super::outdir::OutDir;
 use crate::bench::{
-    Baseline, Size, compare, format_comparison, parse_kind, parse_rate, parse_size, parse_wait,
+    Baseline, Size, compare, format_comparison, parse_clock, parse_kind, parse_rate, parse_size,
+    parse_wait,
 };
-use crate::config::WaitMode;
+use crate::config::{ClockMode, WaitMode};
 
 mod scaling;
 mod sweep;
@@ -44,6 +45,11 @@ pub struct BenchArgs {
     /// Controllers: mann, nn [default: mann].
     #[arg(long, value_delimiter = ',', value_parser = parse_kind)]
     pub controller: Option<Vec<ControllerKind>>,
+    /// Clocks: realtime, lockstep [default: realtime]. A lockstep row runs
+    /// the same point with the plant waiting for each control: its
+    /// `compute` is the step never cold, side by side with the real-time one.
+    #[arg(long, value_delimiter = ',', value_parser = parse_clock)]
+    pub clock: Option<Vec<ClockMode>>,
     /// A sweep (or scaling grid) that finishes in under a minute.
     #[arg(long)]
     pub quick: bool,

@@ -19,7 +19,8 @@ use crate::bench::{
 use crate::cli::CliError;
 use crate::cli::input::{Use, check_scenario};
 use crate::config::HostLimits;
-use crate::config::WaitMode;
+use crate::bench::Axes;
+use crate::config::{ClockMode, WaitMode};
 use crate::host::HostFingerprint;
 use crate::output::{progress_bar, write_json};
 use crate::run::PlantChoice;
@@ -68,57 +69,53 @@ fn bench_plants(args: &BenchArgs) -> Vec<BenchPlant> {
     plants
 }
 
-/// The axes of the sweep's matrix, the defaults filled in.
-struct Axes {
-    /// Loop rates, Hz.
-    rates: Vec<f64>,
-    /// Controller sizes.
-    sizes: Vec<Size>,
-    /// Wait modes.
-    waits: Vec<WaitMode>,
-    /// Controllers.
-    kinds: Vec<ControllerKind>,
-}
-
-impl Axes {
-    /// The axes `args` gives, or the defaults (fewer rates with --quick).
-    fn of(args: &BenchArgs) -> Axes {
-        let rates = args.rates.clone().unwrap_or_else(|| {
-            if args.quick {
-                vec![1e3, 5e3]
-            } else {
-                vec![1e3, 5e3, 1e4]
-            }
-        });
-        let sizes = args.sizes.clone().unwrap_or_else(|| {
-            vec![Size {
-                n_hidden: 4,
-                n_s: 1,
-            }]
-        });
-        let waits = args.wait.clone().unwrap_or_else(|| vec![WaitMode::Poll]);
-        let kinds = args
-            .controller
-            .clone()
-            .unwrap_or_else(|| vec![ControllerKind::Mann]);
-        Axes {
-            rates,
-            sizes,
-            waits,
-            kinds,
+/// The axes `args` gives, or the defaults (fewer rates with --quick).
+fn axes_of(args: &BenchArgs) -> Axes {
+    let rates = args.rates.clone().unwrap_or_else(|| {
+        if args.quick {
+            vec![1e3, 5e3]
+        } else {
+            vec![1e3, 5e3, 1e4]
         }
+    });
+    let sizes = args.sizes.clone().unwrap_or_else(|| {
+        vec![Size {
+            n_hidden: 4,
+            n_s: 1,
+        }]
+    });
+    let waits = args.wait.clone().unwrap_or_else(|| vec![WaitMode::Poll]);
+    let kinds = args
+        .controller
+        .clone()
+        .unwrap_or_else(|| vec![ControllerKind::Mann]);
+    let clocks = args
+        .clock
+        .clone()
+        .unwrap_or_else(|| vec![ClockMode::Realtime]);
+    Axes {
+        rates,
+        sizes,
+        waits,
+        kinds,
+        clocks,
     }
 }
 
 /// Runs the sweep, prints its table and writes its files.
 pub(super) fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured, CliError> {
     let q = args.quick;
-    let axes = Axes::of(args);
+    let axes = axes_of(args);
     let duration_s = args.duration.unwrap_or(if q { 2.0 } else { 10.0 });
     let floor_iterations = args
         .floor_iterations
         .unwrap_or(if q { 20_000 } else { 100_000 }) as usize;
-    let points = matrix(&axes.rates, &axes.sizes, &axes.waits, &axes.kinds);
+    if let Some(set) = args.overrides.iter().find(|o| o.trim().starts_with("run.clock")) {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--set {set}: every bench point sets its own run.clock; choose with --clock realtime,lockstep"
+        )));
+    }
+    let points = matrix(&axes);
     let runs = plan_runs(&bench_plants(args), &args.overrides, &points, duration_s)
         .map_err(CliError::input)?;
     let plan = SweepPlan {
