@@ -236,7 +236,11 @@ mod tests {
         assert_eq!(points[1].label(), "mann N=4 n_s=1 @1k poll lockstep");
         assert_eq!(points[1].slug(), "1k_mann_N4_ns1_poll_lockstep");
         assert_eq!(points[2].label(), "nn N=4 @1k poll");
-        assert!(points[1].overrides(1.0).contains(&"run.clock=lockstep".to_string()));
+        assert!(
+            points[1]
+                .overrides(1.0)
+                .contains(&"run.clock=lockstep".to_string())
+        );
         assert_eq!(parse_clock("lockstep"), Ok(ClockMode::Lockstep));
     }
 }

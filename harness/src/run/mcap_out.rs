@@ -26,10 +26,37 @@ use super::tick_record::TickRecord;
 /// The first segment's file name in the run directory.
 pub const MCAP_FILE: &str = "recording.mcap";
 
-/// zstd's level for the chunks: 1, its fastest, compresses a 1 kHz chunk of
-/// these messages about as well as the default 3 in less time (the parent
-/// compresses between the loops' ticks, docs/files.md).
-const ZSTD_LEVEL: u32 = 1;
+/// zstd's level for the chunks, compressed once the loops have ended
+/// ([`compress_segment`]); while they run, chunks are written as they are:
+/// compressing half a second of 10 kHz records took the parent milliseconds
+/// at once, which preempted a busy-polling loop for tens of ticks.
+const ZSTD_LEVEL: u32 = 3;
+
+/// The MCAP profile of mannhil's recordings.
+const PROFILE: &str = "mannhil";
+
+/// Rewrites the MCAP file `path` with zstd-compressed chunks, message for
+/// message (through a temporary file beside it, renamed over it): what the
+/// parent does once the loops have ended. A run killed before that leaves
+/// the uncompressed file, which is as complete and as readable.
+pub fn compress_segment(path: &Path) -> anyhow::Result<()> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    let tmp = path.with_extension("mcap.zst-tmp");
+    let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    let mut writer = WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .compression_level(ZSTD_LEVEL)
+        .compression_threads(0)
+        .profile(PROFILE)
+        .create(BufWriter::with_capacity(1 << 16, file))?;
+    for message in mcap::MessageStream::new(&bytes)? {
+        writer.write(&message?)?;
+    }
+    writer.finish()?;
+    drop(writer);
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming {}", tmp.display()))?;
+    Ok(())
+}
 
 /// The file name of segment `index`: `recording.mcap`, then
 /// `recording.1.mcap`, `recording.2.mcap`, …
@@ -62,10 +89,8 @@ impl McapOut {
     pub fn create(path: &Path) -> anyhow::Result<McapOut> {
         let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
         let mut writer = WriteOptions::new()
-            .compression(Some(Compression::Zstd))
-            .compression_level(ZSTD_LEVEL)
-            .compression_threads(0)
-            .profile("mannhil")
+            .compression(None)
+            .profile(PROFILE)
             .create(BufWriter::with_capacity(1 << 16, file))?;
         let mut channels = [0; 3];
         for (slot, topic) in channels.iter_mut().zip(topics()) {

@@ -14,6 +14,7 @@
 mod accounting;
 #[cfg(test)]
 mod alloc_count;
+mod child_wait;
 mod clock_offset;
 mod controller_loop;
 mod directory;

@@ -166,6 +166,9 @@ impl Supervised {
     }
 }
 
+/// The longest the parent sleeps between two looks at its children.
+const SUPERVISE_WAKE: Duration = Duration::from_millis(250);
+
 /// The wall time a run may take before both children are killed.
 fn time_limit(config: &ScenarioConfig) -> Duration {
     let loop_time = match config.run.clock {
@@ -255,6 +258,7 @@ fn supervise(
     let grace =
         Duration::from_millis(request.config.run.peer_timeout_ms as u64) + Duration::from_secs(3);
     let pids: Vec<u32> = children.iter().map(|c| c.child.id()).collect();
+    let watch = super::child_wait::ExitWatch::of(&pids);
     let mut forwarded = false;
     let mut first_exit: Option<Instant> = None;
     loop {
@@ -282,7 +286,15 @@ fn supervise(
             ));
             break;
         }
-        std::thread::sleep(Duration::from_millis(10));
+        // Asleep until a child exits, a signal comes or a duty is due (a
+        // resource sample, the grace period, the time limit).
+        let running: Vec<bool> = done.iter().map(|d| !d).collect();
+        let due = match first_exit {
+            Some(since) => grace.saturating_sub(since.elapsed()),
+            None => SUPERVISE_WAKE,
+        };
+        let left = limit.saturating_sub(started.elapsed());
+        watch.wait(&running, due.min(left).min(SUPERVISE_WAKE));
     }
 }
 

@@ -74,6 +74,7 @@ impl RecordingSummary {
 pub struct Recording {
     stop: Arc<AtomicBool>,
     thread: JoinHandle<RecordingSummary>,
+    out: std::path::PathBuf,
 }
 
 impl Recording {
@@ -107,7 +108,11 @@ impl Recording {
         ready_rx
             .recv()
             .context("the recording thread ended before it was ready")??;
-        Ok(Recording { stop, thread })
+        Ok(Recording {
+            stop,
+            thread,
+            out: out.to_path_buf(),
+        })
     }
 
     /// Drains what is left (call once the controller has ended), finishes
@@ -121,6 +126,14 @@ impl Recording {
         });
         if let Some(sent) = sent {
             summary.lost = sent.saturating_sub(summary.records);
+        }
+        // The loops have ended: compressing now takes no tick from them.
+        for index in 0..summary.segments {
+            let path = self.out.join(super::mcap_out::segment_name(index));
+            if let Err(e) = super::mcap_out::compress_segment(&path) {
+                let why = format!("{e:#} (the segment stays uncompressed)");
+                summary.error.get_or_insert(why);
+            }
         }
         summary
     }

@@ -11,6 +11,7 @@ use controller::ControllerKind;
 use serde::Serialize;
 
 use super::{BenchArgs, Measured, create_out, harness, probe_plant_peer};
+use crate::bench::Axes;
 use crate::bench::{
     Baseline, BenchPlant, FLOOR_MAX_AGE_S, FLOOR_REPEAT_S, FLOOR_REPEATS, FLOOR_STALL_FACTOR,
     FloorGroup, RATIO_HIGH, RATIO_LOW, Size, SweepError, SweepPlan, format_table, matrix,
@@ -19,7 +20,6 @@ use crate::bench::{
 use crate::cli::CliError;
 use crate::cli::input::{Use, check_scenario};
 use crate::config::HostLimits;
-use crate::bench::Axes;
 use crate::config::{ClockMode, WaitMode};
 use crate::host::HostFingerprint;
 use crate::output::{progress_bar, write_json};
@@ -110,7 +110,11 @@ pub(super) fn sweep(args: &BenchArgs, stop: Arc<AtomicBool>) -> Result<Measured,
     let floor_iterations = args
         .floor_iterations
         .unwrap_or(if q { 20_000 } else { 100_000 }) as usize;
-    if let Some(set) = args.overrides.iter().find(|o| o.trim().starts_with("run.clock")) {
+    if let Some(set) = args
+        .overrides
+        .iter()
+        .find(|o| o.trim().starts_with("run.clock"))
+    {
         return Err(CliError::input(anyhow::anyhow!(
             "--set {set}: every bench point sets its own run.clock; choose with --clock realtime,lockstep"
         )));
