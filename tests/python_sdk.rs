@@ -32,3 +32,20 @@ fn the_python_sdk_unit_tests_pass() {
         .expect("unittest says how many tests ran");
     assert!(ran >= 17, "only {ran} Python tests ran");
 }
+
+#[test]
+fn what_installing_the_sdk_leaves_in_the_checkout_is_ignored() {
+    // `pip install ./plant/python` builds in place: its egg-info and build
+    // directories must never show as changes of the checkout.
+    for left in [
+        "plant/python/mannhil_plant.egg-info/PKG-INFO",
+        "plant/python/build/lib/mannhil_plant/__init__.py",
+    ] {
+        let status = Command::new("git")
+            .args(["check-ignore", "-q", left])
+            .current_dir(repo())
+            .status()
+            .expect("git runs");
+        assert!(status.success(), "{left} is not ignored");
+    }
+}

@@ -24,6 +24,8 @@ pub struct DynamicNames {
 impl DynamicNames {
     /// The names of the iceoryx2 config this process uses.
     pub fn of_global_config() -> DynamicNames {
+        // Without a config file iceoryx2 says so on stdout, which is no news.
+        iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
         let global = &iceoryx2::config::Config::global_config().global;
         DynamicNames {
             prefix: global.prefix.to_string(),
