@@ -82,7 +82,7 @@ pub enum Command {
     #[command(
         after_help = "Examples:\n  mannhil bench --quick\n  mannhil bench --rates 1k,5k,10k --sizes 4:1,16:4,64:4 --duration 10\n  mannhil bench --scaling\n  mannhil bench --quick --save-baseline base.json\n  mannhil bench --quick --baseline base.json"
     )]
-    Bench(bench::BenchArgs),
+    Bench(Box<bench::BenchArgs>),
     /// Run scenarios in real time and hold each to the `[budget]` of its config.
     ///
     /// Writes JUnit XML (--junit) and a Markdown summary (--markdown, and
@@ -155,7 +155,7 @@ pub fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Paper(args) => paper::run(args),
         Command::Run(args) => run::run(args),
-        Command::Bench(args) => bench::run(args),
+        Command::Bench(args) => bench::run(*args),
         Command::Check(args) => check::run(args),
         Command::Conform(args) => conform::run(args),
         Command::Report(args) => report::run(args),

@@ -85,10 +85,10 @@ fn latency_of(text: &str) -> anyhow::Result<(LatencySet, u64, Option<u64>)> {
         steps += 1;
         last = cells[0].parse().ok().or(last);
         for (row, cell) in rows.iter().zip(&cells) {
-            if let (Some(row), Ok(ns)) = (row, cell.parse::<u64>()) {
-                if ns > 0 {
-                    latency.record(*row, ns);
-                }
+            if let (Some(row), Ok(ns)) = (row, cell.parse::<u64>())
+                && ns > 0
+            {
+                latency.record(*row, ns);
             }
         }
     }
