@@ -99,7 +99,14 @@ fn injected_delay_is_attributed_to_the_network() {
         network * 10 >= misses * 9,
         "the network is to blame for {network} of {misses} misses"
     );
-    assert_eq!(count(&both["deadline"]["by_cause"]["compute_overrun"]), 0);
+    // A compute the host paused may still be the longest segment now and
+    // then; none that no pause explains.
+    assert_eq!(
+        count(&both["deadline"]["unexplained_by_cause"]["compute_overrun"]),
+        0,
+        "{}",
+        both["deadline"]
+    );
 }
 
 #[test]

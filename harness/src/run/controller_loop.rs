@@ -180,8 +180,15 @@ impl ControllerLoop {
                 &self.clamp,
                 &self.previous,
                 &mut x_ref,
-                (&mut self.receiver.probe, self.timing.stall.0),
+                (
+                    &mut self.receiver.probe,
+                    self.timing.stall.0,
+                    self.receiver.kind_pending,
+                ),
             )?;
+            if let Some(kind) = times.gap_kind {
+                self.receiver.tell_pending_kind(&mut r, kind);
+            }
             // The previous tick is settled after this one's control is out.
             self.settle_previous(&r);
             if let Some(w) = self.warm.as_mut() {

@@ -51,6 +51,14 @@ impl Pauses {
         self.next = (self.next + 1) % PAUSES_KEPT;
     }
 
+    /// Gives the latest pause `kind`, when it was noted untold.
+    pub fn tell_last(&mut self, kind: PauseKind) {
+        let last = (self.next + PAUSES_KEPT - 1) % PAUSES_KEPT;
+        if self.ring[last].kind == PauseKind::Untold {
+            self.ring[last].kind = kind;
+        }
+    }
+
     /// How much of `[from_ns, to_ns]` the kept pauses cover, ns (0: none),
     /// with the kind of the one that covers most. Pauses never overlap each
     /// other: each is a stretch between two readings of the clock by the one
@@ -114,6 +122,20 @@ mod tests {
         assert_eq!(both, kind(PauseKind::Hypervisor, 560 * US));
         let first = p.within(0, 1_500 * US);
         assert_eq!(first, kind(PauseKind::Preempted, 60 * US));
+    }
+
+    #[test]
+    fn a_kind_told_later_fills_only_an_untold_last_pause() {
+        let mut p = Pauses::new(50 * US);
+        p.note(1_000 * US, untold(100 * US));
+        p.tell_last(PauseKind::Preempted);
+        assert_eq!(p.within(0, 2_000 * US).kind, PauseKind::Preempted);
+        p.tell_last(PauseKind::Hypervisor);
+        assert_eq!(
+            p.within(0, 2_000 * US).kind,
+            PauseKind::Preempted,
+            "told once"
+        );
     }
 
     #[test]

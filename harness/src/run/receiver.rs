@@ -67,6 +67,9 @@ pub struct StateReceiver {
     pub pauses: Pauses,
     /// The usage mark taken in each wait's slack, read after slow work.
     pub probe: UsageProbe,
+    /// A pause ended with the poll that brought the state: its kind is read
+    /// after the control is out, never inside the span.
+    pub kind_pending: bool,
 }
 
 impl StateReceiver {
@@ -82,6 +85,7 @@ impl StateReceiver {
             stalls: 0,
             pauses: Pauses::new(timing.stall.0),
             probe: UsageProbe::new(),
+            kind_pending: false,
         }
     }
 
@@ -129,7 +133,7 @@ impl StateReceiver {
             let gap = now - last;
             last = now;
             if endpoint.wait_mode() == WaitMode::Poll {
-                self.note_poll_gap(now, gap, &mut wait);
+                self.note_poll_gap(now, gap, received.is_some(), &mut wait);
             }
             if received.is_none() && now >= warm_window.0 {
                 let due = now < warm_window.1;
@@ -205,6 +209,16 @@ impl StateReceiver {
         }
     }
 
+    /// Tells the kind of the pause that ended with the last state's poll,
+    /// `kind` (read after the publish), into the pauses and into `r`.
+    pub fn tell_pending_kind(&mut self, r: &mut Received, kind: PauseKind) {
+        self.kind_pending = false;
+        self.pauses.tell_last(kind);
+        if r.wait_gap.kind == PauseKind::Untold {
+            r.wait_gap.kind = kind;
+        }
+    }
+
     /// Sleeps until shortly (`timing.spin`) before the next tick when one is
     /// expected and not yet that close, noting the sleep's pauses; when it
     /// woke, if it slept.
@@ -264,7 +278,7 @@ impl StateReceiver {
     /// Notes the `gap` between two polls that ended at `now`: the longest
     /// so far, and a stall when it reaches the stall threshold.
     #[inline]
-    fn note_poll_gap(&mut self, now: u64, gap: u64, wait: &mut WaitTimes) {
+    fn note_poll_gap(&mut self, now: u64, gap: u64, with_state: bool, wait: &mut WaitTimes) {
         self.max_gap_ns = self.max_gap_ns.max(gap);
         if gap > SPIN_GAP_FLOOR_NS {
             self.probe.explained(gap);
@@ -273,11 +287,16 @@ impl StateReceiver {
             // Time this process did not run is not the plant's silence
             // (a SIGSTOP or a host stall of the controller itself).
             self.stalls += 1;
-            // Why it did not run: one system call, after the pause.
-            let kind = self
-                .probe
-                .read()
-                .map_or(PauseKind::Untold, |off| off.kind());
+            // Why it did not run: one system call, after the pause, unless
+            // the state came with this poll (then after the publish).
+            self.kind_pending = with_state;
+            let kind = match with_state {
+                true => PauseKind::Untold,
+                false => self
+                    .probe
+                    .read()
+                    .map_or(PauseKind::Untold, |off| off.kind()),
+            };
             self.pauses.note(now, Pause { ns: gap, kind });
             wait.skip_pause(now, gap);
         }

@@ -53,6 +53,9 @@ pub struct StepTimes {
     pub off_cpu: u64,
     /// Why it was off the CPU (the kind of the longer of the two reads).
     pub off_kind: PauseKind,
+    /// The kind of the pause that ended with the state's poll, read after
+    /// the publish when the receiver left it pending.
+    pub gap_kind: Option<PauseKind>,
     /// When the step ended.
     pub end_ns: u64,
 }
@@ -119,7 +122,7 @@ pub fn timed_step(
     clamp: &InputClamp,
     previous: &StepTimes,
     x_ref: &mut [f64; MAX_STATE],
-    (probe, stall_ns): (&mut UsageProbe, u64),
+    (probe, stall_ns, kind_pending): (&mut UsageProbe, u64, bool),
 ) -> Result<StepTimes, LoopError> {
     let (n, m) = (controller.n(), controller.m());
     let t0 = now_ns();
@@ -137,6 +140,11 @@ pub fn timed_step(
     })?;
     let compute = published.publish_ns.saturating_sub(r.received_ns);
     let compute_off = off_cpu_if_slow(probe, compute, stall_ns);
+    // A slow compute's read covers the pause before it too.
+    let gap_kind = kind_pending.then(|| match compute >= stall_ns {
+        true => compute_off.kind,
+        false => probe.read().map_or(PauseKind::Untold, |off| off.kind()),
+    });
     let t4 = now_ns();
     controller.memory_write();
     let t5 = now_ns();
@@ -157,6 +165,7 @@ pub fn timed_step(
         step_total: t6 - r.received_ns,
         off_cpu: compute_off.ns + updates_off.ns,
         off_kind: compute_off.longer(updates_off).kind,
+        gap_kind,
         end_ns: t6,
     })
 }
