@@ -2,7 +2,7 @@
 //! for pauses in which the process did not run, watching the plant's
 //! liveness, and checking every state against the run.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use super::error::{LoopError, Peer};
 use super::pauses::Pauses;
@@ -11,16 +11,14 @@ use super::warm_step::WarmStep;
 use crate::clock::{MARK_SLACK_NS, SPIN_GAP_FLOOR_NS, now_ns, sleep_until_then_spin};
 use crate::config::{ClockMode, WaitMode as ConfigWait};
 use crate::transport::wire::StateMsg;
-use crate::transport::{
-    ControllerEndpoint, PeerStatus, SeqClass, SeqTracker, StepHeader, WaitMode,
-};
+use crate::transport::{ControllerEndpoint, SeqClass, SeqTracker, StepHeader, WaitMode};
 use mannhil_sdk::usage::{Pause, PauseKind, UsageProbe};
 
 /// How long the controller keeps waiting for the plant's final message after a signal.
 const STOP_GRACE_NS: u64 = 500_000_000;
-/// A plant whose process lives but that sends no state for this many peer
-/// time-outs hangs.
-const HANG_PEER_TIMEOUTS: u64 = 10;
+
+mod wait_times;
+use wait_times::WaitTimes;
 
 /// One state as received, checked against the run.
 #[derive(Debug, Clone, Copy)]
@@ -410,85 +408,5 @@ fn violation(field: &'static str, detail: String) -> LoopError {
         peer: Peer::Plant,
         field,
         detail,
-    }
-}
-
-/// The times of one wait for a state: when it started and since when the
-/// plant was silent (both moved past the controller's own pauses), and when
-/// it first saw a stop signal.
-struct WaitTimes {
-    started: u64,
-    silent_since: u64,
-    stop_seen: Option<u64>,
-}
-
-impl WaitTimes {
-    /// A wait that started at `started`.
-    #[inline]
-    fn new(started: u64) -> WaitTimes {
-        WaitTimes {
-            started,
-            silent_since: started,
-            stop_seen: None,
-        }
-    }
-
-    /// Moves the wait's start and the plant's silence past a pause `gap` of
-    /// the controller's own that ended at `now`.
-    #[inline]
-    fn skip_pause(&mut self, now: u64, gap: u64) {
-        self.started = (self.started + gap).min(now);
-        self.silent_since = (self.silent_since + gap).min(now);
-    }
-
-    /// After a peer time-out of silence as of `now`, the plant is gone if its
-    /// process is, hung after [`HANG_PEER_TIMEOUTS`] of them, else the next
-    /// time-out starts; `ticks_done` is the tick the error names.
-    #[inline]
-    fn check_silence(
-        &mut self,
-        endpoint: &mut ControllerEndpoint,
-        now: u64,
-        peer_timeout: u64,
-        ticks_done: u64,
-    ) -> Result<(), LoopError> {
-        if now - self.silent_since >= peer_timeout {
-            let silent_ms = (now - self.started) as f64 / 1e6;
-            let gone = match endpoint.peer_status() {
-                PeerStatus::Gone => true,
-                // A plant heard from whose publisher is no longer listed
-                // closed its ports: a clean exit removes its node.
-                PeerStatus::NotSeen => ticks_done > 0,
-                PeerStatus::Alive => false,
-            };
-            if gone {
-                return Err(LoopError::PeerGone {
-                    peer: Peer::Plant,
-                    ticks: ticks_done,
-                    silent_ms,
-                });
-            }
-            if now - self.started >= HANG_PEER_TIMEOUTS * peer_timeout {
-                return Err(LoopError::PeerHung {
-                    peer: Peer::Plant,
-                    ticks: ticks_done,
-                    silent_ms,
-                });
-            }
-            self.silent_since = now;
-        }
-        Ok(())
-    }
-
-    /// Whether a stop signal has been seen for the grace period as of `now`.
-    #[inline]
-    fn stop_over(&mut self, stop: &AtomicBool, now: u64) -> bool {
-        if stop.load(Ordering::Relaxed) {
-            let seen = *self.stop_seen.get_or_insert(now);
-            if now - seen >= STOP_GRACE_NS {
-                return true;
-            }
-        }
-        false
     }
 }

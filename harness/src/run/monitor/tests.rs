@@ -1,6 +1,7 @@
 //! The deadline monitor's tests: attribution, stall evidence and the miss log.
 
 use super::*;
+use mannhil_sdk::usage::PauseKind;
 
 const MS: u64 = 1_000_000;
 
