@@ -74,31 +74,24 @@ impl DeadlineSummary {
     /// The explained misses by pause kind, as `hypervisor n, preempted n`
     /// (the non-zero ones), or `none`.
     pub fn stall_text(&self) -> String {
-        let kinds: Vec<String> = self
-            .stall_kinds
-            .iter()
-            .filter(|(_, n)| **n > 0)
-            .map(|(k, n)| format!("{} {n}", k.name()))
-            .collect();
-        if kinds.is_empty() {
-            "none".to_string()
-        } else {
-            kinds.join(", ")
-        }
+        nonzero_text(self.stall_kinds.iter().map(|(k, n)| (k.name(), *n)))
     }
 
     /// The non-zero causes as `cause n, cause n`, or `none`.
     pub fn causes_text(&self) -> String {
-        let causes: Vec<String> = self
-            .by_cause
-            .iter()
-            .filter(|(_, n)| **n > 0)
-            .map(|(c, n)| format!("{} {n}", c.name()))
-            .collect();
-        if causes.is_empty() {
-            "none".to_string()
-        } else {
-            causes.join(", ")
-        }
+        nonzero_text(self.by_cause.iter().map(|(c, n)| (c.name(), *n)))
+    }
+}
+
+/// The non-zero `(name, count)`s as `name n, name n`, or `none`.
+fn nonzero_text<'a>(counts: impl Iterator<Item = (&'a str, u64)>) -> String {
+    let parts: Vec<String> = counts
+        .filter(|(_, n)| *n > 0)
+        .map(|(name, n)| format!("{name} {n}"))
+        .collect();
+    if parts.is_empty() {
+        "none".to_string()
+    } else {
+        parts.join(", ")
     }
 }
