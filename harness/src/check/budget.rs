@@ -1,7 +1,7 @@
 //! The `[budget]` gates of a scenario evaluated against its `report.json`.
 
-use crate::config::{BudgetSection, cause_key, latency_key};
-use crate::run::{DeadlineSummary, LatencySummary, MissCause, PerRow, Row, RunReport};
+use crate::config::{BudgetSection, cause_key, latency_key, window_key};
+use crate::run::{DeadlineSummary, LatencySummary, MissCause, PerRow, Row, RunReport, WINDOWS};
 
 /// How a gate's value reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -127,6 +127,7 @@ pub fn evaluate(budget: &BudgetSection, report: &RunReport) -> Vec<Gate> {
         return Vec::new();
     };
     let mut gates = miss_gates(budget, d);
+    gates.extend(window_gates(budget, d));
     gates.push(rss_gate(budget, report));
     gates.push(overrun_gate(
         budget,
@@ -199,6 +200,55 @@ fn miss_gates(b: &BudgetSection, d: &DeadlineSummary) -> Vec<Gate> {
         ),
         count_gate("max_streak", d.max_streak, b.max_streak, &why),
     ]);
+    gates
+}
+
+/// The weakly-hard gates: the most misses and lost states in any window of
+/// K ticks, and the longest run of lost states. A report that does not know
+/// its lost states (rebuilt from `misses.csv`) measured none of theirs.
+fn window_gates(b: &BudgetSection, d: &DeadlineSummary) -> Vec<Gate> {
+    let wh = &d.weakly_hard;
+    let why = |what: &str, p: Option<&crate::run::WindowProfile>| {
+        p.map_or("the report does not say".into(), |p| {
+            format!("{what}: {}", p.text())
+        })
+    };
+    let (misses_why, lost_why) = (
+        why("most misses in any K ticks", Some(&wh.misses)),
+        why("most lost states in any K ticks", wh.lost_states.as_ref()),
+    );
+    let measured = |gate: Gate, known: bool| Gate {
+        actual: if known { gate.actual } else { f64::NAN },
+        ..gate
+    };
+    let lost = wh.lost_states.as_ref();
+    let mut gates = Vec::new();
+    for (i, &k) in WINDOWS.iter().enumerate() {
+        let most = wh.misses.most_in(k);
+        let gate = count_gate(
+            &window_key("misses", k),
+            most.unwrap_or(0),
+            b.misses_in[i],
+            &misses_why,
+        );
+        gates.push(measured(gate, most.is_some()));
+        let most = lost.and_then(|p| p.most_in(k));
+        let gate = count_gate(
+            &window_key("lost_states", k),
+            most.unwrap_or(0),
+            b.lost_states_in[i],
+            &lost_why,
+        );
+        gates.push(measured(gate, most.is_some()));
+    }
+    let streak = lost.map(|p| p.longest_streak);
+    let gate = count_gate(
+        "max_lost_streak",
+        streak.unwrap_or(0),
+        b.max_lost_streak,
+        &lost_why,
+    );
+    gates.push(measured(gate, streak.is_some()));
     gates
 }
 
@@ -295,5 +345,46 @@ mod no_sample_tests {
         assert!(gated.describe().contains("nothing was measured"));
         assert!(!gate(500.0, Some(1000.0)).exceeded());
         assert!(gate(1500.0, Some(1000.0)).exceeded());
+    }
+}
+
+#[cfg(test)]
+mod window_tests {
+    use super::*;
+    use crate::run::DeadlineMonitor;
+    use mannhil_sdk::usage::Pause;
+
+    #[test]
+    fn the_window_keys_gate_the_most_misses_in_any_k_ticks() {
+        let budget: BudgetSection = toml::from_str(
+            "max_misses_in_10 = 2\nmax_lost_states_in_1000 = 5\nmax_lost_streak = 3",
+        )
+        .expect("window keys parse");
+        let mut monitor = DeadlineMonitor::new(1_000_000, 50_000);
+        monitor.states_lost(40, 3, MissCause::NoControl, Pause::default());
+        let mut d = monitor.summary(0, 0);
+        let gates = window_gates(&budget, &d);
+        let by_key = |k: &str| gates.iter().find(|g| g.key == k).expect(k).clone();
+        assert!(
+            by_key("max_misses_in_10").exceeded(),
+            "3 misses in 10 ticks > 2"
+        );
+        assert!(!by_key("max_lost_states_in_1000").exceeded());
+        assert!(!by_key("max_lost_streak").exceeded());
+        assert_eq!(
+            by_key("max_misses_in_100").limit,
+            None,
+            "reported, not gated"
+        );
+        d.weakly_hard.lost_states = None;
+        let gates = window_gates(&budget, &d);
+        let streak = gates.iter().find(|g| g.key == "max_lost_streak").unwrap();
+        assert!(
+            !streak.measured() && streak.exceeded(),
+            "{}",
+            streak.describe()
+        );
+        let bad = toml::from_str::<BudgetSection>("max_misses_in_7 = 1").unwrap_err();
+        assert!(bad.to_string().contains("budget.max_misses_in_7"), "{bad}");
     }
 }

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::run::{MissCause, PerCause, PerRow, Row};
+use crate::run::{MissCause, PerCause, PerRow, Row, WINDOWS};
 
 /// The percentiles of a latency row a budget can bound, ns.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -45,6 +45,13 @@ pub struct BudgetSection {
     pub latency: PerRow<LatencyLimits>,
     /// Allowed growth of any process's resident set after warm-up, kB (soaks).
     pub rss_growth_kb: Option<u64>,
+    /// Allowed misses in any window of K ticks, for each K of [`WINDOWS`]
+    /// (`max_misses_in_<K>`).
+    pub misses_in: [Option<u64>; WINDOWS.len()],
+    /// Allowed lost states in any window of K ticks (`max_lost_states_in_<K>`).
+    pub lost_states_in: [Option<u64>; WINDOWS.len()],
+    /// Allowed longest run of lost states on consecutive ticks.
+    pub max_lost_streak: Option<u64>,
 }
 
 impl Default for BudgetSection {
@@ -62,6 +69,9 @@ impl Default for BudgetSection {
             overruns: None,
             latency: PerRow::default(),
             rss_growth_kb: None,
+            misses_in: [None; WINDOWS.len()],
+            lost_states_in: [None; WINDOWS.len()],
+            max_lost_streak: None,
         }
     }
 }
@@ -76,6 +86,12 @@ pub fn latency_key(row: Row, q: &str) -> String {
     format!("{}_{q}_ns", row.name())
 }
 
+/// The key of a window gate: `max_<what>_in_<window>`, `what` being
+/// `misses` or `lost_states`.
+pub fn window_key(what: &str, window: u64) -> String {
+    format!("max_{what}_in_{window}")
+}
+
 /// The slots of every count key, by name.
 fn count_slots(b: &mut BudgetSection) -> Vec<(String, &mut Option<u64>)> {
     let mut slots = vec![
@@ -85,7 +101,12 @@ fn count_slots(b: &mut BudgetSection) -> Vec<(String, &mut Option<u64>)> {
         ("max_streak".to_string(), &mut b.max_streak),
         ("overruns".to_string(), &mut b.overruns),
         ("rss_growth_kb".to_string(), &mut b.rss_growth_kb),
+        ("max_lost_streak".to_string(), &mut b.max_lost_streak),
     ];
+    let windows = WINDOWS.iter().zip(&mut b.misses_in);
+    slots.extend(windows.map(|(&k, v)| (window_key("misses", k), v)));
+    let windows = WINDOWS.iter().zip(&mut b.lost_states_in);
+    slots.extend(windows.map(|(&k, v)| (window_key("lost_states", k), v)));
     slots.extend(b.by_cause.iter_mut().map(|(c, v)| (cause_key(c), v)));
     for (row, limits) in b.latency.iter_mut() {
         slots.push((latency_key(row, "p99"), &mut limits.p99));

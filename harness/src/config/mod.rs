@@ -14,7 +14,7 @@ mod validate;
 
 use std::path::{Path, PathBuf};
 
-pub use budget::{BudgetSection, LatencyLimits, cause_key, latency_key};
+pub use budget::{BudgetSection, LatencyLimits, cause_key, latency_key, window_key};
 pub use controller_section::{ControllerOptions, ControllerSection};
 pub use limits::{HostLimits, MAX_TIME_S, human_bytes, show_f64};
 pub use overrides::apply_override;

@@ -13,6 +13,7 @@ use super::page::{Page, escape, figure, key_values, note, verdict};
 use super::percentile::{hist_table, percentile_chart, summary_points};
 use super::probe_section::probe_html;
 use super::timeline::timeline_section;
+use super::weakly_hard::weakly_hard_html;
 
 /// The whole page of `run`.
 pub fn run_page(run: &RunDir) -> String {
@@ -103,6 +104,7 @@ fn verdict_html(run: &RunDir) -> String {
                 misses_text(&deadline)
             ),
         );
+        o += &weakly_hard_html(&deadline);
         if let Some(errors) = report.get("errors").and_then(Value::as_array) {
             for e in errors {
                 o += &note(&format!("error: {}", e.as_str().unwrap_or_default()));

@@ -174,7 +174,7 @@ impl TickAccounts {
             // across hosts, the network dropped it); a pause of the plant only
             // ever means fewer states, never lost ones.
             let cause = self.monitor.delivery_cause(MissCause::NoControl);
-            self.monitor.unseen(first_unseen, lost, cause, own_gap);
+            self.monitor.states_lost(first_unseen, lost, cause, own_gap);
         }
         if skipped > 0 {
             let step = u64::from(r.msg.prev_step_ns);

@@ -59,7 +59,10 @@ pub use controller_loop::run_controller;
 pub use directory::{OUTPUTS, run_in_dir};
 pub use error::{LoopError, Peer};
 pub use latency::{LatencySet, LatencySummary, PerRow, Row};
-pub use monitor::{DeadlineMonitor, DeadlineSummary, MissCause, MissEvent, PerCause, TickTimes};
+pub use monitor::{
+    DeadlineMonitor, DeadlineSummary, MissCause, MissEvent, PerCause, TickTimes, WINDOWS,
+    WeaklyHard, WindowProfile,
+};
 pub use offer::PlantOffer;
 pub use orchestrator::{PlantChoice, RunRequest, orchestrate};
 pub use plant_command::{PLANT_LOG, spawn_plant_command};

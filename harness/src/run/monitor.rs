@@ -24,7 +24,9 @@ use mannhil_sdk::usage::{Pause, PerPause};
 use serde::{Deserialize, Serialize};
 
 mod summary;
+mod weakly_hard;
 pub use summary::{DeadlineSummary, MissEvent, WORST_KEPT};
+pub use weakly_hard::{WINDOWS, WeaklyHard, WindowProfile, WindowTracker};
 
 /// Why a control missed its deadline. Adding a cause is adding a variant
 /// here: counts, the report, the summary line and the budget iterate over
@@ -123,6 +125,8 @@ pub struct DeadlineMonitor {
     worst: [Option<MissEvent>; WORST_KEPT],
     log: std::collections::VecDeque<MissEvent>,
     networked: bool,
+    miss_windows: WindowTracker,
+    lost_windows: WindowTracker,
 }
 
 impl DeadlineMonitor {
@@ -143,6 +147,8 @@ impl DeadlineMonitor {
             worst: [None; WORST_KEPT],
             log: std::collections::VecDeque::new(),
             networked: false,
+            miss_windows: WindowTracker::default(),
+            lost_windows: WindowTracker::default(),
         }
     }
 
@@ -239,7 +245,7 @@ impl DeadlineMonitor {
     }
 
     /// `count` ticks the controller never saw, all missed for `cause`
-    /// (a plant stall or lost states); a stall as `gap` tells.
+    /// (a plant stall or the network's silence); a stall as `gap` tells.
     pub fn unseen(&mut self, first_tick: u64, count: u64, cause: MissCause, gap: Pause) {
         let explains =
             cause != MissCause::PlantStepOverrun && self.stall_explains(gap.ns, self.deadline_ns);
@@ -254,6 +260,16 @@ impl DeadlineMonitor {
                 compute_ns: 0,
                 max_gap_ns: gap.ns,
             });
+        }
+    }
+
+    /// `count` ticks whose states the controller never read (lost in the
+    /// ring, or on the network), missed like [`DeadlineMonitor::unseen`]
+    /// ones and counted in the lost states' profile too.
+    pub fn states_lost(&mut self, first_tick: u64, count: u64, cause: MissCause, gap: Pause) {
+        self.unseen(first_tick, count, cause, gap);
+        for tick in first_tick..first_tick + count {
+            self.lost_windows.event(tick);
         }
     }
 
@@ -288,6 +304,7 @@ impl DeadlineMonitor {
             self.log.push_back(event);
         }
         self.misses += 1;
+        self.miss_windows.event(event.tick);
         self.streak += 1;
         self.max_streak = self.max_streak.max(self.streak);
         self.by_cause[event.cause] += 1;
@@ -331,6 +348,10 @@ impl DeadlineMonitor {
             unexplained: self.misses - self.stall_kinds.values().sum::<u64>(),
             unexplained_by_cause: self.unexplained_by_cause,
             worst,
+            weakly_hard: WeaklyHard {
+                misses: self.miss_windows.profile(),
+                lost_states: Some(self.lost_windows.profile()),
+            },
         }
     }
 }

@@ -39,7 +39,9 @@ pub fn recover_report(dir: &Path) -> anyhow::Result<RunReport> {
     };
     let monitor =
         DeadlineMonitor::new(timing.deadline.0, timing.stall.0).with_period(timing.period.0);
-    let deadline = replay_misses(monitor, &misses, last_tick).summary(0, 0);
+    let mut deadline = replay_misses(monitor, &misses, last_tick).summary(0, 0);
+    // misses.csv does not say which misses were lost states.
+    deadline.weakly_hard.lost_states = None;
     let loop_time_s = steps as f64 / config.run.rate_hz;
     let mut report = RunReport::merge(Collected {
         run_id: "unknown (the parent died)".into(),

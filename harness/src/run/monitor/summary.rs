@@ -4,7 +4,7 @@
 use mannhil_sdk::usage::{PauseKind, PerPause};
 use serde::{Deserialize, Serialize};
 
-use super::{MissCause, PerCause};
+use super::{MissCause, PerCause, WeaklyHard};
 
 /// One missed deadline, as kept among the worst events.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -68,6 +68,9 @@ pub struct DeadlineSummary {
     pub unexplained_by_cause: PerCause<u64>,
     /// The worst misses, latest-first by lateness.
     pub worst: Vec<MissEvent>,
+    /// The most misses and lost states in any window of K ticks.
+    #[serde(default)]
+    pub weakly_hard: WeaklyHard,
 }
 
 impl DeadlineSummary {

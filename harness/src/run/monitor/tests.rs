@@ -200,3 +200,32 @@ fn streaks_reset_on_time_and_the_worst_are_kept_by_lateness() {
     assert!(s.worst.windows(2).all(|w| w[0].late_ns >= w[1].late_ns));
     assert_eq!(s.by_cause[MissCause::NoControl], 3);
 }
+
+#[test]
+fn the_weakly_hard_profile_counts_misses_and_lost_states_apart() {
+    let mut m = DeadlineMonitor::new(MS, 50_000);
+    // Ticks 0–1 met, 2–4 missed, 5 met, 6–8 lost states, then 200 missed.
+    m.on_time();
+    m.on_time();
+    for k in 2..5 {
+        let mut t = tick(k);
+        t.control_published_ns = t.state_received_ns + 2 * MS;
+        m.missed(&t, None);
+    }
+    m.on_time();
+    m.states_lost(6, 3, MissCause::NoControl, Pause::default());
+    let mut late = tick(200);
+    late.control_published_ns = late.state_received_ns + 2 * MS;
+    m.missed(&late, None);
+    let wh = m.summary(0, 0).weakly_hard;
+    assert_eq!(wh.misses.most_in(10), Some(6), "ticks 2–4 and 6–8: {wh:?}");
+    assert_eq!(wh.misses.most_in(1000), Some(7));
+    assert_eq!((wh.misses.in_run, wh.misses.longest_streak), (7, 3));
+    let lost = wh
+        .lost_states
+        .expect("a live monitor knows its lost states");
+    assert_eq!(
+        (lost.most_in(10), lost.in_run, lost.longest_streak),
+        (Some(3), 3, 3)
+    );
+}

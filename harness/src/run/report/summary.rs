@@ -109,6 +109,16 @@ fn write_deadline(s: &mut String, d: &DeadlineSummary) {
         d.overruns,
         d.late_discarded
     );
+    let wh = &d.weakly_hard;
+    let lost = wh
+        .lost_states
+        .as_ref()
+        .map_or("not known".into(), |p| p.text());
+    let _ = writeln!(
+        s,
+        "  weakly-hard (most in any K ticks): misses {}; lost states {lost}",
+        wh.misses.text()
+    );
     if let Some(w) = d.worst.first() {
         let _ = writeln!(
             s,
