@@ -1,11 +1,34 @@
 //! The closed loop in one process (docs/model.md §1–§3): the reference every
-//! real-time run is compared against.
+//! real-time run is compared against, and the loop `mannhil margin` injects
+//! timing faults into through a [`ControlLink`].
 
 use controller::AdaptiveControl;
 
 use crate::fmu::StepFailure;
 use crate::record::{Metrics, MetricsAccumulator, TickRow};
 use crate::scenario::Scenario;
+
+/// What reaches the plant each tick: the control as computed ([`OnTime`]),
+/// or what a timing fault made of it (`margin::FaultLink`).
+pub trait ControlLink {
+    /// Writes into `applied` (holding the last applied input) what the plant
+    /// applies over tick `k`'s period, given the controller's `u` and `u_ad`
+    /// of tick `k`. Returns whether the controller runs the tick's updates
+    /// (docs/model.md §2.8); `false`: the late job was killed after `u`.
+    fn deliver(&mut self, k: u64, u: &[f64], u_ad: &[f64], applied: &mut [f64]) -> bool;
+}
+
+/// Every control on time: the plant applies `u_k` over tick `k`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct OnTime;
+
+impl ControlLink for OnTime {
+    #[inline]
+    fn deliver(&mut self, _: u64, u: &[f64], _: &[f64], applied: &mut [f64]) -> bool {
+        applied.copy_from_slice(u);
+        true
+    }
+}
 
 /// Runs `steps` ticks of the loop: read `x_k`, `s_k`, compute and apply `u_k`,
 /// integrate one period. `on_tick` sees every row (docs/files.md values at the start
@@ -17,6 +40,17 @@ pub fn run_closed_loop<E: From<StepFailure>>(
     scenario: &mut Scenario,
     steps: u64,
     output_index: usize,
+    on_tick: impl FnMut(&TickRow<'_>) -> Result<(), E>,
+) -> (Metrics, Result<(), E>) {
+    run_linked(scenario, steps, output_index, &mut OnTime, on_tick)
+}
+
+/// [`run_closed_loop`] with the plant applying what `link` delivers.
+pub fn run_linked<E: From<StepFailure>>(
+    scenario: &mut Scenario,
+    steps: u64,
+    output_index: usize,
+    link: &mut impl ControlLink,
     mut on_tick: impl FnMut(&TickRow<'_>) -> Result<(), E>,
 ) -> (Metrics, Result<(), E>) {
     let Scenario {
@@ -30,16 +64,21 @@ pub fn run_closed_loop<E: From<StepFailure>>(
         .with_u_ad_limit(*u_ad_limit);
     let mut x_ref = vec![0.0; controller.n()];
     let mut applied = vec![0.0; controller.m()];
-    for _ in 0..steps {
+    for k in 0..steps {
         let t = plant.time();
         let s = command.value(t);
         let f = plant.uncertainty_now();
-        // docs/model.md §2.9: what the plant applied over the last period is
-        // the controller's own clamped u (zero before the first tick).
+        // docs/model.md §2.9: what the plant applied over the last period
+        // (zero before the first tick).
         controller.hedge(&applied);
         x_ref.copy_from_slice(controller.x_ref());
-        controller.step(plant.state(), s);
-        applied.copy_from_slice(controller.u());
+        controller.observe(plant.state(), s);
+        controller.memory_read();
+        controller.control();
+        if link.deliver(k, controller.u(), controller.u_ad(), &mut applied) {
+            controller.memory_write();
+            controller.nn_update();
+        }
         let row = TickRow {
             t,
             x: plant.state(),
@@ -57,7 +96,7 @@ pub fn run_closed_loop<E: From<StepFailure>>(
         if !keep_going {
             break;
         }
-        if let Err(e) = plant.advance(controller.u(), s) {
+        if let Err(e) = plant.advance(&applied, s) {
             return (metrics.finish(), Err(e.into()));
         }
     }

@@ -16,6 +16,7 @@ pub(crate) mod floor;
 pub(crate) mod fmu;
 pub(crate) mod host;
 pub(crate) mod html;
+pub mod margin;
 pub(crate) mod output;
 pub(crate) mod paper;
 pub(crate) mod plant_sim;

@@ -9,6 +9,7 @@ mod exit;
 mod floor_echo;
 mod fmu;
 mod input;
+mod margin;
 mod outdir;
 mod paper;
 mod plant_node;
@@ -140,6 +141,19 @@ pub enum Command {
         after_help = "Examples:\n  # host A (10.0.0.1)\n  mannhil floor-echo --listen tcp/10.0.0.1:7450 --core 0\n  # host B\n  mannhil bench --rates 1k --zenoh --floor-peer tcp/10.0.0.1:7450"
     )]
     FloorEcho(floor_echo::FloorEchoArgs),
+    /// Find the controller's timing margins: how much delay, jitter and how
+    /// many missed deadlines the closed loop survives.
+    ///
+    /// Injects each fault into the offline loop (deterministic, equal to
+    /// lockstep) and searches its size for the largest that keeps the loop
+    /// stable, judged by the tracking error's envelope, and the largest that
+    /// keeps the peak deviation within --peak-pct of the fault-free run. Misses
+    /// are swept under each strategy: hold the last control, send it without
+    /// the adaptive term, or also skip the late step's updates (docs/margin.md).
+    #[command(
+        after_help = "Examples:\n  # the MANN and the plain NN side by side\n  mannhil margin configs/ex1_mann_n4.toml configs/ex1_nn_n4.toml\n  # only delays, at 100 Hz\n  mannhil margin configs/ex1_mann_n4.toml --faults delay --set run.rate_hz=100\n  # bursts every 50 ticks, a tighter peak bound\n  mannhil margin configs/ex1_mann_n4.toml --faults bursts --burst-every 50 --peak-pct 5"
+    )]
+    Margin(margin::MarginArgs),
     /// The plant process of a run (started by `mannhil run`).
     #[command(hide = true)]
     Plant(child::ChildArgs),
@@ -154,6 +168,7 @@ pub fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::Paper(args) => paper::run(args),
+        Command::Margin(args) => margin::run(args),
         Command::Run(args) => run::run(args),
         Command::Bench(args) => bench::run(*args),
         Command::Check(args) => check::run(args),
