@@ -20,8 +20,7 @@ impl PlantSim {
     /// The FMU plant of a `model = "fmu"` config, designed-for model `nominal`.
     pub fn fmu(config: &ScenarioConfig, nominal: LinearModel) -> Result<PlantSim, FmuError> {
         let p = &config.plant;
-        let path = config.resolve(p.fmu.as_ref().expect("validated: fmu needs plant.fmu"));
-        let fmu = Fmu::open(&path)?;
+        let fmu = Fmu::open(p.fmu.as_ref().expect("validated: fmu needs plant.fmu"))?;
         let mapping = p.mapping.clone().unwrap_or_default();
         let plant = FmuPlant::new(fmu, &mapping, nominal, p.x0.as_deref(), config.period())?;
         Ok(PlantSim::Fmu(plant))

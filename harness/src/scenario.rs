@@ -241,14 +241,13 @@ fn initial_weights(config: &ScenarioConfig, n: usize, m: usize) -> Result<Weight
     match &options.init_weights {
         None => Ok(Weights::seeded(n, m, c.n_hidden, c.n_s, options.seed)),
         Some(file) => {
-            let path = config.resolve(file);
-            let text = std::fs::read_to_string(&path).map_err(|e| ScenarioError::Weights {
-                path: path.clone(),
+            let text = std::fs::read_to_string(file).map_err(|e| ScenarioError::Weights {
+                path: file.clone(),
                 message: e.to_string(),
             })?;
             Weights::from_json_str(&text, n, m, c.n_hidden, c.n_s).map_err(|e| {
                 ScenarioError::Weights {
-                    path,
+                    path: file.clone(),
                     message: e.to_string(),
                 }
             })
@@ -274,7 +273,7 @@ fn command(config: &ScenarioConfig) -> Result<Command, ScenarioError> {
         },
         CommandKind::Csv => {
             let file = c.file.as_ref().expect("validated: csv needs command.file");
-            Command::Schedule(read_schedule(&config.resolve(file))?)
+            Command::Schedule(read_schedule(file)?)
         }
     })
 }

@@ -124,7 +124,8 @@ fn host() -> HostLimits {
 /// or fail it with an error (never a panic).
 fn load(text: &str, sets: &[String], accepted: &AtomicU32) -> Result<(), TestCaseError> {
     let base: PathBuf = std::env::temp_dir();
-    let Ok(config) = ScenarioConfig::from_toml_str(text, sets, Path::new("fuzz.toml"), base) else {
+    let Ok(config) = ScenarioConfig::from_toml_str(text, sets, Path::new("fuzz.toml"), &base)
+    else {
         return Ok(());
     };
     accepted.fetch_add(1, Ordering::Relaxed);

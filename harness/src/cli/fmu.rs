@@ -60,7 +60,7 @@ pub fn run(args: FmuArgs) -> Result<ExitCode, CliError> {
             let config = ScenarioConfig::load(&config, &overrides).map_err(CliError::input)?;
             let path = match (fmu, &config.plant.fmu) {
                 (Some(p), _) => p,
-                (None, Some(p)) => config.resolve(p),
+                (None, Some(p)) => p.clone(),
                 (None, None) => {
                     return Err(CliError::input(FmuError::Missing {
                         key: "plant.fmu",

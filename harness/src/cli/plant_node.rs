@@ -56,9 +56,7 @@ pub fn run(args: PlantNodeArgs) -> Result<ExitCode, CliError> {
     }
     // The iceoryx2 notice that no config file was found says nothing here.
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
-    let config = ScenarioConfig::load(&args.config, &args.overrides)
-        .map_err(CliError::input)?
-        .resolved();
+    let config = ScenarioConfig::load(&args.config, &args.overrides).map_err(CliError::input)?;
     let transport = node_transport(&config, &args).map_err(CliError::input)?;
     let Some(run_id) = args.run_id else {
         return super::plant_serve::serve(&args, transport);

@@ -145,7 +145,7 @@ fn planned(
         format!("run.wait={wait}"),
     ]);
     let config = ScenarioConfig::load(config, &all).map_err(|e| e.to_string())?;
-    Ok((config.resolved(), RunId(request.run_id)))
+    Ok((config, RunId(request.run_id)))
 }
 
 #[cfg(test)]

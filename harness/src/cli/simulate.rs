@@ -44,7 +44,7 @@ fn open_outputs(
     config: &ScenarioConfig,
     scenario: &Scenario,
 ) -> Result<TrajectoryWriter<File>, CliError> {
-    std::fs::write(out.join("config.toml"), config.resolved().to_toml_string())
+    std::fs::write(out.join("config.toml"), config.to_toml_string())
         .with_context(|| format!("cannot write {}", out.join("config.toml").display()))
         .map_err(CliError::harness)?;
     let trajectory_path = out.join("trajectory.csv");

@@ -3,12 +3,14 @@
 //!
 //! Loading goes file → TOML table → overrides → typed [`ScenarioConfig`]
 //! (unknown keys and wrong types rejected, with the key's dotted path) →
-//! range checks ([`ScenarioConfig::validate`]).
+//! range checks ([`ScenarioConfig::validate`]). Every path key is absolute
+//! from then on (`paths`).
 
 mod budget;
 mod controller_section;
 mod limits;
 mod overrides;
+mod paths;
 mod sections;
 mod validate;
 
@@ -18,6 +20,7 @@ pub use budget::{BudgetSection, LatencyLimits, cause_key, latency_key};
 pub use controller_section::{ControllerOptions, ControllerSection};
 pub use limits::{HostLimits, MAX_TIME_S, human_bytes, show_f64};
 pub use overrides::apply_override;
+pub use paths::PATH_KEYS;
 pub use sections::{
     ClockMode, CommandKind, CommandSection, PlantModel, PlantSection, RunSection, StallPolicy,
     TransportKind, WaitMode,
@@ -82,7 +85,7 @@ pub enum ConfigError {
 }
 
 /// A whole scenario: the plant, the command, the controller and how to run it.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioConfig {
     /// The plant and its uncertainty.
@@ -100,46 +103,28 @@ pub struct ScenarioConfig {
     /// What `mannhil check` holds the run to.
     #[serde(default)]
     pub budget: BudgetSection,
-    /// The directory the config file was read from; relative paths inside the
-    /// config (`controller.init_weights`, `command.file`) resolve against it.
-    #[serde(skip)]
-    pub base_dir: PathBuf,
-}
-
-impl Default for ScenarioConfig {
-    fn default() -> ScenarioConfig {
-        ScenarioConfig {
-            plant: PlantSection::default(),
-            command: CommandSection::default(),
-            controller: ControllerSection::default(),
-            run: RunSection::default(),
-            budget: BudgetSection::default(),
-            base_dir: PathBuf::from("."),
-        }
-    }
 }
 
 impl ScenarioConfig {
     /// Reads `path`, applies each `key=value` of `overrides` in order, and
-    /// validates the result.
+    /// validates the result. Its paths are relative to `path`'s directory.
     pub fn load(path: &Path, overrides: &[String]) -> Result<ScenarioConfig, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
             path: path.to_path_buf(),
             source,
         })?;
-        let base_dir = path
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
+        let base_dir = path.parent().unwrap_or(Path::new(""));
         Self::from_toml_str(&text, overrides, path, base_dir)
     }
 
-    /// Parses TOML text (named `origin` in errors), applies overrides, validates.
+    /// Parses TOML text (named `origin` in errors), applies overrides,
+    /// validates. Relative paths in `text` resolve against `base_dir`, those of
+    /// `overrides` against the working directory: all are absolute after it.
     pub fn from_toml_str(
         text: &str,
         overrides: &[String],
         origin: &Path,
-        base_dir: PathBuf,
+        base_dir: &Path,
     ) -> Result<ScenarioConfig, ConfigError> {
         let mut table: toml::Table =
             text.parse()
@@ -147,11 +132,13 @@ impl ScenarioConfig {
                     path: origin.to_path_buf(),
                     message: e.to_string(),
                 })?;
+        paths::make_absolute(&mut table, base_dir);
         for item in overrides {
             apply_override(&mut table, item)?;
         }
-        let mut config: ScenarioConfig =
-            serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        paths::make_absolute(&mut table, Path::new(""));
+        let config: ScenarioConfig = serde_path_to_error::deserialize(toml::Value::Table(table))
+            .map_err(|e| {
                 let section = e.path().to_string();
                 let message = e.into_inner().message().to_string();
                 ConfigError::Key {
@@ -159,7 +146,6 @@ impl ScenarioConfig {
                     message,
                 }
             })?;
-        config.base_dir = base_dir;
         config.validate()?;
         Ok(config)
     }
@@ -222,15 +208,6 @@ impl ScenarioConfig {
         (self.run.duration_s * self.run.rate_hz).round() as u64
     }
 
-    /// Resolves a path written in the config against the config's directory.
-    pub fn resolve(&self, path: &Path) -> PathBuf {
-        if path.is_absolute() {
-            path.to_path_buf()
-        } else {
-            self.base_dir.join(path)
-        }
-    }
-
     /// The config as TOML text, for the run directory (what was actually
     /// run), headed by [`WRITTEN_MARKER`].
     pub fn to_toml_string(&self) -> String {
@@ -240,31 +217,10 @@ impl ScenarioConfig {
         )
     }
 
-    /// The config with every path key made absolute, so it means the same
-    /// wherever it is read from: what the parent hands its children and
-    /// records as `config.toml`.
-    pub fn resolved(&self) -> ScenarioConfig {
-        let mut config = self.clone();
-        config.controller.options.init_weights = self
-            .controller
-            .options
-            .init_weights
-            .as_deref()
-            .map(|p| self.absolute(p));
-        config.command.file = self.command.file.as_deref().map(|p| self.absolute(p));
-        config.run.zenoh = self.run.zenoh.map_files(|p| self.absolute(p));
-        config
-    }
-
-    fn absolute(&self, path: &Path) -> PathBuf {
-        let joined = self.resolve(path);
-        std::path::absolute(&joined).unwrap_or(joined)
-    }
-
-    /// Parses the text of [`ScenarioConfig::to_toml_string`] of a
-    /// [`ScenarioConfig::resolved`] config, as a child process receives it.
+    /// Parses the text of [`ScenarioConfig::to_toml_string`], as a child
+    /// process receives it (its paths are absolute already).
     pub fn from_resolved_toml(text: &str, origin: &Path) -> Result<ScenarioConfig, ConfigError> {
-        Self::from_toml_str(text, &[], origin, PathBuf::from("/"))
+        Self::from_toml_str(text, &[], origin, Path::new("/"))
     }
 }
 
@@ -289,7 +245,8 @@ mod tests {
     #[test]
     fn an_unknown_key_is_named_with_its_section() {
         let load = |text: &str| {
-            ScenarioConfig::from_toml_str(text, &[], Path::new("t.toml"), ".".into()).unwrap_err()
+            ScenarioConfig::from_toml_str(text, &[], Path::new("t.toml"), Path::new("."))
+                .unwrap_err()
         };
         let e = load("[controller]\nbogus_key = 1\n").to_string();
         assert!(
@@ -308,7 +265,22 @@ mod tests {
     }
 
     #[test]
-    fn every_shipped_config_round_trips_through_its_resolved_text() {
+    fn file_paths_resolve_against_its_directory_and_set_paths_against_the_working_one() {
+        let text = "[command]\nfile = \"../s.csv\"\n";
+        let sets = ["controller.init_weights=w.json".to_string()];
+        let config =
+            ScenarioConfig::from_toml_str(text, &sets, Path::new("t.toml"), Path::new("/c/d"))
+                .unwrap();
+        assert_eq!(config.command.file.unwrap(), Path::new("/c/d/../s.csv"));
+        let cwd = std::env::current_dir().unwrap();
+        assert_eq!(
+            config.controller.options.init_weights.unwrap(),
+            cwd.join("w.json")
+        );
+    }
+
+    #[test]
+    fn every_shipped_config_round_trips_through_its_text_with_absolute_paths() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs");
         let mut seen = 0;
         for entry in std::fs::read_dir(&dir).unwrap() {
@@ -318,17 +290,20 @@ mod tests {
             }
             let config =
                 ScenarioConfig::load(&path, &["controller.init_weights=w.json".into()]).unwrap();
-            let resolved = config.resolved();
-            let text = resolved.to_toml_string();
+            let text = config.to_toml_string();
             assert!(text.starts_with(WRITTEN_MARKER));
             let back = ScenarioConfig::from_resolved_toml(&text, Path::new("stdin")).unwrap();
-            assert_eq!(back.plant, resolved.plant, "{}", path.display());
-            assert_eq!(back.controller, resolved.controller, "{}", path.display());
-            assert_eq!(back.run, resolved.run, "{}", path.display());
-            assert_eq!(back.command, resolved.command, "{}", path.display());
-            assert_eq!(back.budget, resolved.budget, "{}", path.display());
+            assert_eq!(back, config, "{}", path.display());
             let weights = back.controller.options.init_weights.unwrap();
             assert!(weights.is_absolute(), "{}", weights.display());
+            if let Some(fmu) = back.plant.fmu {
+                assert!(fmu.is_absolute(), "{}", fmu.display());
+                assert!(
+                    fmu.ends_with("target/fmus/b747_fmi3.fmu"),
+                    "{}",
+                    fmu.display()
+                );
+            }
             seen += 1;
         }
         assert!(seen > 0);

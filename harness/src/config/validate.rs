@@ -246,8 +246,7 @@ impl ScenarioConfig {
         if let Err((key, value, why)) = r.zenoh.check() {
             return Err(range(&format!("run.zenoh.{key}"), &why, value));
         }
-        for (key, path) in r.zenoh.files() {
-            let file = self.resolve(path);
+        for (key, file) in r.zenoh.files() {
             if !file.is_file() {
                 let why = "must name a readable file (PEM for TLS, JSON5 for config_file)";
                 return Err(range(&format!("run.zenoh.{key}"), why, format!("{file:?}")));

@@ -111,7 +111,7 @@ fn scenario_config(scenario: &PaperScenario, seed: u64) -> Result<ScenarioConfig
         scenario.toml,
         &[format!("controller.seed={seed}")],
         Path::new(scenario.name),
-        Path::new("configs").to_path_buf(),
+        Path::new("configs"),
     )
     .map_err(|e| fail(e.to_string()))
 }

@@ -46,7 +46,7 @@ pub fn run_in_dir(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
         }
     }
     let config = out.join("config.toml");
-    std::fs::write(&config, request.config.resolved().to_toml_string())
+    std::fs::write(&config, request.config.to_toml_string())
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", config.display()))?;
     // A quarter of the startup timeout: iceoryx2 must be usable well within it.
     let bound = std::time::Duration::from_secs_f64(request.config.run.startup_timeout_s / 4.0);

@@ -100,7 +100,7 @@ impl Supervised {
             .with_context(|| format!("starting the {name} process"))?;
         // The child reads its config only from here (docs/files.md).
         if let Some(mut stdin) = child.stdin.take() {
-            let text = request.config.resolved().to_toml_string();
+            let text = request.config.to_toml_string();
             stdin
                 .write_all(text.as_bytes())
                 .with_context(|| format!("handing the config to the {name} process"))?;

@@ -146,19 +146,6 @@ impl ZenohSettings {
         files
     }
 
-    /// The settings with every file of [`files`](Self::files) passed
-    /// through `f` (e.g. made absolute).
-    pub fn map_files(&self, f: impl Fn(&Path) -> PathBuf) -> ZenohSettings {
-        let mut out = self.clone();
-        out.config_file = self.config_file.as_deref().map(&f);
-        if let Some(tls) = out.tls.as_mut() {
-            tls.root_ca = f(&tls.root_ca);
-            tls.certificate = tls.certificate.as_deref().map(&f);
-            tls.private_key = tls.private_key.as_deref().map(&f);
-        }
-        out
-    }
-
     /// The Zenoh config: the file (if any), then mode, endpoints, lease,
     /// TLS, and scouting off.
     pub fn session_config(&self) -> Result<zenoh::Config, OpenError> {
