@@ -4,6 +4,7 @@
 mod bench;
 mod check;
 mod child;
+mod closed_output;
 mod conform;
 mod exit;
 mod floor_echo;
@@ -31,8 +32,9 @@ pub use exit::CliError;
 /// offline (`simulate`, `paper`) or as two pinned processes over iceoryx2 shared
 /// memory with every step timed.
 ///
-/// Exit codes: 0 success, 1 a run failed or a budget was exceeded, 2 bad input
-/// (the message names the key or value), 3 the harness itself failed.
+/// Exit codes: 0 success (or the output's reader went away, as with `| head`),
+/// 1 a run failed or a budget was exceeded, 2 bad input (the message names the
+/// key or value), 3 the harness itself failed.
 #[derive(Debug, Parser)]
 #[command(name = "mannhil", version, propagate_version = true)]
 pub struct Cli {
@@ -148,10 +150,24 @@ pub enum Command {
     Controller(child::ChildArgs),
 }
 
-/// Parses the arguments, runs the subcommand and maps its outcome to an exit code.
+/// Parses the arguments, runs the subcommand and maps its outcome to an exit
+/// code; a closed stdout or stderr ends it with 0 ([`closed_output`]).
 pub fn main() -> ExitCode {
+    closed_output::install();
     let cli = Cli::parse();
-    let outcome = match cli.command {
+    let outcome = std::panic::catch_unwind(|| match dispatch(cli.command) {
+        Ok(code) => code,
+        Err(error) => error.report(),
+    });
+    match outcome {
+        Ok(code) => code,
+        Err(_) if closed_output::closed() => ExitCode::SUCCESS,
+        Err(panic) => std::panic::resume_unwind(panic),
+    }
+}
+
+fn dispatch(command: Command) -> Result<ExitCode, CliError> {
+    match command {
         Command::Simulate(args) => simulate::run(args),
         Command::Paper(args) => paper::run(args),
         Command::Run(args) => run::run(args),
@@ -164,9 +180,5 @@ pub fn main() -> ExitCode {
         Command::FloorEcho(args) => floor_echo::run(args),
         Command::Plant(args) => child::plant(args),
         Command::Controller(args) => child::controller(args),
-    };
-    match outcome {
-        Ok(code) => code,
-        Err(error) => error.report(),
     }
 }
