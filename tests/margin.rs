@@ -16,8 +16,6 @@ fn the_delay_margins_of_the_mann_and_the_nn_are_tabled_and_written() {
         nn.to_str().unwrap(),
         "--faults",
         "delay,bursts",
-        "--set",
-        "run.duration_s=5",
         "--out",
         out.to_str().unwrap(),
     ];

@@ -11,7 +11,9 @@ use serde_json::json;
 
 use super::CliError;
 use super::input::{Use, load_scenario};
-use crate::margin::{MarginSettings, margin_rows, markdown_table, plot_margins, terminal_table};
+use crate::margin::{
+    MarginSettings, SearchError, margin_rows, markdown_table, plot_margins, terminal_table,
+};
 use crate::output::{controller_label, progress_bar, write_json};
 
 /// Arguments of `mannhil margin`.
@@ -31,7 +33,7 @@ pub struct MarginArgs {
     )]
     pub faults: Vec<crate::margin::FaultKind>,
     /// The largest growth rate of the tracking error's envelope still called
-    /// stable, 1/s (fitted over the run's second half).
+    /// stable, 1/s (fitted over the run's second half, or after its last change).
     #[arg(long, default_value_t = 0.01, value_parser = non_negative, allow_negative_numbers = true)]
     pub growth_limit: f64,
     /// The allowed increase of the peak deviation over the fault-free run, percent.
@@ -82,7 +84,10 @@ pub fn run(args: MarginArgs) -> Result<ExitCode, CliError> {
         }
         search.join().expect("the search does not panic")
     })
-    .map_err(CliError::failed)?;
+    .map_err(|e| match e {
+        SearchError::BaselineUnstable { .. } => CliError::input(e),
+        _ => CliError::failed(e),
+    })?;
     bar.finish_and_clear();
     print!("{}", terminal_table(&rows, args.peak_pct));
     let md = markdown_table(&rows, args.peak_pct);

@@ -2,7 +2,8 @@
 //! loop grows or decays by a few percent per second, so whether it diverged
 //! within the scenario cannot tell. The envelope of the tracking error
 //! `‖x − x_ref‖` (its largest value in each window) is fitted by an
-//! exponential over the run's second half; its rate decides.
+//! exponential over the run's second half, or from the last change of
+//! the uncertainty if that is later; its rate decides.
 
 /// The envelope's window, s.
 const WINDOW_S: f64 = 0.5;
@@ -51,20 +52,21 @@ impl Envelope {
         }
     }
 
-    /// The fitted growth rate over the second half of the windows, 1/s
+    /// The fitted growth rate over the windows from `from_s` on, 1/s
     /// (negative: decaying); `-inf` when the error decayed to rounding
     /// there, `+inf` when it is not finite, `None` with fewer than four
-    /// windows in that half.
-    pub fn rate_per_s(&self) -> Option<f64> {
+    /// windows.
+    pub fn rate_per_s(&self, from_s: f64) -> Option<f64> {
         let peak = self.windows.iter().copied().fold(0.0, f64::max);
         if !peak.is_finite() || self.windows.iter().any(|w| !w.is_finite()) {
             return Some(f64::INFINITY);
         }
-        let half = &self.windows[self.windows.len() / 2..];
+        let window_s = self.ticks_per_window as f64 * self.h;
+        let first = ((from_s / window_s).ceil() as usize).min(self.windows.len());
+        let half = &self.windows[first..];
         if half.len() < 4 {
             return None;
         }
-        let window_s = self.ticks_per_window as f64 * self.h;
         let points: Vec<(f64, f64)> = half
             .iter()
             .enumerate()
@@ -104,7 +106,7 @@ mod tests {
                 let e = (rate * t).exp() * (2.0 * t).sin();
                 env.observe(&[e], &[0.0]);
             }
-            let fitted = env.rate_per_s().expect("100 windows");
+            let fitted = env.rate_per_s(25.0).expect("50 windows");
             assert!((fitted - rate).abs() < 0.01, "{fitted} for {rate}");
         }
     }
@@ -116,12 +118,12 @@ mod tests {
             let e = if k < 2_000 { 1.0 } else { 1e-14 };
             env.observe(&[e], &[0.0]);
         }
-        assert_eq!(env.rate_per_s(), Some(f64::NEG_INFINITY));
+        assert_eq!(env.rate_per_s(5.0), Some(f64::NEG_INFINITY));
         let mut env = Envelope::new(10_000, 1e-3);
         env.observe(&[f64::NAN], &[0.0]);
         for _ in 0..10_000 {
             env.observe(&[1.0], &[0.0]);
         }
-        assert_eq!(env.rate_per_s(), Some(f64::INFINITY));
+        assert_eq!(env.rate_per_s(5.0), Some(f64::INFINITY));
     }
 }

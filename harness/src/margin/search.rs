@@ -19,6 +19,23 @@ pub enum SearchError {
     /// The plant's step failed (an FMU's error status).
     #[error(transparent)]
     Plant(#[from] StepFailure),
+    /// The fault-free run itself is not stable by the envelope: nothing
+    /// can be measured against it.
+    #[error(
+        "{controller}: the fault-free run is not stable by its envelope ({}): lengthen run.duration_s so its second half is past the transients, or raise --growth-limit",
+        rate_text(*rate_per_s)
+    )]
+    BaselineUnstable {
+        /// The controller's label.
+        controller: String,
+        /// Its envelope's growth rate, 1/s (`None`: it diverged).
+        rate_per_s: Option<f64>,
+    },
+}
+
+/// `growing at 0.0175 /s`, or `diverged`.
+fn rate_text(rate: Option<f64>) -> String {
+    rate.map_or("diverged".into(), |r| format!("growing at {r:.4} /s"))
 }
 
 /// One faulted run of the scenario and its verdict.
@@ -31,7 +48,8 @@ pub struct Trial {
     /// The loop left the docs/model.md §3 bounds.
     pub diverged: bool,
     /// The tracking error envelope's fitted growth rate over the run's
-    /// second half, 1/s (`None`: too short a run to fit).
+    /// second half or after its last change, 1/s (`None`: too short a
+    /// stretch to fit).
     pub rate_per_s: Option<f64>,
     /// The peak deviation after the first change, degrees.
     pub peak_deviation_deg: Option<f64>,
@@ -57,6 +75,10 @@ pub fn trial(
     let steps = config.steps();
     let mut link = FaultLink::new(fault, on_miss, seed);
     let mut envelope = Envelope::new(steps, config.period());
+    // Fit past the transients: the run's second half, or from its last change.
+    let duration_s = steps as f64 * config.period();
+    let last_change = scenario.plant.change_times().iter().copied().filter(|&t| t < duration_s);
+    let fit_from_s = last_change.fold(duration_s / 2.0, f64::max);
     let (metrics, outcome) = run_linked::<StepFailure>(
         &mut scenario,
         steps,
@@ -72,7 +94,7 @@ pub fn trial(
         fault,
         on_miss,
         diverged: metrics.diverged,
-        rate_per_s: envelope.rate_per_s(),
+        rate_per_s: envelope.rate_per_s(fit_from_s),
         peak_deviation_deg: metrics.peak_deviation_deg,
         misses: link.misses,
     })

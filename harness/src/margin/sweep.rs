@@ -62,7 +62,16 @@ fn search_row(
         });
         Ok::<_, SearchError>(t)
     };
-    let baseline_deg = run(0.0)?.peak_deviation_deg.unwrap_or(f64::NAN);
+    let baseline = run(0.0)?;
+    if !baseline.stable(s.growth_limit) {
+        return Err(SearchError::BaselineUnstable {
+            controller: controller.to_string(),
+            rate_per_s: (!baseline.diverged)
+                .then_some(baseline.rate_per_s)
+                .flatten(),
+        });
+    }
+    let baseline_deg = baseline.peak_deviation_deg.unwrap_or(f64::NAN);
     let integer = kind != FaultKind::Misses;
     let top = upper(kind, config.steps(), s.burst_every);
     let stable = Criterion::Stable {
