@@ -77,7 +77,12 @@ pub fn trial(
     let mut envelope = Envelope::new(steps, config.period());
     // Fit past the transients: the run's second half, or from its last change.
     let duration_s = steps as f64 * config.period();
-    let last_change = scenario.plant.change_times().iter().copied().filter(|&t| t < duration_s);
+    let last_change = scenario
+        .plant
+        .change_times()
+        .iter()
+        .copied()
+        .filter(|&t| t < duration_s);
     let fit_from_s = last_change.fold(duration_s / 2.0, f64::max);
     let (metrics, outcome) = run_linked::<StepFailure>(
         &mut scenario,

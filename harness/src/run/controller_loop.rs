@@ -75,6 +75,8 @@ struct ControllerLoop {
     /// The shadow stepped in each wait's slack (realtime poll, `run.warm_step`).
     warm: Option<WarmStep>,
     receiver: StateReceiver,
+    /// The state being stepped, as received (written in place by the receiver).
+    state: Received,
     view: PlantView,
     offer: PlantOffer,
     clamp: InputClamp,
@@ -116,6 +118,7 @@ impl ControllerLoop {
             warm: warm_step.then(|| WarmStep::new(&scenario.controller)),
             controller: scenario.controller,
             receiver: StateReceiver::new(timing, n, m),
+            state: Received::default(),
             view: PlantView::new(scenario.command.clone(), n, output_index, None),
             offer: PlantOffer::default(),
             clamp: InputClamp::default(),
@@ -161,22 +164,28 @@ impl ControllerLoop {
             let step_end = self.previous.end_ns;
             let warm = self.warm.as_mut().map(|w| (w, &self.controller));
             let ticks = (step_end, self.steps);
-            let received = self.receiver.receive(endpoint, ticks, stop, warm);
+            // The state is written into `self.state` and read there until
+            // the control is out: no copy inside the span.
+            let received = self
+                .receiver
+                .receive(endpoint, ticks, stop, warm, &mut self.state);
             if let Err(e) = &received {
                 self.account_silence(e);
             }
-            let Some(mut r) = received? else {
+            if !received? {
                 return Ok(Ending::Interrupted);
-            };
-            self.read_state(&mut r);
-            if r.hdr.is_end() {
+            }
+            self.view.read(&mut self.state);
+            if self.state.hdr.is_end() {
+                let r = self.state;
+                self.controls_lost = r.msg.controls_lost;
                 self.settle_previous(&r);
                 return self.plant_ended(&r);
             }
             let times = timed_step(
                 &mut self.controller,
                 endpoint,
-                &r,
+                &self.state,
                 &self.clamp,
                 &self.previous,
                 &mut x_ref,
@@ -186,9 +195,9 @@ impl ControllerLoop {
                     self.receiver.kind_pending,
                 ),
             )?;
-            if let Some(kind) = times.gap_kind {
-                self.receiver.tell_pending_kind(&mut r, kind);
-            }
+            let mut r = self.state;
+            self.controls_lost = r.msg.controls_lost;
+            self.receiver.note_wait_gap(&mut r, times.gap_kind);
             // The previous tick is settled after this one's control is out.
             self.settle_previous(&r);
             if let Some(w) = self.warm.as_mut() {
@@ -201,18 +210,6 @@ impl ControllerLoop {
             if let Some(p) = progress.as_mut() {
                 self.show_progress(p);
             }
-        }
-    }
-
-    /// Takes the plant's latest `controls_lost` from `r` and, unless it is an
-    /// END, reads its state as the controller sees it (with its command).
-    #[inline]
-    fn read_state(&mut self, r: &mut Received) {
-        self.controls_lost = r.msg.controls_lost;
-        if !r.hdr.is_end() {
-            let mut x = [0.0; MAX_STATE];
-            r.s = self.view.resolve(&r.msg, &mut x);
-            r.msg.x = x;
         }
     }
 

@@ -7,6 +7,7 @@
 
 use plant::Command;
 
+use super::receiver::Received;
 use crate::transport::wire::{MAX_STATE, StateMsg};
 
 /// The controller's own tracking-error integral over the plant's outputs.
@@ -53,6 +54,17 @@ impl PlantView {
     /// How many outputs the plant must send per state.
     pub fn plant_outputs(&self) -> usize {
         self.outputs
+    }
+
+    /// Reads the state `r` as the controller sees it, in place: its command
+    /// into `r.s` and the model state into `r.msg.x`; an END is left as it is.
+    #[inline]
+    pub fn read(&mut self, r: &mut Received) {
+        if !r.hdr.is_end() {
+            let mut x = r.msg.x;
+            r.s = self.resolve(&r.msg, &mut x);
+            r.msg.x = x;
+        }
     }
 
     /// The command at `msg.t`, and the model state in `x` (the first

@@ -21,7 +21,7 @@ mod wait_times;
 use wait_times::WaitTimes;
 
 /// One state as received, checked against the run.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct Received {
     /// Its header.
     pub hdr: StepHeader,
@@ -31,7 +31,8 @@ pub struct Received {
     pub received_ns: u64,
     /// How long the controller did not run while the state waited for it
     /// (from its publication to its receipt), in this wait or an earlier one,
-    /// and why.
+    /// and why; noted after the control is out
+    /// ([`StateReceiver::note_wait_gap`]).
     pub wait_gap: Pause,
     /// How its sequence number continued the previous one.
     pub class: SeqClass,
@@ -100,7 +101,8 @@ impl StateReceiver {
     }
 
     /// Waits for the next state after a step that ended at `step_end` (ns;
-    /// 0 before the first); `None` after a signal and its grace period. In
+    /// 0 before the first) and writes it into `into` in place (no copy on
+    /// the way to the step); `false` after a signal and its grace period. In
     /// realtime poll mode it sleeps through most of the period first, and
     /// marks the usage probe while the next tick is still far enough away;
     /// with `warm`, a warm step runs shortly before the state is due.
@@ -110,7 +112,8 @@ impl StateReceiver {
         (step_end, ticks_done): (u64, u64),
         stop: &AtomicBool,
         mut warm: Warm<'_>,
-    ) -> Result<Option<Received>, LoopError> {
+        into: &mut Received,
+    ) -> Result<bool, LoopError> {
         let peer_timeout = self.timing.peer_timeout.0;
         let mut last = self.note_since_step(step_end);
         if let Some(woke_ns) = self.sleep_before_tick() {
@@ -143,14 +146,23 @@ impl StateReceiver {
                 }
             }
             if let Some((hdr, msg)) = received {
-                let gap = self.pauses.within(hdr.publish_ns, now);
-                let mut r = self.check(hdr, msg, now, gap, endpoint.run_id().0)?;
-                r.warm_step_ns = warm_step_ns;
-                return Ok(Some(r));
+                let class = self.check(&hdr, &msg, endpoint.run_id().0)?;
+                *into = Received {
+                    hdr,
+                    msg,
+                    received_ns: now,
+                    wait_gap: Pause::default(),
+                    class,
+                    s: 0.0,
+                    states_lost: self.seq.counts().lost,
+                    n_extra: self.n_extra,
+                    warm_step_ns,
+                };
+                return Ok(true);
             }
             wait.check_silence(endpoint, now, peer_timeout, ticks_done)?;
             if wait.stop_over(stop, now) {
-                return Ok(None);
+                return Ok(false);
             }
             core::hint::spin_loop();
         }
@@ -207,14 +219,16 @@ impl StateReceiver {
         }
     }
 
-    /// Tells the kind of the pause that ended with the last state's poll,
-    /// `kind` (read after the publish), into the pauses and into `r`.
-    pub fn tell_pending_kind(&mut self, r: &mut Received, kind: PauseKind) {
-        self.kind_pending = false;
-        self.pauses.tell_last(kind);
-        if r.wait_gap.kind == PauseKind::Untold {
-            r.wait_gap.kind = kind;
+    /// After the control is out: how long the controller did not run while
+    /// the state `r` waited for it, into `r.wait_gap`, with `kind`, the kind
+    /// of the pause that ended with its poll when that was left pending
+    /// (read after the publish too).
+    pub fn note_wait_gap(&mut self, r: &mut Received, kind: Option<PauseKind>) {
+        if let Some(kind) = kind {
+            self.kind_pending = false;
+            self.pauses.tell_last(kind);
         }
+        r.wait_gap = self.pauses.within(r.hdr.publish_ns, r.received_ns);
     }
 
     /// Sleeps until shortly (`timing.spin`) before the next tick when one is
@@ -307,12 +321,10 @@ impl StateReceiver {
     /// and its values (all finite). END states carry no payload to check.
     fn check(
         &mut self,
-        hdr: StepHeader,
-        msg: StateMsg,
-        received_ns: u64,
-        wait_gap: Pause,
+        hdr: &StepHeader,
+        msg: &StateMsg,
         run_id: u64,
-    ) -> Result<Received, LoopError> {
+    ) -> Result<SeqClass, LoopError> {
         if hdr.run_id != run_id {
             let detail = format!(
                 "a state of run {:016x} (header run_id) on the services of run {run_id:016x}",
@@ -320,24 +332,14 @@ impl StateReceiver {
             );
             return Err(violation("header.run_id", detail));
         }
-        let class = self.check_seq(&hdr)?;
+        let class = self.check_seq(hdr)?;
         if !hdr.is_end() {
-            self.check_payload(&hdr, &msg)?;
+            self.check_payload(hdr, msg)?;
         }
         if self.timing.realtime() && self.timing.wait == ConfigWait::Poll {
             self.next_tick_ns = Some(hdr.tick_time_ns + self.timing.period.0);
         }
-        Ok(Received {
-            hdr,
-            msg,
-            received_ns,
-            wait_gap,
-            class,
-            s: 0.0,
-            states_lost: self.seq.counts().lost,
-            n_extra: self.n_extra,
-            warm_step_ns: 0,
-        })
+        Ok(class)
     }
 
     /// Observes the state's sequence number and checks it: it counts up by 1

@@ -1,9 +1,10 @@
 //! Classification of received sequence numbers.
 
 /// How one received sequence number relates to the ones before it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum SeqClass {
     /// The next expected number.
+    #[default]
     InOrder,
     /// Newer than expected: this many messages in between never arrived.
     Lost(u64),
