@@ -1,9 +1,11 @@
 //! `mannhil margin` end to end: the table for a MANN and its NN, the files
-//! it writes, and bad input named with exit 2. Offline (no pinned processes).
+//! it writes, bad input named with exit 2, and `check --margins` holding a
+//! real-time run's weakly-hard profile to them (serialised: pinned processes).
 
 use std::time::Duration;
 
 use mannhil_e2e::{config, run, text};
+use serial_test::file_serial;
 
 #[test]
 fn the_delay_margins_of_the_mann_and_the_nn_are_tabled_and_written() {
@@ -79,4 +81,72 @@ fn bad_margin_input_exits_2_naming_the_flag_or_key() {
         Duration::from_secs(60),
     );
     assert_eq!(output.status.code(), Some(2));
+}
+
+#[test]
+#[file_serial(rt)]
+fn check_holds_a_run_to_the_margins_of_its_controller() {
+    let dir = tempfile::tempdir().unwrap();
+    let (margins, runs) = (dir.path().join("m"), dir.path().join("runs"));
+    let mann = config("ex1_mann_n4.toml");
+    let m = [
+        "margin",
+        mann.to_str().unwrap(),
+        "--faults",
+        "misses,bursts",
+        "--out",
+    ];
+    let output = run(
+        &[&m[..], &[margins.to_str().unwrap()]].concat(),
+        Duration::from_secs(300),
+    );
+    assert!(output.status.success(), "{:?}", text(&output));
+    let file = margins.join("margin.json");
+    let check = |file: &std::path::Path| {
+        let args = [
+            "check",
+            mann.to_str().unwrap(),
+            "--set",
+            "run.duration_s=2",
+            "--no-report",
+        ];
+        let extra = [
+            "--margins",
+            file.to_str().unwrap(),
+            "--out",
+            runs.to_str().unwrap(),
+        ];
+        run(&[&args[..], &extra[..]].concat(), Duration::from_secs(120))
+    };
+    let output = check(&file);
+    let (stdout, stderr) = text(&output);
+    assert!(
+        stdout.contains("margin_misses_in_100: ") && stdout.contains("margin_miss_rate: "),
+        "{stdout}\n{stderr}"
+    );
+    assert!(
+        !stdout.contains("margin_misses_in_100: – "),
+        "measured: {stdout}"
+    );
+    // A margin table of another rate does not apply: reported, not gated.
+    let json = std::fs::read_to_string(&file)
+        .unwrap()
+        .replace("\"rate_hz\": 1000.0", "\"rate_hz\": 500.0");
+    let other = dir.path().join("other.json");
+    std::fs::write(&other, json).unwrap();
+    let (stdout, _) = text(&check(&other));
+    let line = stdout
+        .lines()
+        .find(|l| l.contains("margin_misses_in_100:"))
+        .unwrap_or_default();
+    assert!(line.ends_with("(reported, not gated)"), "{stdout}");
+    // Not a margin table: exit 2 naming the flag, before anything runs.
+    std::fs::write(&other, "{}").unwrap();
+    let output = check(&other);
+    let (_, stderr) = text(&output);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("--margins") && stderr.contains("margin.json"),
+        "{stderr}"
+    );
 }

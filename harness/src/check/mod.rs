@@ -8,6 +8,7 @@
 
 mod budget;
 mod junit;
+mod margins;
 mod markdown;
 
 use std::path::PathBuf;
@@ -15,6 +16,7 @@ use std::time::Duration;
 
 pub use budget::{Gate, evaluate};
 pub use junit::write_junit;
+pub use margins::Margins;
 pub use markdown::markdown_summary;
 
 use crate::run::{RunReport, Verdict as RunVerdict};

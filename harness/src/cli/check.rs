@@ -15,9 +15,10 @@ use anyhow::Context;
 use clap::Args;
 
 use super::CliError;
+use crate::check::Margins;
 use crate::check::{ScenarioOutcome, Verdict, evaluate, markdown_summary, write_junit};
 use crate::config::ScenarioConfig;
-use crate::output::describe_scenario;
+use crate::output::{controller_label, describe_scenario};
 use crate::run::{PlantChoice, RunRequest, run_in_dir};
 
 /// The override every checked scenario gets: checks are real-time runs.
@@ -48,6 +49,10 @@ pub struct CheckArgs {
     /// `mannhil run --plant-cmd`; the same as plant.cmd).
     #[arg(long, value_name = "CMD")]
     pub plant_cmd: Option<String>,
+    /// Hold each run's weakly-hard profile to the margins `mannhil margin`
+    /// found for its controller (its margin.json; docs/margin.md).
+    #[arg(long, value_name = "FILE")]
+    pub margins: Option<PathBuf>,
 }
 
 /// A scenario ready to run.
@@ -96,7 +101,7 @@ fn plan(
 
 fn check_one(
     p: &Planned,
-    overrides: &[String],
+    (overrides, margins): (&[String], Option<&Margins>),
     out: &Path,
     stop: &Arc<AtomicBool>,
 ) -> ScenarioOutcome {
@@ -112,7 +117,10 @@ fn check_one(
         run_id: None,
     }) {
         Ok(report) => {
-            let gates = evaluate(&p.config.budget, &report);
+            let mut gates = evaluate(&p.config.budget, &report);
+            if let Some(m) = margins {
+                gates.extend(m.gates(&controller_label(&p.config), &report));
+            }
             ScenarioOutcome::judge(
                 p.name.clone(),
                 p.path.clone(),
@@ -175,6 +183,10 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
         super::run::plant_overrides(&args.overrides, None, args.plant_cmd.as_deref());
     overrides.push(REALTIME.into());
     let planned = plan(&args, &overrides, &HostLimits::read())?;
+    let margins = match &args.margins {
+        Some(path) => Some(Margins::load(path).map_err(CliError::input)?),
+        None => None,
+    };
     for (flag, path) in [("--junit", &args.junit), ("--markdown", &args.markdown)] {
         if let Some(path) = path {
             writable_file(flag, path)?;
@@ -192,7 +204,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
         }
         println!("mannhil check  {} ({})", p.name, p.path.display());
         println!("{}", describe_scenario(&p.config));
-        let outcome = check_one(p, &overrides, &args.out, &stop);
+        let outcome = check_one(p, (&overrides, margins.as_ref()), &args.out, &stop);
         print!("{}", outcome.summary());
         outcomes.push(outcome);
     }

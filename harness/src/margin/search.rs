@@ -208,6 +208,8 @@ pub fn largest_passing(
 pub struct MarginRow {
     /// The controller, e.g. `MANN N=4 n_s=1`.
     pub controller: String,
+    /// The loop's rate, Hz (sizes in periods and ticks are at this rate).
+    pub rate_hz: f64,
     /// The fault swept.
     pub kind: FaultKind,
     /// What a miss did (`None` for delays, which deliver every control).

@@ -95,6 +95,7 @@ fn search_row(
     points.dedup_by(|a, b| a.size == b.size);
     Ok(MarginRow {
         controller: controller.to_string(),
+        rate_hz: config.run.rate_hz,
         kind,
         on_miss,
         stable_max,
