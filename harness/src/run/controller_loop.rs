@@ -13,7 +13,7 @@ use std::sync::atomic::AtomicBool;
 use super::accounting::TickAccounts;
 use super::ends::{plant_end, send_end};
 use super::error::LoopError;
-use super::latency::LatencySet;
+use super::latency_batch::BatchedLatency;
 use super::monitor::{DeadlineMonitor, TickTimes};
 use super::offer::{InputClamp, PlantOffer};
 use super::plant_view::PlantView;
@@ -130,7 +130,7 @@ impl ControllerLoop {
             )
             .with_steps(timing.steps),
             recorder: Recorder {
-                latency: LatencySet::new(),
+                latency: BatchedLatency::default(),
                 metrics: MetricsAccumulator::for_run(
                     output_index,
                     change_times,
@@ -298,13 +298,13 @@ impl ControllerLoop {
     /// Updates the live progress line `p` with the steps, time, misses and
     /// latencies so far.
     #[inline]
-    fn show_progress(&self, p: &mut Progress) {
+    fn show_progress(&mut self, p: &mut Progress) {
         let elapsed = self.last_ns - self.first_ns;
         p.update(
             self.steps,
             elapsed,
             self.accounts.misses(),
-            &self.recorder.latency,
+            self.recorder.latency.flushed(),
         );
     }
 

@@ -22,6 +22,7 @@ mod drain_window;
 mod ends;
 mod error;
 mod latency;
+mod latency_batch;
 #[cfg(test)]
 mod lockstep_equivalence;
 mod mcap_out;

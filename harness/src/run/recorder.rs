@@ -8,6 +8,7 @@ use std::io::Write as _;
 
 use super::accounting::RoundTrip;
 use super::latency::{LatencySet, Row};
+use super::latency_batch::BatchedLatency;
 use super::receiver::Received;
 use super::stepper::StepTimes;
 use crate::record::MetricsAccumulator;
@@ -38,8 +39,8 @@ pub trait StepObserver {
 
 /// The recorder every run has: histograms and metrics.
 pub struct Recorder {
-    /// One histogram per docs/timing.md row.
-    pub latency: LatencySet,
+    /// One histogram per docs/timing.md row, fed in batches.
+    pub latency: BatchedLatency,
     /// The docs/model.md §3 metrics.
     pub metrics: MetricsAccumulator,
     /// Whether the last step left the metrics' bounds (diverged).

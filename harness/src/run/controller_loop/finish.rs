@@ -16,7 +16,7 @@ use crate::run::tick_stream::TickStream;
 impl ControllerLoop {
     /// What `controller.json` holds after the loop ended with `outcome`,
     /// with its probes' cost measured now.
-    pub(super) fn finish(&self, outcome: Result<Ending, LoopError>) -> ControllerResult {
+    pub(super) fn finish(&mut self, outcome: Result<Ending, LoopError>) -> ControllerResult {
         let probe = &self.receiver.probe;
         let probes = ProbeCost::measure(probe.marks(), probe.reads());
         let clock = probes.clock_read;
@@ -30,7 +30,7 @@ impl ControllerLoop {
             steps: self.steps,
             loop_ns: self.last_ns.saturating_sub(self.first_ns),
             deadline: self.accounts.summary(self.overruns),
-            latency_ns: self.recorder.latency.summaries(),
+            latency_ns: self.recorder.latency.flushed().summaries(),
             state_seq: self.receiver.seq_counts(),
             max_gap_ns: self.receiver.max_gap_ns,
             stalls: self.receiver.stalls,
@@ -47,13 +47,14 @@ impl ControllerLoop {
 
     /// Writes `metrics.json`, `latency.hlog` and (when recorded)
     /// `signals.csv` into `out`.
-    pub(super) fn write_files(&self, out: &Path) -> anyhow::Result<()> {
+    pub(super) fn write_files(&mut self, out: &Path) -> anyhow::Result<()> {
         write_json(&out.join("metrics.json"), &self.recorder.metrics.finish())?;
         let mut log =
             std::fs::File::create(out.join("latency.hlog")).context("creating latency.hlog")?;
         let elapsed = Duration::from_nanos(self.last_ns.saturating_sub(self.first_ns));
         self.recorder
             .latency
+            .flushed()
             .write_interval_log(&mut log, elapsed)?;
         let create = |name: &str| {
             std::fs::File::create(out.join(name))
