@@ -5,7 +5,7 @@
 use plant::{Change, LinearModel, Plant, Uncertainty, UncertaintyForm};
 
 use crate::config::{PlantModel, ScenarioConfig};
-use crate::fmu::{Fmu, FmuError, FmuPlant, StepFailure};
+use crate::fmu::{Fmu, FmuError, FmuOrigin, FmuPlant, StepFailure};
 
 /// A plant being simulated.
 #[allow(clippy::large_enum_variant)] // one per process, never moved in the loop
@@ -20,7 +20,8 @@ impl PlantSim {
     /// The FMU plant of a `model = "fmu"` config, designed-for model `nominal`.
     pub fn fmu(config: &ScenarioConfig, nominal: LinearModel) -> Result<PlantSim, FmuError> {
         let p = &config.plant;
-        let fmu = Fmu::open(p.fmu.as_ref().expect("validated: fmu needs plant.fmu"))?;
+        let path = p.fmu.as_ref().expect("validated: fmu needs plant.fmu");
+        let fmu = Fmu::open(path, FmuOrigin::Config)?;
         let mapping = p.mapping.clone().unwrap_or_default();
         let plant = FmuPlant::new(fmu, &mapping, nominal, p.x0.as_deref(), config.period())?;
         Ok(PlantSim::Fmu(plant))

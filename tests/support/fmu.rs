@@ -61,3 +61,22 @@ pub fn check_with_fmpy(fmu: &Path, model: &str) -> Result<String, String> {
         Err(text)
     }
 }
+
+/// Copies the FMU `fmu` to `out` with one fault made by `tests/fmu/repack.py`
+/// (`--drop NAME`, `--elf-machine N`, `--nest DIR`).
+pub fn repack(fmu: &Path, out: &Path, options: &[&str]) -> PathBuf {
+    let out_text = Command::new(python())
+        .arg(repo().join("tests/fmu/repack.py"))
+        .arg(fmu)
+        .arg(out)
+        .args(options)
+        .output()
+        .expect("the venv's python must run");
+    assert!(
+        out_text.status.success(),
+        "repacking {} with {options:?} failed: {}",
+        fmu.display(),
+        String::from_utf8_lossy(&out_text.stderr)
+    );
+    out.to_path_buf()
+}

@@ -7,7 +7,7 @@ use clap::{Args, Subcommand};
 
 use super::CliError;
 use crate::config::ScenarioConfig;
-use crate::fmu::{Fmu, FmuError, inspect, linearize};
+use crate::fmu::{Fmu, FmuError, FmuOrigin, inspect, linearize};
 
 /// Arguments of `mannhil fmu`.
 #[derive(Debug, Args)]
@@ -47,7 +47,7 @@ pub enum FmuAction {
 pub fn run(args: FmuArgs) -> Result<ExitCode, CliError> {
     match args.action {
         FmuAction::Inspect { fmu } => {
-            let fmu = Fmu::open(&fmu).map_err(CliError::input)?;
+            let fmu = Fmu::open(&fmu, FmuOrigin::Argument).map_err(CliError::input)?;
             print!("{}", inspect(&fmu));
             Ok(ExitCode::SUCCESS)
         }
@@ -58,9 +58,9 @@ pub fn run(args: FmuArgs) -> Result<ExitCode, CliError> {
             delta,
         } => {
             let config = ScenarioConfig::load(&config, &overrides).map_err(CliError::input)?;
-            let path = match (fmu, &config.plant.fmu) {
-                (Some(p), _) => p,
-                (None, Some(p)) => p.clone(),
+            let (path, origin) = match (fmu, &config.plant.fmu) {
+                (Some(p), _) => (p, FmuOrigin::Argument),
+                (None, Some(p)) => (p.clone(), FmuOrigin::Config),
                 (None, None) => {
                     return Err(CliError::input(FmuError::Missing {
                         key: "plant.fmu",
@@ -68,7 +68,7 @@ pub fn run(args: FmuArgs) -> Result<ExitCode, CliError> {
                     }));
                 }
             };
-            let fmu = Fmu::open(&path).map_err(CliError::input)?;
+            let fmu = Fmu::open(&path, origin).map_err(CliError::input)?;
             let mapping = config.plant.mapping.clone().unwrap_or_default();
             let n = mapping.states.len();
             let x_op = config.plant.x0.clone().unwrap_or_else(|| vec![0.0; n]);

@@ -7,8 +7,9 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi3::import::Fmi3Import;
 use fmi::traits::FmiImport;
 
-use super::FmuError;
+use super::{FmuError, FmuOrigin};
 
+mod binary;
 mod versions;
 use versions::{describe2, describe3};
 
@@ -151,6 +152,8 @@ pub enum Import {
 pub struct Fmu {
     /// Where it was read from.
     pub path: PathBuf,
+    /// Where that path was given, for messages.
+    pub origin: FmuOrigin,
     /// The unpacked archive.
     pub import: Import,
     /// Its description.
@@ -159,10 +162,11 @@ pub struct Fmu {
 
 impl Fmu {
     /// Unpacks `path` into a fresh temporary directory and reads its model description.
-    /// Fails with a message naming the file when it is missing, not a zip, not
-    /// FMI 2.0 or 3.0, or has no Co-Simulation interface.
-    pub fn open(path: &Path) -> Result<Fmu, FmuError> {
+    /// Fails with a message naming the file (as `origin` gave it) when it is
+    /// missing, not a zip, has no modelDescription.xml, or is not FMI 2.0 or 3.0.
+    pub fn open(path: &Path, origin: FmuOrigin) -> Result<Fmu, FmuError> {
         let fail = |message: String| FmuError::File {
+            origin,
             path: path.to_path_buf(),
             message,
         };
@@ -171,6 +175,7 @@ impl Fmu {
         }
         let peek = fmi::import::peek_descr_path(path).map_err(|e| match e {
             fmi::Error::Zip(z) => fail(format!("is not an FMU: not a zip archive ({z})")),
+            fmi::Error::ArchiveStructure(_) => fail(no_description(path)),
             other => fail(format!("is not an FMU: {other}")),
         })?;
         let import = match peek.fmi_version.split('.').next() {
@@ -187,17 +192,18 @@ impl Fmu {
             Import::V2(i) => describe2(i),
             Import::V3(i) => describe3(i),
         };
-        let fmu = Fmu {
+        Ok(Fmu {
             path: path.to_path_buf(),
+            origin,
             import,
             description,
-        };
-        Ok(fmu)
+        })
     }
 
     /// Checks that the FMU has a Co-Simulation interface with a binary for this platform.
     pub fn require_cs_binary(&self) -> Result<&str, FmuError> {
         let fail = |message: String| FmuError::File {
+            origin: self.origin,
             path: self.path.clone(),
             message,
         };
@@ -212,31 +218,42 @@ impl Fmu {
                 "has {has}; mannhil runs FMUs for Co-Simulation (CoSimulation element in modelDescription.xml)"
             )));
         };
-        let (root, lib) = match &self.import {
-            Import::V2(i) => (i.archive_path(), i.shared_lib_path(id)),
-            Import::V3(i) => (i.archive_path(), i.shared_lib_path(id)),
+        let lib = match &self.import {
+            Import::V2(i) => i.shared_lib_path(id),
+            Import::V3(i) => i.shared_lib_path(id),
         };
         let lib = lib.map_err(|e| fail(e.to_string()))?;
-        if !root.join(&lib).is_file() {
-            let found: Vec<String> = std::fs::read_dir(root.join("binaries"))
-                .map(|dir| {
-                    dir.flatten()
-                        .map(|e| e.file_name().to_string_lossy().into_owned())
-                        .collect()
-                })
-                .unwrap_or_default();
-            return Err(fail(format!(
-                "has no binary for this platform: {} is missing (binaries/ holds: {})",
-                lib.display(),
-                if found.is_empty() {
-                    "nothing".to_string()
-                } else {
-                    found.join(", ")
-                }
-            )));
-        }
+        binary::check(self.unpacked(), &lib).map_err(fail)?;
         Ok(id)
     }
+
+    /// The temporary directory the archive is unpacked in.
+    pub fn unpacked(&self) -> &Path {
+        match &self.import {
+            Import::V2(i) => i.archive_path(),
+            Import::V3(i) => i.archive_path(),
+        }
+    }
+}
+
+/// Why a zip without a top-level modelDescription.xml is not an FMU, naming
+/// one found in a subfolder (an archive of the FMU's folder rather than its contents).
+fn no_description(path: &Path) -> String {
+    let nested = std::fs::File::open(path)
+        .ok()
+        .and_then(|f| zip::ZipArchive::new(f).ok())
+        .and_then(|zip| {
+            zip.file_names()
+                .filter(|n| n.ends_with("/modelDescription.xml"))
+                .min_by_key(|n| n.len())
+                .map(str::to_string)
+        });
+    let mut message =
+        "is not an FMU: modelDescription.xml is missing from the top of the archive".to_string();
+    if let Some(nested) = nested {
+        message += &format!(" (it holds {nested}: zip the folder's contents, not the folder)");
+    }
+    message
 }
 
 #[cfg(test)]

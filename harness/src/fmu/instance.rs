@@ -78,10 +78,13 @@ impl FmuInstance {
     pub fn new(fmu: &Fmu, name: &str) -> Result<FmuInstance, FmuError> {
         fmu.require_cs_binary()?;
         log_capture::install();
+        // Paths in the loader's message are named inside the FMU, not in its temporary unpacking.
+        let root = format!("{}/", fmu.unpacked().display());
         let setup = |e: fmi::Error| FmuError::Setup {
+            origin: fmu.origin,
             path: fmu.path.clone(),
             during: "instantiating the Co-Simulation interface".into(),
-            message: with_log(&e.to_string()),
+            message: with_log(&e.to_string().replace(&root, "")),
         };
         Ok(match &fmu.import {
             Import::V2(i) => FmuInstance::V2(Box::new(
@@ -174,6 +177,14 @@ pub fn with_log(message: &str) -> String {
         format!("{message} (the FMU logged nothing)")
     } else {
         format!("{message}: {last}")
+    }
+}
+
+/// Prints the FMU's last log message as a warning when `code` is `Warning`
+/// (the call went on; nothing else reports it).
+pub fn report_warning(code: StepCode) {
+    if code == StepCode::Warning {
+        eprintln!("fmu warning: {}", last_log());
     }
 }
 

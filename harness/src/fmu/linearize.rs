@@ -14,7 +14,7 @@ use nalgebra::DMatrix;
 
 use super::FmuError;
 use super::describe::Fmu;
-use super::instance::{Failure, last_log};
+use super::instance::{Failure, last_log, report_warning};
 use super::mapping::{FmuMapping, Resolved};
 use super::plant::{input_vrs, output_vrs, start_instance};
 
@@ -66,15 +66,18 @@ fn clean(v: f64) -> f64 {
 fn step(fmu: &Fmu, r: &Resolved, x0: &[f64], inputs: &[f64], h: f64) -> Result<Vec<f64>, FmuError> {
     let mut inst = start_instance(fmu, r, Some(x0), inputs)?;
     let fail = |during: &str, f: Failure| FmuError::Setup {
+        origin: fmu.origin,
         path: fmu.path.clone(),
         during: during.to_string(),
         message: format!("{}: {}", f.name(), last_log()),
     };
-    inst.do_step(0.0, h).map_err(|f| fail("doStep", f))?;
+    report_warning(inst.do_step(0.0, h).map_err(|f| fail("doStep", f))?);
     let vrs = output_vrs(r);
     let mut out = vec![0.0; vrs.len()];
-    inst.get_reals(&vrs, &mut out)
-        .map_err(|f| fail("reading x", f))?;
+    report_warning(
+        inst.get_reals(&vrs, &mut out)
+            .map_err(|f| fail("reading x", f))?,
+    );
     out.truncate(r.states.len());
     Ok(out)
 }

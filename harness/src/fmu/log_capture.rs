@@ -1,6 +1,7 @@
 //! The FMU's log messages: the `fmi` crate forwards every FMU log callback to
-//! the `log` facade; this logger keeps the last message (for the error that
-//! ends a run) and prints warnings and errors to stderr.
+//! the `log` facade; this logger keeps the last message and prints nothing.
+//! A failed call's error carries the message; a call that returns `Warning`
+//! prints it (`instance::report_warning`), so each is printed once.
 
 use std::sync::Mutex;
 
@@ -25,12 +26,8 @@ impl log::Log for Capture {
         {
             return;
         }
-        let text = format!("{}", record.args());
-        if record.level() <= log::Level::Warn {
-            eprintln!("fmu {}: {text}", record.level().as_str().to_lowercase());
-        }
         if let Ok(mut last) = LAST.lock() {
-            *last = text;
+            *last = format!("{}", record.args());
         }
     }
 

@@ -22,14 +22,34 @@ pub use linearize::linearize;
 pub use mapping::FmuMapping;
 pub use plant::{FmuPlant, StepFailure};
 
+/// Where an FMU's path was given, so that messages name it as the user wrote it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FmuOrigin {
+    /// The config key `plant.fmu`.
+    Config,
+    /// A command-line argument, e.g. `mannhil fmu inspect FILE`.
+    Argument,
+}
+
+impl std::fmt::Display for FmuOrigin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            FmuOrigin::Config => "plant.fmu",
+            FmuOrigin::Argument => "FMU",
+        })
+    }
+}
+
 /// Why an FMU cannot be used as configured: bad input, reported before any
 /// process starts (exit code 2).
 #[derive(Debug, thiserror::Error)]
 pub enum FmuError {
     /// The archive itself: missing, not a zip, wrong FMI version, no
     /// Co-Simulation interface, no binary for this platform.
-    #[error("plant.fmu {path}: {message}")]
+    #[error("{origin} {path}: {message}")]
     File {
+        /// Where the path was given.
+        origin: FmuOrigin,
         /// The FMU file.
         path: PathBuf,
         /// What is wrong with it.
@@ -64,8 +84,10 @@ pub enum FmuError {
         hint: &'static str,
     },
     /// The FMU failed while being instantiated or initialised.
-    #[error("plant.fmu {path}: {during} failed: {message}")]
+    #[error("{origin} {path}: {during} failed: {message}")]
     Setup {
+        /// Where the path was given.
+        origin: FmuOrigin,
         /// The FMU file.
         path: PathBuf,
         /// The FMI call, e.g. `fmi3EnterInitializationMode`.

@@ -7,7 +7,7 @@ use plant::LinearModel;
 
 use super::FmuError;
 use super::describe::Fmu;
-use super::instance::{Failure, FmuInstance, StepCode, last_log, with_log};
+use super::instance::{Failure, FmuInstance, StepCode, last_log, report_warning, with_log};
 use super::mapping::{FmuMapping, Resolved};
 
 /// A `doStep` (or the get/set around it) that ended the run.
@@ -36,16 +36,21 @@ pub(crate) fn start_instance(
 ) -> Result<FmuInstance, FmuError> {
     let mut inst = FmuInstance::new(fmu, "mannhil-plant")?;
     let setup = |during: &str, f: Failure| FmuError::Setup {
+        origin: fmu.origin,
         path: fmu.path.clone(),
         during: during.to_string(),
         message: with_log(f.name()),
     };
     let (vrs, vals): (Vec<u32>, Vec<f64>) = r.real_params.iter().copied().unzip();
-    inst.set_reals(&vrs, &vals)
-        .map_err(|f| setup("setting the real parameters", f))?;
+    report_warning(
+        inst.set_reals(&vrs, &vals)
+            .map_err(|f| setup("setting the real parameters", f))?,
+    );
     let (vrs, vals): (Vec<u32>, Vec<i32>) = r.int_params.iter().copied().unzip();
-    inst.set_integers(&vrs, &vals)
-        .map_err(|f| setup("setting the integer parameters", f))?;
+    report_warning(
+        inst.set_integers(&vrs, &vals)
+            .map_err(|f| setup("setting the integer parameters", f))?,
+    );
     if let Some(x0) = x0 {
         if !r.states_settable {
             return Err(FmuError::Missing {
@@ -53,16 +58,24 @@ pub(crate) fn start_instance(
                 hint: " to set plant.x0 (a state variable has no settable start; drop plant.x0)",
             });
         }
-        inst.set_reals(&r.states, x0)
-            .map_err(|f| setup("setting plant.x0 as start values", f))?;
+        report_warning(
+            inst.set_reals(&r.states, x0)
+                .map_err(|f| setup("setting plant.x0 as start values", f))?,
+        );
     }
-    inst.enter_initialization(0.0)
-        .map_err(|f| setup("entering initialisation mode", f))?;
+    report_warning(
+        inst.enter_initialization(0.0)
+            .map_err(|f| setup("entering initialisation mode", f))?,
+    );
     let (vrs, _) = input_vrs(r);
-    inst.set_reals(&vrs, inputs)
-        .map_err(|f| setup("setting the inputs", f))?;
-    inst.exit_initialization()
-        .map_err(|f| setup("leaving initialisation mode", f))?;
+    report_warning(
+        inst.set_reals(&vrs, inputs)
+            .map_err(|f| setup("setting the inputs", f))?,
+    );
+    report_warning(
+        inst.exit_initialization()
+            .map_err(|f| setup("leaving initialisation mode", f))?,
+    );
     Ok(inst)
 }
 
@@ -143,6 +156,7 @@ impl FmuPlant {
         plant
             .read_outputs("getting the initial state")
             .map_err(|e| FmuError::Setup {
+                origin: plant.fmu.origin,
                 path: plant.fmu.path.clone(),
                 during: e.call.to_string(),
                 message: format!("{}: {}", e.status, e.message),
@@ -163,7 +177,7 @@ impl FmuPlant {
     fn count(&mut self, code: StepCode) {
         if code == StepCode::Warning {
             self.warnings += 1;
-            last_log();
+            report_warning(code);
         }
     }
 
