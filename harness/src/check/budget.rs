@@ -217,38 +217,36 @@ fn window_gates(b: &BudgetSection, d: &DeadlineSummary) -> Vec<Gate> {
         why("most misses in any K ticks", Some(&wh.misses)),
         why("most lost states in any K ticks", wh.lost_states.as_ref()),
     );
-    let measured = |gate: Gate, known: bool| Gate {
-        actual: if known { gate.actual } else { f64::NAN },
-        ..gate
+    // A count the report does not know is not measured.
+    let gate = |key: &str, most: Option<u64>, limit, why: &str| Gate {
+        actual: most.map_or(f64::NAN, |m| m as f64),
+        ..count_gate(key, 0, limit, why)
     };
     let lost = wh.lost_states.as_ref();
     let mut gates = Vec::new();
     for (i, &k) in WINDOWS.iter().enumerate() {
         let most = wh.misses.most_in(k);
-        let gate = count_gate(
+        gates.push(gate(
             &window_key("misses", k),
-            most.unwrap_or(0),
+            most,
             b.misses_in[i],
             &misses_why,
-        );
-        gates.push(measured(gate, most.is_some()));
+        ));
         let most = lost.and_then(|p| p.most_in(k));
-        let gate = count_gate(
+        gates.push(gate(
             &window_key("lost_states", k),
-            most.unwrap_or(0),
+            most,
             b.lost_states_in[i],
             &lost_why,
-        );
-        gates.push(measured(gate, most.is_some()));
+        ));
     }
     let streak = lost.map(|p| p.longest_streak);
-    let gate = count_gate(
+    gates.push(gate(
         "max_lost_streak",
-        streak.unwrap_or(0),
+        streak,
         b.max_lost_streak,
         &lost_why,
-    );
-    gates.push(measured(gate, streak.is_some()));
+    ));
     gates
 }
 

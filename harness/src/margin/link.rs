@@ -19,10 +19,9 @@ fn draw(seed: u64, k: u64) -> f64 {
     (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// One control in flight: the tick it was computed for, when it arrives, its value.
+/// One control in flight: when it arrives, and its value.
 #[derive(Debug, Clone, Copy)]
 struct InFlight {
-    tick: u64,
     arrives: u64,
     u: [f64; MAX_INPUT],
 }
@@ -33,10 +32,9 @@ pub struct FaultLink {
     fault: Fault,
     on_miss: OnMiss,
     seed: u64,
-    /// Controls computed but not yet applied (delays and jitter), oldest first.
+    /// Controls computed after the one applied last (delays and jitter),
+    /// oldest first: an older one arriving late is never applied.
     in_flight: VecDeque<InFlight>,
-    /// The tick of the control applied last (jitter: never an older one after it).
-    newest_applied: Option<u64>,
     /// Ticks whose control missed.
     pub misses: u64,
 }
@@ -54,7 +52,6 @@ impl FaultLink {
             on_miss,
             seed,
             in_flight: VecDeque::with_capacity(capacity),
-            newest_applied: None,
             misses: 0,
         }
     }
@@ -72,31 +69,17 @@ impl FaultLink {
     /// applies the newest control that has arrived by `k`; holds otherwise.
     fn delayed(&mut self, k: u64, extra: u64, u: &[f64], applied: &mut [f64]) {
         let mut c = InFlight {
-            tick: k,
             arrives: k + extra,
             u: [0.0; MAX_INPUT],
         };
         c.u[..u.len()].copy_from_slice(u);
         self.in_flight.push_back(c);
-        let newest = self
-            .in_flight
-            .iter()
-            .filter(|c| c.arrives <= k)
-            .map(|c| c.tick)
-            .max();
-        if let Some(tick) = newest.filter(|&t| self.newest_applied.is_none_or(|a| t > a)) {
-            let c = self
-                .in_flight
-                .iter()
-                .find(|c| c.tick == tick)
-                .expect("found");
-            applied.copy_from_slice(&c.u[..applied.len()]);
-            self.newest_applied = Some(tick);
+        // In flight are only controls newer than the applied one, in tick order.
+        if let Some(i) = self.in_flight.iter().rposition(|c| c.arrives <= k) {
+            applied.copy_from_slice(&self.in_flight[i].u[..applied.len()]);
+            // It and every older one are done with.
+            self.in_flight.drain(..=i);
         }
-        // The applied control and every older one are done with.
-        let applied_tick = self.newest_applied;
-        self.in_flight
-            .retain(|c| applied_tick.is_none_or(|a| c.tick > a));
     }
 }
 

@@ -19,16 +19,7 @@ const COLOURS: [RGBColor; 4] = [
 /// One panel per `(kind, strategy)` line of `rows`, in a grid of two
 /// columns, written to `path`.
 pub fn plot_margins(path: &Path, rows: &[MarginRow]) -> anyhow::Result<()> {
-    let mut lines: Vec<(FaultKind, Option<OnMiss>)> = Vec::new();
-    let mut controllers: Vec<&str> = Vec::new();
-    for r in rows {
-        if !lines.contains(&(r.kind, r.on_miss)) {
-            lines.push((r.kind, r.on_miss));
-        }
-        if !controllers.contains(&r.controller.as_str()) {
-            controllers.push(&r.controller);
-        }
-    }
+    let (controllers, lines) = super::table::layout(rows);
     let panel_rows = lines.len().div_ceil(2).max(1);
     let root = SVGBackend::new(path, (1100, 300 * panel_rows as u32)).into_drawing_area();
     root.fill(&WHITE)?;

@@ -18,7 +18,7 @@ fn size(row: &MarginRow, value: f64) -> String {
 
 /// The controllers in first-seen order, and the rows' `(kind, strategy)`
 /// lines in first-seen order.
-fn layout(rows: &[MarginRow]) -> (Vec<&str>, Vec<(FaultKind, Option<super::OnMiss>)>) {
+pub(super) fn layout(rows: &[MarginRow]) -> (Vec<&str>, Vec<(FaultKind, Option<super::OnMiss>)>) {
     let mut controllers: Vec<&str> = Vec::new();
     let mut lines = Vec::new();
     for r in rows {
