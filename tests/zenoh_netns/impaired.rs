@@ -19,7 +19,7 @@ const RELAY: &str = "127.0.0.1:7448";
 
 /// One 1 kHz real-time run of `seconds` with the plant node listening on
 /// `listen` and the controller connecting to `through` (the relay); the
-/// controller's report.
+/// controller's report, with the plant node's `plant.json` as its `node`.
 fn run_through(hosts: &TwoHosts, tag: &str, seconds: f64, listen: &str, through: &str) -> Value {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
@@ -37,7 +37,9 @@ fn run_through(hosts: &TwoHosts, tag: &str, seconds: f64, listen: &str, through:
         "no report: {:?}",
         text(&out)
     );
-    read_json(&b.join("report.json"))
+    let mut report = read_json(&b.join("report.json"));
+    report["node"] = read_json(&a.join("plant.json"));
+    report
 }
 
 fn upstream(hosts: &TwoHosts) -> SocketAddr {
@@ -71,14 +73,15 @@ fn injected_delay_is_attributed_to_the_network() {
         drop(relay);
         let d = &report["deadline"];
         eprintln!(
-            "{label}: round trip p50 {} ns p99 {} ns; misses {} of {} ({}); network {}, unexplained {}",
+            "{label}: round trip p50 {} ns p99 {} ns; misses {} of {} ({}); network {}, unexplained {}; the plant skipped {}",
             report["latency_ns"]["round_trip"]["p50"],
             report["latency_ns"]["round_trip"]["p99"],
             d["misses"],
             report["steps"],
             d["by_cause"],
             d["by_cause"]["network"],
-            d["unexplained"]
+            d["unexplained"],
+            report["node"]["skipped"]
         );
         reports.push(report);
     }
@@ -95,9 +98,14 @@ fn injected_delay_is_attributed_to_the_network() {
         steps > 4000 && misses * 10 >= steps * 9,
         "1 ms added to a 1 ms deadline: {misses} misses of {steps}"
     );
+    // Ticks the plant skipped (it woke a period late: the host's doing, or
+    // the relay's CPU) are the plant's; of the ticks it ran, the network
+    // carries the blame.
+    let skipped = count(&both["node"]["skipped"]);
+    let ran = misses.saturating_sub(skipped);
     assert!(
-        network * 10 >= misses * 9,
-        "the network is to blame for {network} of {misses} misses"
+        network * 10 >= ran * 9,
+        "the network is to blame for {network} of the {ran} misses on ticks the plant ran ({skipped} skipped)"
     );
     // A compute the host paused may still be the longest segment now and
     // then; none that no pause explains.
