@@ -12,7 +12,6 @@ pub mod cli;
 pub(crate) mod closed_loop;
 pub mod config;
 pub(crate) mod conform;
-pub(crate) mod floor;
 pub(crate) mod fmu;
 pub(crate) mod host;
 pub(crate) mod html;
@@ -22,7 +21,6 @@ pub(crate) mod paper;
 pub(crate) mod plant_sim;
 pub(crate) mod record;
 pub mod run;
-pub(crate) mod run_path_floor;
 pub mod scenario;
 
 pub use mannhil_sdk::{clock, realtime, signals, transport};

@@ -1,6 +1,6 @@
 //! The plant a closed loop steps: the built-in RK4 plant or an FMU
 //! (`plant.model = "fmu"`). The one seam between the loops (`closed_loop`,
-//! `run::plant_loop`) and the kinds of plant.
+//! `run::plant`) and the kinds of plant.
 
 use plant::{Change, LinearModel, Plant, Uncertainty, UncertaintyForm};
 

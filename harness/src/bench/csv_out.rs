@@ -5,8 +5,8 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::floor_choice::{FloorSpread, FloorWhen, RepeatedFloor};
-use super::floor_rows::FloorRow;
+use super::floor::choice::{FloorSpread, FloorWhen, RepeatedFloor};
+use super::floor::rows::FloorRow;
 use super::sweep::{FloorGroup, PARTS};
 use super::sweep_row::SweepRow;
 use super::table::floor_label;

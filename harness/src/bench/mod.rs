@@ -15,8 +15,7 @@
 mod baseline;
 mod csv_out;
 mod fit;
-mod floor_choice;
-mod floor_rows;
+pub(crate) mod floor;
 mod hlog;
 mod isolated;
 mod matrix;
@@ -29,8 +28,8 @@ mod table;
 
 pub use baseline::{Baseline, compare, format_comparison};
 pub use csv_out::write_csv;
-pub use floor_choice::{FLOOR_REPEAT_S, FLOOR_REPEATS, FLOOR_STALL_FACTOR, RATIO_HIGH, RATIO_LOW};
-pub use floor_rows::state_payload_bytes;
+pub use floor::choice::{FLOOR_REPEAT_S, FLOOR_REPEATS, FLOOR_STALL_FACTOR, RATIO_HIGH, RATIO_LOW};
+pub use floor::rows::state_payload_bytes;
 pub use hlog::read_tagged;
 pub use isolated::{IsolatedStep, isolated_step};
 pub use matrix::{Axes, Size, matrix, parse_clock, parse_kind, parse_rate, parse_size, parse_wait};

@@ -4,7 +4,7 @@
 //! it, so every row's ratio divides by floors of the same moment: on a
 //! shared VM the floor's own p50 moves 2–3× within minutes. Both run-path
 //! floors come in short repeats, and the ratio divides by the quietest
-//! repeat of them all (`floor_choice`).
+//! repeat of them all (`floor::choice`).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -13,12 +13,12 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::floor_rows::{FloorPair, measure_floor, measure_path_floor, path_of};
+use super::floor::rows::{FloorPair, measure_floor, measure_path_floor, path_of};
 use super::matrix::BenchScenario;
 use super::plant_peer::ask_remote_plant;
 use super::sweep_row::SweepRow;
+use crate::bench::floor::ping_pong::FloorError;
 use crate::config::{ConfigError, ScenarioConfig};
-use crate::floor::FloorError;
 use crate::run::{PlantChoice, RunRequest, run_in_dir};
 use crate::run::{Row, RunReport, RunTiming};
 

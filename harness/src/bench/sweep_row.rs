@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use super::floor_choice::{ChosenFloor, RepeatedFloor, RowFlag};
+use super::floor::choice::{ChosenFloor, RepeatedFloor, RowFlag};
 use super::isolated::IsolatedStep;
 use super::sweep::{PARTS, PlannedRun};
 use crate::config::ClockMode;

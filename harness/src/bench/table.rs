@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 
 use strum::VariantArray;
 
-use super::floor_choice::{FloorWhen, RepeatedFloor, RowFlag};
-use super::floor_rows::FloorRow;
+use super::floor::choice::{FloorWhen, RepeatedFloor, RowFlag};
+use super::floor::rows::FloorRow;
 use super::sweep::{FloorGroup, PARTS};
 use super::sweep_row::SweepRow;
 use crate::run::{MissCause, Row};
@@ -215,8 +215,8 @@ pub fn format_table(groups: &[FloorGroup]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bench::floor_choice::ChosenFloor;
-    use crate::bench::floor_rows::FloorPair;
+    use crate::bench::floor::choice::ChosenFloor;
+    use crate::bench::floor::rows::FloorPair;
     use crate::run::LatencySummary;
 
     fn floor(transport: &str, period_ns: u64, (p50, p99): (u64, u64)) -> FloorRow {

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::Args;
 
 use super::CliError;
-use crate::run_path_floor::serve_floor_echo;
+use crate::bench::floor::run_path::serve_floor_echo;
 use crate::transport::zenoh::ZenohSettings;
 
 /// Arguments of `mannhil floor-echo`.

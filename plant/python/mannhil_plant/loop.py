@@ -1,4 +1,4 @@
-"""The plant's tick loop, after ``harness/src/run/plant_loop.rs`` and docs/protocol.md §4.
+"""The plant's tick loop, after ``harness/src/run/plant/process.rs`` and docs/protocol.md §4.
 
 Every tick ``k``: wake (realtime: on the absolute ``CLOCK_MONOTONIC`` tick,
 sleep then spin; lockstep: at once); in realtime, a plant that wakes only at or

@@ -11,12 +11,12 @@ use mannhil_sdk::plant::{
     SimError, Simulator, Step,
 };
 
-use super::error::LoopError;
-use super::latency::{LatencySet, LatencySummary, Row};
-use super::results::{Ending, PlantResult, ProcessInfo};
-use super::setup::enter_child;
 use crate::config::{ScenarioConfig, StallPolicy};
 use crate::plant_sim::PlantSim;
+use crate::run::error::LoopError;
+use crate::run::latency::{LatencySet, LatencySummary, Row};
+use crate::run::results::{Ending, PlantResult, ProcessInfo};
+use crate::run::setup::enter_child;
 use crate::scenario::Scenario;
 use crate::transport::wire::EndCode;
 use crate::transport::{RunId, Transport};

@@ -3,13 +3,13 @@
 
 use serde::Serialize;
 
-use super::latency::{LatencySummary, PerRow, Row};
-use super::monitor::DeadlineSummary;
-use super::recording::RecordingSummary;
 use super::resources::ResourceSummary;
-use super::results::{ControllerResult, Ending, PlantResult, ProcessInfo, Verdict};
 use crate::config::{ClockMode, WaitMode};
 use crate::host::HostFingerprint;
+use crate::run::controller::monitor::DeadlineSummary;
+use crate::run::latency::{LatencySummary, PerRow, Row};
+use crate::run::recording::sink::RecordingSummary;
+use crate::run::results::{ControllerResult, Ending, PlantResult, ProcessInfo, Verdict};
 use crate::transport::SeqCounts;
 
 mod summary;
@@ -46,7 +46,7 @@ pub struct TransportCounts {
     /// The controller's clock against the plant's (NTP-style, from the
     /// step exchanges); with Zenoh across hosts the one-way rows are the
     /// raw differences minus this offset, hence estimates.
-    pub clock_offset: Option<super::ClockOffsetSummary>,
+    pub clock_offset: Option<crate::run::ClockOffsetSummary>,
 }
 
 impl TransportCounts {
@@ -152,17 +152,17 @@ pub struct RunReport {
     pub clock_read_ns: Option<(u64, u64)>,
     /// The controller's probes and their cost.
     #[serde(default)]
-    pub probes: Option<super::ProbeCost>,
+    pub probes: Option<crate::run::ProbeCost>,
     /// `compute` part by part (docs/timing.md "Probe effect").
     #[serde(default)]
-    pub compute_span: Option<super::SpanBreakdown>,
+    pub compute_span: Option<crate::run::SpanBreakdown>,
     /// Sequence-number accounting.
     pub transport: TransportCounts,
     /// The plant's own counters (ticks, misses, late discards, skipped ticks).
     pub plant: Option<serde_json::Value>,
     /// What the plant said about itself in the handshake (id, limits, trim,
     /// extra signals).
-    pub plant_offer: Option<super::offer::PlantOffer>,
+    pub plant_offer: Option<crate::run::offer::PlantOffer>,
     /// What the parent recorded of the controller's tick stream; absent with
     /// `run.record = false`.
     pub recording: Option<RecordingSummary>,
@@ -341,7 +341,7 @@ impl RunReport {
             compute_span: c
                 .controller
                 .as_ref()
-                .map(|r| super::SpanBreakdown::of(&r.latency_ns, &r.probes.clock_read)),
+                .map(|r| crate::run::SpanBreakdown::of(&r.latency_ns, &r.probes.clock_read)),
             transport,
             plant,
             plant_offer: c.controller.as_ref().and_then(|r| r.plant_offer.clone()),

@@ -2,7 +2,7 @@
 //! the controller publishes one fixed-size [`TickRecord`] per step and per
 //! settled miss on the iceoryx2 service `mannhil/<run_id>/ticks`, after the
 //! control is out; the parent drains it to disk while the run runs
-//! ([`super::recording`]). Every record has a sequence number, so records the
+//! ([`super::sink`]). Every record has a sequence number, so records the
 //! parent was too slow for are counted, never hidden.
 
 use std::time::Duration;
@@ -18,9 +18,9 @@ use iceoryx2::prelude::{
 };
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
 
-use super::monitor::{MissCause, MissEvent};
-use super::tick_log::TickTiming;
+use super::rows::TickTiming;
 use crate::config::ClockMode;
+use crate::run::controller::monitor::{MissCause, MissEvent};
 use crate::transport::RunId;
 use crate::transport::services::SERVICE_PREFIX;
 use crate::transport::wire::{MAX_EXTRA, MAX_INPUT, MAX_STATE};

@@ -4,7 +4,7 @@
 //! value per row per tick missed the cache once per row (about 1.3 µs a
 //! tick for N=4 here); a row's batch lands on a few hot lines.
 
-use super::latency::{LatencySet, PerRow, Row};
+use crate::run::latency::{LatencySet, PerRow, Row};
 
 /// Values a row holds before they go into its histogram.
 pub const BATCH: usize = 32;

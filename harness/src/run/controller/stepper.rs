@@ -9,11 +9,11 @@
 use controller::{AdaptiveControl, Controller};
 use mannhil_sdk::usage::{Pause, PauseKind, UsageProbe};
 
-use super::error::LoopError;
-use super::latency::Row;
-use super::offer::InputClamp;
 use super::receiver::Received;
 use crate::clock::now_ns;
+use crate::run::error::LoopError;
+use crate::run::latency::Row;
+use crate::run::offer::InputClamp;
 use crate::transport::ControllerEndpoint;
 use crate::transport::wire::{ControlMsg, MAX_STATE};
 

@@ -4,9 +4,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::latency::{PerRow, Row};
 use super::stepper::SPAN_CLOCK_READS;
 use crate::clock::ClockCost;
+use crate::run::latency::{PerRow, Row};
 
 /// The parts of the receipt → publish span, in order: each tick's `compute`
 /// is exactly their sum (one clock read ends each).
@@ -77,7 +77,7 @@ pub struct SpanBreakdown {
 
 impl SpanBreakdown {
     /// The breakdown of the rows in `latency`, with clock reads of `clock`.
-    pub fn of(latency: &PerRow<super::LatencySummary>, clock: &ClockCost) -> SpanBreakdown {
+    pub fn of(latency: &PerRow<crate::run::LatencySummary>, clock: &ClockCost) -> SpanBreakdown {
         let parts: Vec<SpanPart> = SPAN_PARTS
             .iter()
             .map(|&row| SpanPart {

@@ -5,13 +5,13 @@ use anyhow::Context;
 
 use super::ControllerLoop;
 use crate::config::{ScenarioConfig, TransportKind};
+use crate::run::controller::law_signals::SignalRecorder;
+use crate::run::controller::plant_view::PlantView;
 use crate::run::error::{LoopError, Peer};
 use crate::run::offer::PlantOffer;
-use crate::run::plant_view::PlantView;
+use crate::run::recording::stream::TickStream;
 use crate::run::results::ProcessInfo;
 use crate::run::setup::{Expected, check_hello, enter_child};
-use crate::run::signals::SignalRecorder;
-use crate::run::tick_stream::TickStream;
 use crate::run::timing::RunTiming;
 use crate::scenario::Scenario;
 use crate::transport::wire::{Hello, HelloAck};

@@ -11,9 +11,9 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 
-use super::mcap_out::{McapOut, segment_name};
-use super::tick_log::{MISSES_HEADER, TickTiming, ticks_header, write_miss_row, write_tick_row};
-use super::tick_record::{KIND_MISS, KIND_STEP, TickRecord};
+use super::mcap::{McapOut, segment_name};
+use super::record::{KIND_MISS, KIND_STEP, TickRecord};
+use super::rows::{MISSES_HEADER, TickTiming, ticks_header, write_miss_row, write_tick_row};
 use crate::record::{TickRow, TrajectoryWriter};
 
 /// The four files of a recorded run, open for appending.
@@ -207,8 +207,8 @@ fn return_freed_memory() {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::run::monitor::MissCause;
-    use crate::run::tick_record::KIND_SETTLED;
+    use crate::run::controller::monitor::MissCause;
+    use crate::run::recording::record::KIND_SETTLED;
 
     fn step(tick: u64) -> TickRecord {
         let mut rec = TickRecord {

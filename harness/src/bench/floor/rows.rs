@@ -8,11 +8,11 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::floor_choice::{FLOOR_REPEAT_S, FLOOR_REPEATS, RepeatedFloor};
+use super::choice::{FLOOR_REPEAT_S, FLOOR_REPEATS, RepeatedFloor};
+use crate::bench::floor::ping_pong::{FloorConfig, FloorError, iceoryx2_ping_pong, udp_ping_pong};
+use crate::bench::floor::run_path::{FloorTransport, run_path_ping_pong};
 use crate::config::{ScenarioConfig, TransportKind};
-use crate::floor::{FloorConfig, FloorError, iceoryx2_ping_pong, udp_ping_pong};
 use crate::run::{LatencySummary, PlantChoice};
-use crate::run_path_floor::{FloorTransport, run_path_ping_pong};
 use crate::transport::StateMsg;
 
 /// The payload of the floor's pings: one [`StateMsg`], as the plant publishes.

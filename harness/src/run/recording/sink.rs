@@ -18,10 +18,10 @@ use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
 use super::drain_window::DrainWindows;
-use super::mcap_out::MCAP_FILE;
-use super::run_files::FileCounts;
-use super::run_files::RunFiles;
-use super::tick_record::{
+use super::files::FileCounts;
+use super::files::RunFiles;
+use super::mcap::MCAP_FILE;
+use super::record::{
     KIND_STEP, STREAM_BUFFER, TickService, TickSubscriber, create_node, open_ticks_service,
 };
 use crate::clock::{now_ns, sleep_until_then_spin};
@@ -129,8 +129,8 @@ impl Recording {
         }
         // The loops have ended: compressing now takes no tick from them.
         for index in 0..summary.segments {
-            let path = self.out.join(super::mcap_out::segment_name(index));
-            if let Err(e) = super::mcap_out::compress_segment(&path) {
+            let path = self.out.join(super::mcap::segment_name(index));
+            if let Err(e) = super::mcap::compress_segment(&path) {
                 let why = format!("{e:#} (the segment stays uncompressed)");
                 summary.error.get_or_insert(why);
             }

@@ -10,8 +10,8 @@ use super::ControllerLoop;
 use crate::output::write_json;
 use crate::run::ProbeCost;
 use crate::run::error::LoopError;
+use crate::run::recording::stream::TickStream;
 use crate::run::results::{ControllerResult, Ending, ProcessInfo};
-use crate::run::tick_stream::TickStream;
 
 impl ControllerLoop {
     /// What `controller.json` holds after the loop ended with `outcome`,

@@ -9,9 +9,9 @@ use byteorder::LittleEndian;
 use serde::Serialize;
 use serde::ser::{SerializeStruct, Serializer};
 
-use super::monitor::MissEvent;
-use super::tick_log::{TICK_FIELDS, TickTiming};
-use super::tick_record::TickRecord;
+use super::record::TickRecord;
+use super::rows::{TICK_FIELDS, TickTiming};
+use crate::run::controller::monitor::MissEvent;
 
 /// One topic: its name and its schema's name and `.msg` text.
 pub struct Topic {
@@ -154,7 +154,7 @@ impl CdrBuffer {
 mod tests {
     use super::*;
     use crate::run::alloc_count::allocations_in;
-    use crate::run::tick_log::{MISSES_HEADER, ticks_header};
+    use crate::run::recording::rows::{MISSES_HEADER, ticks_header};
     use crate::run::{MissCause, MissEvent};
 
     fn u32_at(b: &[u8], at: usize) -> u32 {

@@ -8,11 +8,11 @@ use std::path::Path;
 use anyhow::Context;
 use mannhil_sdk::usage::PauseKind;
 
-use super::latency::{LatencySet, Row};
-use super::monitor::{DeadlineMonitor, MissCause, MissEvent};
 use super::report::{Collected, RunReport};
-use super::timing::RunTiming;
 use crate::config::ScenarioConfig;
+use crate::run::controller::monitor::{DeadlineMonitor, MissCause, MissEvent};
+use crate::run::latency::{LatencySet, Row};
+use crate::run::timing::RunTiming;
 
 /// The error line every rebuilt report carries.
 pub const RECOVERED_NOTE: &str = "this report.json was rebuilt by `mannhil report` from the files \

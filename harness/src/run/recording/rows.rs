@@ -1,13 +1,13 @@
 //! The per-tick timing rows of the real-time loop and the rows of
 //! `ticks.csv` and `misses.csv` (docs/files.md), what the HTML report's
 //! timeline draws; the parent streams them from the recording
-//! ([`super::recording`]).
+//! ([`super::sink`]).
 
 use std::io::Write;
 
 use iceoryx2::prelude::ZeroCopySend;
 
-use super::monitor::MissEvent;
+use crate::run::controller::monitor::MissEvent;
 
 /// One tick as the controller handled it; ns, saturated at `u32::MAX`.
 /// Fixed layout: it travels as is inside the recording's `TickRecord`.

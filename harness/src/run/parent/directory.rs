@@ -2,9 +2,9 @@
 //! `bench` all do it: clear the files a previous run left, record the config,
 //! run, and write `report.json`.
 
-use super::mcap_out::is_segment_name;
-use super::{RunReport, RunRequest, orchestrate};
 use crate::output::write_json;
+use crate::run::recording::mcap::is_segment_name;
+use crate::run::{RunReport, RunRequest, orchestrate};
 
 /// Files a previous run may have left in a run directory.
 const STALE: [&str; 8] = [

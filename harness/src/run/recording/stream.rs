@@ -8,14 +8,14 @@
 use iceoryx2::node::Node;
 use iceoryx2::prelude::ipc;
 
-use super::accounting::TickAccounts;
-use super::receiver::Received;
-use super::tick_log::TickTiming;
-use super::tick_record::{
+use super::record::{
     KIND_SETTLED, KIND_STEP, TickPublisher, TickRecord, TickService, create_node, open_publisher,
     open_ticks_service,
 };
+use super::rows::TickTiming;
 use crate::config::ClockMode;
+use crate::run::controller::accounting::TickAccounts;
+use crate::run::controller::receiver::Received;
 use crate::transport::RunId;
 
 /// Misses the controller keeps until it has sent them (its miss log's
@@ -85,7 +85,7 @@ impl TickStream {
 
     /// The round trip of tick `tick` became known; it rides on the next record.
     pub fn round_trip(&mut self, tick: u64, ns: u64) {
-        self.round_trip = Some((tick, super::tick_log::sat32(ns)));
+        self.round_trip = Some((tick, super::rows::sat32(ns)));
     }
 
     /// Publishes at most `max` of the misses settled and not yet sent (the
@@ -158,8 +158,8 @@ impl TickStream {
 mod tests {
     use super::*;
     use crate::run::alloc_count::allocations_in;
-    use crate::run::monitor::DeadlineMonitor;
-    use crate::run::tick_record::{KIND_STEP, STREAM_BUFFER};
+    use crate::run::controller::monitor::DeadlineMonitor;
+    use crate::run::recording::record::{KIND_STEP, STREAM_BUFFER};
     use crate::transport::SeqClass;
 
     #[test]

@@ -1,5 +1,5 @@
 //! `recording.mcap` (docs/files.md): the run's ticks as ROS 2 messages (CDR
-//! under `ros2msg` schemas, [`super::recording_messages`]) on three topics,
+//! under `ros2msg` schemas, [`super::messages`]) on three topics,
 //! `/trajectory`, `/ticks` and `/misses`, in zstd-compressed chunks that
 //! Foxglove and PlotJuggler open. Each chunk is closed and flushed to the
 //! file when [`McapOut::flush`] is called, so a crash loses at most the chunk
@@ -18,10 +18,10 @@ use mcap::records::MessageHeader;
 use mcap::{Compression, WriteOptions, Writer};
 use serde::Serialize;
 
-use super::monitor::MissEvent;
-use super::recording_messages::{CdrBuffer, MissMsg, TickMsg, TrajectoryMsg, topics};
-use super::tick_log::TickTiming;
-use super::tick_record::TickRecord;
+use super::messages::{CdrBuffer, MissMsg, TickMsg, TrajectoryMsg, topics};
+use super::record::TickRecord;
+use super::rows::TickTiming;
+use crate::run::controller::monitor::MissEvent;
 
 /// The first segment's file name in the run directory.
 pub const MCAP_FILE: &str = "recording.mcap";

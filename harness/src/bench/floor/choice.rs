@@ -13,7 +13,7 @@
 use serde::{Deserialize, Serialize};
 use strum::{Display, VariantArray};
 
-use super::floor_rows::FloorRow;
+use super::rows::FloorRow;
 use crate::run::LatencySummary;
 
 /// Short floors of the run's path measured one after the other, before the

@@ -7,11 +7,11 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 
 use super::accounting::RoundTrip;
-use super::latency::{LatencySet, Row};
 use super::latency_batch::BatchedLatency;
 use super::receiver::Received;
 use super::stepper::StepTimes;
 use crate::record::MetricsAccumulator;
+use crate::run::latency::{LatencySet, Row};
 
 /// One completed step as the loop saw it.
 pub struct StepRecord<'a> {

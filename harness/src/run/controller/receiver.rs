@@ -4,12 +4,12 @@
 
 use std::sync::atomic::AtomicBool;
 
-use super::error::{LoopError, Peer};
 use super::pauses::Pauses;
-use super::timing::RunTiming;
 use super::warm_step::WarmStep;
 use crate::clock::{MARK_SLACK_NS, SPIN_GAP_FLOOR_NS, now_ns, sleep_until_then_spin};
 use crate::config::{ClockMode, WaitMode as ConfigWait};
+use crate::run::error::{LoopError, Peer};
+use crate::run::timing::RunTiming;
 use crate::transport::wire::StateMsg;
 use crate::transport::{ControllerEndpoint, SeqClass, SeqTracker, StepHeader, WaitMode};
 use mannhil_sdk::usage::{Pause, PauseKind, UsageProbe};

@@ -9,10 +9,10 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use super::mcap_out::McapOut;
-use super::run_files::RunFiles;
-use super::tick_log::TickTiming;
-use super::tick_record::{KIND_STEP, TickRecord};
+use super::files::RunFiles;
+use super::mcap::McapOut;
+use super::record::{KIND_STEP, TickRecord};
+use super::rows::TickTiming;
 use mannhil_sdk::usage::ThreadUsage;
 
 /// Steps between two chunk flushes: `CHUNK_PERIOD` (500 ms) at 1 kHz.

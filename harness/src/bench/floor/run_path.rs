@@ -18,8 +18,8 @@ use std::thread;
 
 use hdrhistogram::Histogram;
 
+use crate::bench::floor::ping_pong::{FloorConfig, FloorError};
 use crate::clock::{now_ns, sleep_until_then_spin};
-use crate::floor::{FloorConfig, FloorError};
 use crate::realtime::pin_to_core;
 use crate::transport::wire::{FLAG_END, Hello, HelloAck};
 use crate::transport::zenoh::ZenohSettings;

@@ -13,11 +13,11 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 
-use super::recording::Recording;
 use super::report::{Collected, RunReport};
 use super::resources::ResourceLog;
-use super::results::{ControllerResult, PlantResult};
 use crate::config::{ClockMode, ScenarioConfig, WaitMode};
+use crate::run::recording::sink::Recording;
+use crate::run::results::{ControllerResult, PlantResult};
 use crate::transport::{RunId, ServiceNames};
 
 /// Which plant closes the loop.
@@ -357,7 +357,7 @@ fn read_result<T: serde::de::DeserializeOwned>(
 /// the services, and the bundled Python plant's command line.
 fn print_node_instructions(request: &RunRequest<'_>, run_id: RunId) {
     let config = request.config;
-    let transport = super::controller_transport(config);
+    let transport = crate::run::controller_transport(config);
     eprintln!(
         "waiting up to {} s for `mannhil plant-node` on run {run_id} over {}",
         config.run.startup_timeout_s,

@@ -103,7 +103,7 @@ impl Supervised {
         run_id: RunId,
     ) -> anyhow::Result<Supervised> {
         let log = request.out.join(PLANT_LOG);
-        let transport = super::local_plant_transport(request.config);
+        let transport = crate::run::local_plant_transport(request.config);
         let core = request.config.run.plant_core;
         let child = spawn_plant_command(cmd, core, (run_id, &transport), &log)?;
         Ok(Supervised {

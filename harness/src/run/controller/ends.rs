@@ -3,9 +3,9 @@
 //! failure's code and words; the controller tells a plant that still
 //! listens why it stops.
 
-use super::error::LoopError;
 use super::receiver::Received;
-use super::results::Ending;
+use crate::run::error::LoopError;
+use crate::run::results::Ending;
 use crate::transport::ControllerEndpoint;
 use crate::transport::wire::{EndCode, FLAG_END};
 
