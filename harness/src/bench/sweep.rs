@@ -81,11 +81,7 @@ pub struct PlannedRun {
     pub scenario: BenchScenario,
     /// The plant's label ([`BenchPlant::label`]).
     pub plant: String,
-    /// The base config the run (and its children) read.
-    pub base: PathBuf,
-    /// The overrides the run (and its children) apply to the base config.
-    pub overrides: Vec<String>,
-    /// The resulting config.
+    /// The config: the plant's base with its overrides, the user's and the point's.
     pub config: ScenarioConfig,
 }
 
@@ -132,8 +128,6 @@ pub fn plan_runs(
             runs.push(PlannedRun {
                 scenario,
                 plant: plant.label.clone(),
-                base: plant.base.clone(),
-                overrides,
                 config,
             });
         }
@@ -273,8 +267,6 @@ fn run_point(
         source: e.into(),
     })?;
     run_in_dir(&RunRequest {
-        config_path: &planned.base,
-        overrides: &planned.overrides,
         config: &planned.config,
         out: dir,
         plant: PlantChoice::of(&planned.config),

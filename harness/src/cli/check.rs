@@ -101,15 +101,13 @@ fn plan(
 
 fn check_one(
     p: &Planned,
-    (overrides, margins): (&[String], Option<&Margins>),
+    margins: Option<&Margins>,
     out: &Path,
     stop: &Arc<AtomicBool>,
 ) -> ScenarioOutcome {
     let dir = out.join(&p.name);
     let started = Instant::now();
     match run_in_dir(&RunRequest {
-        config_path: &p.path,
-        overrides,
         config: &p.config,
         out: &dir,
         plant: PlantChoice::of(&p.config),
@@ -204,7 +202,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
         }
         println!("mannhil check  {} ({})", p.name, p.path.display());
         println!("{}", describe_scenario(&p.config));
-        let outcome = check_one(p, (&overrides, margins.as_ref()), &args.out, &stop);
+        let outcome = check_one(p, margins.as_ref(), &args.out, &stop);
         print!("{}", outcome.summary());
         outcomes.push(outcome);
     }

@@ -72,8 +72,6 @@ pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
     println!("mannhil run  {}", args.config.display());
     println!("{}", describe_scenario(&config));
     let report = run_in_dir(&RunRequest {
-        config_path: &args.config,
-        overrides: &overrides,
         config: &config,
         out: &out,
         plant,

@@ -47,10 +47,6 @@ impl PlantChoice {
 
 /// What `mannhil run` was asked to do.
 pub struct RunRequest<'a> {
-    /// The config file.
-    pub config_path: &'a Path,
-    /// The `--set` overrides (already in `config`; the children get `config`).
-    pub overrides: &'a [String],
     /// The validated config.
     pub config: &'a ScenarioConfig,
     /// The run directory.
