@@ -2,7 +2,7 @@
 
 use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
 
-use super::{ScenarioOutcome, Verdict};
+use super::{BudgetVerdict, ScenarioOutcome};
 
 /// Why the JUnit XML could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -28,8 +28,8 @@ pub fn junit_report(outcomes: &[ScenarioOutcome]) -> Report {
     let mut suite = TestSuite::new("mannhil check");
     for outcome in outcomes {
         let status = match &outcome.verdict {
-            Verdict::Passed => TestCaseStatus::success(),
-            Verdict::OverBudget(why) => {
+            BudgetVerdict::Passed => TestCaseStatus::success(),
+            BudgetVerdict::OverBudget(why) => {
                 let mut status = TestCaseStatus::non_success(NonSuccessKind::Failure);
                 status
                     .set_type("budget exceeded")
@@ -37,12 +37,12 @@ pub fn junit_report(outcomes: &[ScenarioOutcome]) -> Report {
                     .set_description(why.join("\n"));
                 status
             }
-            Verdict::RunFailed(why) => {
+            BudgetVerdict::RunFailed(why) => {
                 let mut status = TestCaseStatus::non_success(NonSuccessKind::Failure);
                 status.set_type("run failed").set_message(why.clone());
                 status
             }
-            Verdict::HarnessFailed(why) => {
+            BudgetVerdict::HarnessFailed(why) => {
                 let mut status = TestCaseStatus::non_success(NonSuccessKind::Error);
                 status.set_type("harness failure").set_message(why.clone());
                 status

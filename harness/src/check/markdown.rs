@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use super::{ScenarioOutcome, Verdict};
+use super::{BudgetVerdict, ScenarioOutcome};
 
 fn metric(outcome: &ScenarioOutcome, key: &str) -> String {
     outcome
@@ -19,7 +19,7 @@ pub fn markdown_summary(outcomes: &[ScenarioOutcome]) -> String {
     let mut s = String::from("## mannhil check\n\n");
     let passed = outcomes
         .iter()
-        .filter(|o| matches!(o.verdict, Verdict::Passed))
+        .filter(|o| matches!(o.verdict, BudgetVerdict::Passed))
         .count();
     let _ = writeln!(
         s,
@@ -49,10 +49,12 @@ pub fn markdown_summary(outcomes: &[ScenarioOutcome]) -> String {
     }
     for o in outcomes {
         let lines: Vec<String> = match &o.verdict {
-            Verdict::Passed => continue,
-            Verdict::OverBudget(why) => why.iter().map(|w| format!("- over budget: {w}")).collect(),
-            Verdict::RunFailed(why) => vec![format!("- run failed: {why}")],
-            Verdict::HarnessFailed(why) => vec![format!("- harness failure: {why}")],
+            BudgetVerdict::Passed => continue,
+            BudgetVerdict::OverBudget(why) => {
+                why.iter().map(|w| format!("- over budget: {w}")).collect()
+            }
+            BudgetVerdict::RunFailed(why) => vec![format!("- run failed: {why}")],
+            BudgetVerdict::HarnessFailed(why) => vec![format!("- harness failure: {why}")],
         };
         let _ = writeln!(s, "\n### {} ({})\n\n{}", o.name, o.word(), lines.join("\n"));
     }

@@ -1,7 +1,7 @@
 //! `mannhil check`: real-time runs held to the `[budget]` of their scenario
 //! config, with the verdicts as JUnit XML and a Markdown summary for CI.
 //!
-//! A scenario ends in one of three ways ([`Verdict`]): within budget, over
+//! A scenario ends in one of three ways ([`BudgetVerdict`]): within budget, over
 //! budget (a gate in [`Gate`] exceeded, or the run ended early because the
 //! loop diverged or aborted), or a harness failure (the processes could not
 //! start, a peer vanished, a result file is missing, the run timed out).
@@ -23,7 +23,7 @@ use crate::run::{RunReport, Verdict as RunVerdict};
 
 /// How one scenario of a check ended.
 #[derive(Debug, Clone)]
-pub enum Verdict {
+pub enum BudgetVerdict {
     /// Every gated metric was within its budget.
     Passed,
     /// At least one gate was exceeded; the messages say which, by how much and why.
@@ -51,7 +51,7 @@ pub struct ScenarioOutcome {
     /// Every metric with its budget (gated or only reported).
     pub gates: Vec<Gate>,
     /// The verdict.
-    pub verdict: Verdict,
+    pub verdict: BudgetVerdict,
 }
 
 impl ScenarioOutcome {
@@ -66,12 +66,12 @@ impl ScenarioOutcome {
         gates: Vec<Gate>,
     ) -> ScenarioOutcome {
         let verdict = match report.verdict() {
-            RunVerdict::RunFailed => Verdict::RunFailed(format!(
+            RunVerdict::RunFailed => BudgetVerdict::RunFailed(format!(
                 "the run ended early ({}), so no budget was judged: {}",
                 ending_text(&report),
                 report.errors.join("; ")
             )),
-            RunVerdict::HarnessFailed => Verdict::HarnessFailed(format!(
+            RunVerdict::HarnessFailed => BudgetVerdict::HarnessFailed(format!(
                 "the run is incomplete ({}): {}",
                 ending_text(&report),
                 report.errors.join("; ")
@@ -83,9 +83,9 @@ impl ScenarioOutcome {
                     .map(Gate::describe)
                     .collect();
                 if exceeded.is_empty() {
-                    Verdict::Passed
+                    BudgetVerdict::Passed
                 } else {
-                    Verdict::OverBudget(exceeded)
+                    BudgetVerdict::OverBudget(exceeded)
                 }
             }
         };
@@ -103,10 +103,10 @@ impl ScenarioOutcome {
     /// The short word for the verdict: `pass`, `FAIL`, `ENDED` or `ERROR`.
     pub fn word(&self) -> &'static str {
         match self.verdict {
-            Verdict::Passed => "pass",
-            Verdict::OverBudget(_) => "FAIL",
-            Verdict::RunFailed(_) => "ENDED",
-            Verdict::HarnessFailed(_) => "ERROR",
+            BudgetVerdict::Passed => "pass",
+            BudgetVerdict::OverBudget(_) => "FAIL",
+            BudgetVerdict::RunFailed(_) => "ENDED",
+            BudgetVerdict::HarnessFailed(_) => "ERROR",
         }
     }
 
@@ -126,12 +126,12 @@ impl ScenarioOutcome {
             s.push_str(&format!("  {}\n", gate.describe()));
         }
         match &self.verdict {
-            Verdict::Passed => {}
-            Verdict::OverBudget(why) => why
+            BudgetVerdict::Passed => {}
+            BudgetVerdict::OverBudget(why) => why
                 .iter()
                 .for_each(|w| s.push_str(&format!("  over budget: {w}\n"))),
-            Verdict::RunFailed(why) => s.push_str(&format!("  run failed: {why}\n")),
-            Verdict::HarnessFailed(why) => s.push_str(&format!("  harness failure: {why}\n")),
+            BudgetVerdict::RunFailed(why) => s.push_str(&format!("  run failed: {why}\n")),
+            BudgetVerdict::HarnessFailed(why) => s.push_str(&format!("  harness failure: {why}\n")),
         }
         s
     }
@@ -139,10 +139,10 @@ impl ScenarioOutcome {
 
 /// How each side ended, e.g. `plant complete, controller diverged`.
 fn ending_text(report: &RunReport) -> String {
-    use crate::run::PlantEnding;
+    use crate::run::PlantSideEnding;
     let plant = match report.ending.plant {
-        Some(PlantEnding::External) => "external",
-        Some(PlantEnding::Ended(e)) => e.name(),
+        Some(PlantSideEnding::External) => "external",
+        Some(PlantSideEnding::Ended(e)) => e.name(),
         None => "no result",
     };
     let controller = report.ending.controller.map_or("no result", |e| e.name());

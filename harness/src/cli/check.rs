@@ -16,7 +16,7 @@ use clap::Args;
 
 use super::CliError;
 use crate::check::Margins;
-use crate::check::{ScenarioOutcome, Verdict, evaluate, markdown_summary, write_junit};
+use crate::check::{BudgetVerdict, ScenarioOutcome, evaluate, markdown_summary, write_junit};
 use crate::config::ScenarioConfig;
 use crate::output::{controller_label, describe_scenario};
 use crate::run::{PlantChoice, RunRequest, run_in_dir};
@@ -135,7 +135,7 @@ fn check_one(
             time: started.elapsed(),
             report: None,
             gates: Vec::new(),
-            verdict: Verdict::HarnessFailed(format!("{e:#}")),
+            verdict: BudgetVerdict::HarnessFailed(format!("{e:#}")),
         },
     }
 }
@@ -209,15 +209,15 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CliError> {
     write_outputs(&args, &outcomes)?;
     let harness = outcomes
         .iter()
-        .filter(|o| matches!(o.verdict, Verdict::HarnessFailed(_)))
+        .filter(|o| matches!(o.verdict, BudgetVerdict::HarnessFailed(_)))
         .count();
     let over = outcomes
         .iter()
-        .filter(|o| matches!(o.verdict, Verdict::OverBudget(_)))
+        .filter(|o| matches!(o.verdict, BudgetVerdict::OverBudget(_)))
         .count();
     let ended = outcomes
         .iter()
-        .filter(|o| matches!(o.verdict, Verdict::RunFailed(_)))
+        .filter(|o| matches!(o.verdict, BudgetVerdict::RunFailed(_)))
         .count();
     println!(
         "{} of {} scenarios within budget, {over} over budget, {ended} ended before a budget \

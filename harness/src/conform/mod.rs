@@ -10,14 +10,14 @@ pub use clauses::{Clause, Finding, Target};
 
 /// One clause's verdict.
 #[derive(Debug, Clone)]
-pub struct Verdict {
+pub struct ConformVerdict {
     /// The clause.
     pub clause: Clause,
     /// What it found.
     pub finding: Finding,
 }
 
-impl Verdict {
+impl ConformVerdict {
     /// `PASS name  detail` or `FAIL name  why`.
     pub fn line(&self) -> String {
         match &self.finding {
@@ -28,11 +28,11 @@ impl Verdict {
 }
 
 /// Runs every clause in order, calling `each` with each verdict as it comes.
-pub fn conform(target: &Target<'_>, mut each: impl FnMut(&Verdict)) -> Vec<Verdict> {
+pub fn conform(target: &Target<'_>, mut each: impl FnMut(&ConformVerdict)) -> Vec<ConformVerdict> {
     Clause::ALL
         .into_iter()
         .map(|clause| {
-            let verdict = Verdict {
+            let verdict = ConformVerdict {
                 clause,
                 finding: clause.check(target),
             };

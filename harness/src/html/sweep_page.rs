@@ -9,7 +9,7 @@ use serde_json::{Value, json};
 use super::data::{RunDir, json_in};
 use super::page::{Page, escape, figure, key_values, note, table, verdict};
 use super::percentile::{hist_table, percentile_chart, summary_points, us};
-use crate::check::{ScenarioOutcome, Verdict};
+use crate::check::{BudgetVerdict, ScenarioOutcome};
 
 fn f(v: Option<&Value>) -> f64 {
     v.and_then(Value::as_f64).unwrap_or(f64::NAN)
@@ -169,10 +169,10 @@ pub fn write_check_json(out: &Path, outcomes: &[ScenarioOutcome]) -> anyhow::Res
         .iter()
         .map(|o| {
             let (passed, text) = match &o.verdict {
-                Verdict::Passed => (true, "within budget".to_string()),
-                Verdict::OverBudget(m) => (false, format!("over budget: {}", m.join("; "))),
-                Verdict::RunFailed(e) => (false, format!("run failed: {e}")),
-                Verdict::HarnessFailed(e) => (false, format!("harness failed: {e}")),
+                BudgetVerdict::Passed => (true, "within budget".to_string()),
+                BudgetVerdict::OverBudget(m) => (false, format!("over budget: {}", m.join("; "))),
+                BudgetVerdict::RunFailed(e) => (false, format!("run failed: {e}")),
+                BudgetVerdict::HarnessFailed(e) => (false, format!("harness failed: {e}")),
             };
             let gates: Vec<Value> = o
                 .gates
@@ -247,7 +247,7 @@ pub fn check_page(dir: &Path) -> anyhow::Result<String> {
     };
     page.section(
         "verdict",
-        "Verdict",
+        "BudgetVerdict",
         &verdict(
             class,
             &format!("{passed} of {} scenarios within budget", scenarios.len()),

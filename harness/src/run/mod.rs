@@ -49,7 +49,7 @@ pub use parent::directory::{OUTPUTS, run_in_dir};
 pub use parent::orchestrator::{PlantChoice, RunRequest, orchestrate};
 pub use parent::plant_command::{PLANT_LOG, spawn_plant_command};
 pub use parent::recover::{RECOVERED_NOTE, needs_recovery, recover_report};
-pub use parent::report::{Endings, PlantEnding, RunReport};
+pub use parent::report::{Endings, PlantSideEnding, RunReport};
 pub use parent::resources::{ResourceSummary, RssSummary, WARM_UP as RSS_WARM_UP};
 pub use plant::process::{BuiltinPlant, ending_of, run_plant};
 pub use recording::rows::TickTiming;

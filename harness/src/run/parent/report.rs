@@ -80,7 +80,7 @@ impl TransportCounts {
 /// How the plant's part of the run ended, as `report.json` says it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum PlantEnding {
+pub enum PlantSideEnding {
     /// An external plant, which reports through the wire only (`"external"`).
     External,
     /// The built-in plant's own ending (`"complete"`, `"peer_lost"`, …).
@@ -92,7 +92,7 @@ pub enum PlantEnding {
 #[derive(Debug, Clone, Serialize)]
 pub struct Endings {
     /// The plant; absent when the built-in plant left no result.
-    pub plant: Option<PlantEnding>,
+    pub plant: Option<PlantSideEnding>,
     /// The controller; absent when it left no result.
     pub controller: Option<Ending>,
 }
@@ -102,8 +102,8 @@ impl Endings {
     /// result and did not died during the run (the run failed).
     pub fn verdict(&self) -> Verdict {
         let plant = match self.plant {
-            Some(PlantEnding::Ended(e)) => e.verdict(),
-            Some(PlantEnding::External) => Verdict::Success,
+            Some(PlantSideEnding::Ended(e)) => e.verdict(),
+            Some(PlantSideEnding::External) => Verdict::Success,
             None => Verdict::RunFailed,
         };
         let controller = self.controller.map_or(Verdict::RunFailed, Ending::verdict);
@@ -246,9 +246,11 @@ impl Collected {
     fn endings(&self) -> Endings {
         Endings {
             plant: if self.external_plant {
-                Some(PlantEnding::External)
+                Some(PlantSideEnding::External)
             } else {
-                self.plant.as_ref().map(|p| PlantEnding::Ended(p.ending))
+                self.plant
+                    .as_ref()
+                    .map(|p| PlantSideEnding::Ended(p.ending))
             },
             controller: self.controller.as_ref().map(|p| p.ending),
         }

@@ -64,9 +64,9 @@ impl Simulator for BuiltinPlant {
 }
 
 /// Records the plant's step time as the `plant_step` row.
-struct StepTimes(LatencySet);
+struct PlantStepRow(LatencySet);
 
-impl PlantMonitor for StepTimes {
+impl PlantMonitor for PlantStepRow {
     fn plant_step(&mut self, wall_ns: u64) {
         self.0.record(Row::PlantStep, wall_ns);
     }
@@ -112,7 +112,7 @@ fn start(
         .abort_after_misses(timing.abort_after_misses)
         .startup_timeout(timing.startup_timeout.duration())
         .stop_flag(stop);
-    let mut times = StepTimes(LatencySet::new());
+    let mut times = PlantStepRow(LatencySet::new());
     let report = runner.run(&mut plant, &mut times);
     Ok(result_of(report, &times.0, plant.plant.warnings()))
 }
