@@ -5,14 +5,18 @@
 # venv (scripts/fmu-test-env.sh), and zipped with Python's zipfile.
 #
 #   scripts/build-test-fmu.sh MODEL VERSION OUT.fmu [--interface ModelExchange] [--platform DIR]
+#                             [--description NAME]
 #
 # MODEL: b747 | pendulum; VERSION: 2 | 3. --interface and --platform make
 # deliberately unusable FMUs for the error tests (the binary is unchanged).
+# --description takes tests/fmu/NAME_fmiVERSION.xml instead of MODEL's
+# (e.g. b747_units: the same binary described with units, aliases and arrays).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 model="$1" version="$2" out="$3"
 shift 3
 interface=CoSimulation
+description="$model"
 case "$version" in
     2) platform=linux64 ;;
     3) platform=x86_64-linux ;;
@@ -22,6 +26,7 @@ while [[ $# -gt 0 ]]; do
     case "$1" in
         --interface) interface="$2"; shift 2 ;;
         --platform) platform="$2"; shift 2 ;;
+        --description) description="$2"; shift 2 ;;
         *) echo "unknown option $1" >&2; exit 2 ;;
     esac
 done
@@ -39,7 +44,7 @@ cc -shared -fPIC -O2 -ffp-contract=off -std=gnu11 -Wall -Wextra -Wno-old-style-d
     "$src/c/fmi${version}_cs.c" "$src/c/fmi${version}_stubs.c" "$src/c/core.c" "$src/c/$model.c" -lm
 # Model Exchange has no communication step: drop that Co-Simulation attribute.
 [[ "$interface" == CoSimulation ]] || cs_only='s/ canHandleVariableCommunicationStepSize="true"//'
-sed -e "s/@GUID@/$guid/" -e "s/@INTERFACE@/$interface/" -e "${cs_only:-}" "$src/${model}_fmi${version}.xml" \
+sed -e "s/@GUID@/$guid/" -e "s/@INTERFACE@/$interface/" -e "${cs_only:-}" "$src/${description}_fmi${version}.xml" \
     > "$work/modelDescription.xml"
 mkdir -p "$(dirname "$out")"
 out="$(cd "$(dirname "$out")" && pwd)/$(basename "$out")"

@@ -10,8 +10,9 @@ use fmi::traits::FmiImport;
 use super::{FmuError, FmuOrigin};
 
 mod binary;
-mod versions;
-use versions::{describe2, describe3};
+mod unpack;
+mod variables;
+mod xml;
 
 /// The FMI major version of an FMU.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -22,28 +23,98 @@ pub enum FmiVersion {
     V3,
 }
 
-/// The scalar type of a variable, as far as the mapping cares.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// The type of a variable: every type of FMI 2.0 and 3.0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum VarType {
     /// FMI 2 `Real` / FMI 3 `Float64`.
     Real,
     /// FMI 2 `Integer` / FMI 3 `Int32`.
     Integer,
-    /// Any other type, by its model-description name.
-    Other(String),
+    /// FMI 3 `Float32`.
+    Float32,
+    /// FMI 3 `Int8`.
+    Int8,
+    /// FMI 3 `UInt8`.
+    UInt8,
+    /// FMI 3 `Int16`.
+    Int16,
+    /// FMI 3 `UInt16`.
+    UInt16,
+    /// FMI 3 `UInt32`.
+    UInt32,
+    /// FMI 3 `Int64`.
+    Int64,
+    /// FMI 3 `UInt64`.
+    UInt64,
+    /// `Boolean`.
+    Boolean,
+    /// `String`.
+    String,
+    /// FMI 3 `Binary`.
+    Binary,
+    /// FMI 3 `Clock`.
+    Clock,
+    /// `Enumeration`.
+    Enumeration,
 }
 
+/// The FMI 3 element names of the types, Float64 and Int32 first.
+const FMI3_TYPES: [(&str, VarType); 15] = [
+    ("Float64", VarType::Real),
+    ("Int32", VarType::Integer),
+    ("Float32", VarType::Float32),
+    ("Int8", VarType::Int8),
+    ("UInt8", VarType::UInt8),
+    ("Int16", VarType::Int16),
+    ("UInt16", VarType::UInt16),
+    ("UInt32", VarType::UInt32),
+    ("Int64", VarType::Int64),
+    ("UInt64", VarType::UInt64),
+    ("Boolean", VarType::Boolean),
+    ("String", VarType::String),
+    ("Binary", VarType::Binary),
+    ("Clock", VarType::Clock),
+    ("Enumeration", VarType::Enumeration),
+];
+
 impl VarType {
-    /// The model-description name of the type in FMI version `v`.
-    pub fn name(&self, v: FmiVersion) -> &str {
+    /// The standard's name of the type in FMI version `v` (`Real` in 2.0 is `Float64` in 3.0).
+    pub fn name(self, v: FmiVersion) -> &'static str {
         match (self, v) {
             (VarType::Real, FmiVersion::V2) => "Real",
-            (VarType::Real, FmiVersion::V3) => "Float64",
             (VarType::Integer, FmiVersion::V2) => "Integer",
-            (VarType::Integer, FmiVersion::V3) => "Int32",
-            (VarType::Other(name), _) => name,
+            _ => FMI3_TYPES
+                .iter()
+                .find(|(_, t)| *t == self)
+                .map_or("?", |(n, _)| n),
         }
     }
+
+    /// The type of an FMI 3 variable element, e.g. `UInt64` (none for other elements).
+    fn from_fmi3_tag(tag: &str) -> Option<VarType> {
+        FMI3_TYPES.iter().find(|(n, _)| *n == tag).map(|(_, t)| *t)
+    }
+
+    /// The type of an FMI 2 `<ScalarVariable>`'s type element, e.g. `Real`.
+    fn from_fmi2_tag(tag: &str) -> Option<VarType> {
+        match tag {
+            "Real" => Some(VarType::Real),
+            "Integer" => Some(VarType::Integer),
+            "Boolean" => Some(VarType::Boolean),
+            "String" => Some(VarType::String),
+            "Enumeration" => Some(VarType::Enumeration),
+            _ => None,
+        }
+    }
+}
+
+/// One dimension of an FMI 3 array variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dim {
+    /// A fixed size (`<Dimension start="3"/>`).
+    Fixed(u64),
+    /// The size held by the structural parameter with this value reference.
+    Structural(u32),
 }
 
 /// One model variable.
@@ -61,8 +132,16 @@ pub struct VarInfo {
     pub initial: Option<String>,
     /// Its type.
     pub ty: VarType,
-    /// Its start value, formatted, when given.
+    /// Its start value, formatted, when given (array elements separated by spaces).
     pub start: Option<String>,
+    /// Its unit, its own or its declared type's.
+    pub unit: Option<String>,
+    /// The unit it is shown in by default, its own or its declared type's.
+    pub display_unit: Option<String>,
+    /// Its dimensions; empty for a scalar.
+    pub dims: Vec<Dim>,
+    /// The variable it aliases (an FMI 3 `<Alias>`, or an FMI 2 variable with an earlier one's value reference and type).
+    pub alias_of: Option<String>,
 }
 
 impl VarInfo {
@@ -81,6 +160,8 @@ pub struct FmuDescription {
     pub fmi_version: String,
     /// The `modelName` attribute.
     pub model_name: String,
+    /// The `instantiationToken` (FMI 3) or `guid` (FMI 2) the binary checks.
+    pub token: String,
     /// The Co-Simulation model identifier, when the FMU has that interface.
     pub cs_identifier: Option<String>,
     /// Whether it also offers Model Exchange.
@@ -164,6 +245,7 @@ impl Fmu {
     /// Unpacks `path` into a fresh temporary directory and reads its model description.
     /// Fails with a message naming the file (as `origin` gave it) when it is
     /// missing, not a zip, has no modelDescription.xml, or is not FMI 2.0 or 3.0.
+    /// The description is read tolerantly (describe/xml.rs); the `fmi` crate only loads the binary.
     pub fn open(path: &Path, origin: FmuOrigin) -> Result<Fmu, FmuError> {
         let fail = |message: String| FmuError::File {
             origin,
@@ -173,25 +255,9 @@ impl Fmu {
         if !path.is_file() {
             return Err(fail("no such file".into()));
         }
-        let peek = fmi::import::peek_descr_path(path).map_err(|e| match e {
-            fmi::Error::Zip(z) => fail(format!("is not an FMU: not a zip archive ({z})")),
-            fmi::Error::ArchiveStructure(_) => fail(no_description(path)),
-            other => fail(format!("is not an FMU: {other}")),
-        })?;
-        let import = match peek.fmi_version.split('.').next() {
-            Some("2") => Import::V2(fmi::import::from_path(path).map_err(|e| fail(e.to_string()))?),
-            Some("3") => Import::V3(fmi::import::from_path(path).map_err(|e| fail(e.to_string()))?),
-            _ => {
-                return Err(fail(format!(
-                    "has fmiVersion {:?}; only FMI 2.0 and 3.0 are supported",
-                    peek.fmi_version
-                )));
-            }
-        };
-        let description = match &import {
-            Import::V2(i) => describe2(i),
-            Import::V3(i) => describe3(i),
-        };
+        let xml = unpack::read_description(path).map_err(&fail)?;
+        let description = xml::parse(&xml).map_err(&fail)?;
+        let import = unpack::unpack(path, &description).map_err(&fail)?;
         Ok(Fmu {
             path: path.to_path_buf(),
             origin,
@@ -234,26 +300,6 @@ impl Fmu {
             Import::V3(i) => i.archive_path(),
         }
     }
-}
-
-/// Why a zip without a top-level modelDescription.xml is not an FMU, naming
-/// one found in a subfolder (an archive of the FMU's folder rather than its contents).
-fn no_description(path: &Path) -> String {
-    let nested = std::fs::File::open(path)
-        .ok()
-        .and_then(|f| zip::ZipArchive::new(f).ok())
-        .and_then(|zip| {
-            zip.file_names()
-                .filter(|n| n.ends_with("/modelDescription.xml"))
-                .min_by_key(|n| n.len())
-                .map(str::to_string)
-        });
-    let mut message =
-        "is not an FMU: modelDescription.xml is missing from the top of the archive".to_string();
-    if let Some(nested) = nested {
-        message += &format!(" (it holds {nested}: zip the folder's contents, not the folder)");
-    }
-    message
 }
 
 #[cfg(test)]

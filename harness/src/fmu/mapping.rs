@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::FmuError;
 use super::describe::{FmuDescription, VarInfo, VarType};
+use super::inspect::dims_text;
 
 /// A parameter's start value: an integer (for Integer/Int32 parameters, or a
 /// real one) or a real.
@@ -57,15 +58,26 @@ pub struct Resolved {
     pub states_settable: bool,
 }
 
+/// The scalar variable `name`: an unknown name or an array is an error naming `key`.
 fn lookup<'d>(d: &'d FmuDescription, key: String, name: &str) -> Result<&'d VarInfo, FmuError> {
-    d.variable(name).ok_or_else(|| FmuError::Mapping {
-        key,
+    let wrong = |message: String| FmuError::Mapping {
+        key: key.clone(),
         value: name.to_string(),
-        message: format!(
+        message,
+    };
+    let v = d.variable(name).ok_or_else(|| {
+        wrong(format!(
             "no such variable in the model description; nearest: {}",
             d.nearest(name).join(", ")
-        ),
-    })
+        ))
+    })?;
+    if !v.dims.is_empty() {
+        return Err(wrong(format!(
+            "is an array (dimensions {}); mannhil maps scalar variables only, one per state, input or parameter",
+            dims_text(d, &v.dims)
+        )));
+    }
+    Ok(v)
 }
 
 fn expect(
@@ -161,7 +173,7 @@ impl FmuMapping {
                     v.causality
                 )));
             }
-            match (&v.ty, *value) {
+            match (v.ty, *value) {
                 (VarType::Real, ParamValue::Real(x)) => reals.push((v.vr, x)),
                 (VarType::Real, ParamValue::Int(x)) => reals.push((v.vr, x as f64)),
                 (VarType::Integer, ParamValue::Int(x)) => {

@@ -9,6 +9,7 @@
 //! user needs to write the mapping.
 
 mod describe;
+mod inspect;
 mod instance;
 mod linearize;
 mod log_capture;
@@ -18,6 +19,7 @@ mod plant;
 use std::path::PathBuf;
 
 pub use describe::Fmu;
+pub use inspect::inspect;
 pub use linearize::linearize;
 pub use mapping::FmuMapping;
 pub use plant::{FmuPlant, StepFailure};
@@ -95,57 +97,4 @@ pub enum FmuError {
         /// The status and the FMU's last log message.
         message: String,
     },
-}
-
-/// Prints `mannhil fmu inspect`'s description of an FMU.
-pub fn inspect(fmu: &Fmu) -> String {
-    use std::fmt::Write as _;
-    let d = &fmu.description;
-    let mut s = String::new();
-    let yes = |b: bool| if b { "yes" } else { "no" };
-    let _ = writeln!(s, "{}  ({})", fmu.path.display(), d.model_name);
-    let _ = writeln!(s, "  FMI version         {}", d.fmi_version);
-    let _ = writeln!(
-        s,
-        "  kinds               co-simulation: {}, model exchange: {}, scheduled execution: {}",
-        d.cs_identifier
-            .as_deref()
-            .map_or("no".to_string(), |id| format!("yes ({id})")),
-        yes(d.model_exchange),
-        yes(d.scheduled_execution)
-    );
-    let opt = |v: Option<f64>| v.map_or("not given".to_string(), |v| format!("{v} s"));
-    let _ = writeln!(s, "  default step size   {}", opt(d.default_step));
-    let _ = writeln!(s, "  fixed internal step {}", opt(d.fixed_internal_step));
-    let _ = writeln!(
-        s,
-        "  variable step size  {}",
-        d.variable_step.map_or("not given", yes)
-    );
-    let _ = writeln!(
-        s,
-        "  get/set FMU state   {}   directional derivatives: {}",
-        yes(d.can_get_set_state),
-        yes(d.directional_derivatives)
-    );
-    let _ = writeln!(s, "  {} variables:", d.variables.len());
-    let _ = writeln!(
-        s,
-        "    {:<24} {:>5}  {:<11} {:<11} {:<10} {:<8} start",
-        "name", "vr", "causality", "variability", "initial", "type"
-    );
-    for v in &d.variables {
-        let _ = writeln!(
-            s,
-            "    {:<24} {:>5}  {:<11} {:<11} {:<10} {:<8} {}",
-            v.name,
-            v.vr,
-            v.causality,
-            v.variability,
-            v.initial.as_deref().unwrap_or("-"),
-            v.ty.name(d.version),
-            v.start.as_deref().unwrap_or("-")
-        );
-    }
-    s
 }
