@@ -208,3 +208,156 @@ fn dimensions(el: Node) -> Result<Vec<Dim>, String> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::xml::parse;
+    use super::super::{Dim, FmiVersion, VarType};
+
+    const FMI3: &str = r#"<?xml version="1.0"?>
+<fmiModelDescription fmiVersion="3.0" modelName="m" instantiationToken="{t}" vendorAttr="x">
+  <CoSimulation modelIdentifier="m" canGetAndSetFMUState="true" fixedInternalStepSize="0.01">
+    <Annotations><Annotation type="com.vendor"><Anything deep="1"/></Annotation></Annotations>
+  </CoSimulation>
+  <UnitDefinitions><Unit name="rad"><BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.3"/></Unit></UnitDefinitions>
+  <TypeDefinitions>
+    <Float64Type name="Angle" unit="rad" displayUnit="deg"/>
+    <EnumerationType name="E"><Item name="A" value="1"/><Item name="B" value="2"/></EnumerationType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <Float64 name="x" valueReference="1" causality="output" start="0" declaredType="Angle" nominal="2" unit="rad" relativeQuantity="false">
+      <Alias name="x_view" displayUnit="deg"/>
+    </Float64>
+    <Enumeration name="e" valueReference="2" causality="parameter" variability="fixed" declaredType="E" start="2"/>
+    <UInt64 name="n" valueReference="3" causality="structuralParameter" variability="fixed" start="2"/>
+    <Float32 name="v" valueReference="4" start="1 2  3"><Dimension start="3"/><Dimension valueReference="3"/></Float32>
+    <String name="s" valueReference="5" causality="parameter" variability="fixed"><Start value="a b"/></String>
+    <Clock name="c" valueReference="6" causality="input"/>
+    <VendorThing name="skipped" valueReference="7"/>
+  </ModelVariables>
+  <Annotations><Annotation type="com.vendor"/></Annotations>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn an_fmi3_description_with_units_aliases_enumerations_and_arrays_is_read_whole() {
+        let d = parse(FMI3).unwrap();
+        assert_eq!((d.version, d.token.as_str()), (FmiVersion::V3, "{t}"));
+        assert!(d.can_get_set_state);
+        assert_eq!(d.fixed_internal_step, Some(0.01));
+        let names: Vec<&str> = d.variables.iter().map(|v| &*v.name).collect();
+        assert_eq!(names, ["x", "x_view", "e", "n", "v", "s", "c"]);
+        let x = d.variable("x").unwrap();
+        assert_eq!(
+            (x.unit.as_deref(), x.display_unit.as_deref()),
+            (Some("rad"), Some("deg"))
+        );
+        assert_eq!(
+            (x.causality.as_str(), x.variability.as_str()),
+            ("output", "continuous")
+        );
+        let alias = d.variable("x_view").unwrap();
+        assert_eq!((alias.vr, alias.alias_of.as_deref()), (1, Some("x")));
+        assert_eq!(d.variable("e").unwrap().start.as_deref(), Some("2 (B)"));
+        assert_eq!(d.variable("e").unwrap().ty.name(d.version), "Enumeration");
+        assert_eq!(d.variable("n").unwrap().ty, VarType::UInt64);
+        let v = d.variable("v").unwrap();
+        assert_eq!(v.dims, [Dim::Fixed(3), Dim::Structural(3)]);
+        assert_eq!(v.start.as_deref(), Some("1 2 3"));
+        assert_eq!(d.variable("s").unwrap().start.as_deref(), Some("\"a b\""));
+        let c = d.variable("c").unwrap();
+        assert_eq!(
+            (c.ty.name(d.version), c.variability.as_str()),
+            ("Clock", "discrete")
+        );
+    }
+
+    #[test]
+    fn an_fmi2_alias_shares_value_reference_and_type_and_types_give_units() {
+        let xml = r#"<fmiModelDescription fmiVersion="2.0" modelName="m" guid="{g}">
+  <CoSimulation modelIdentifier="m" providesDirectionalDerivative="true"/>
+  <TypeDefinitions>
+    <SimpleType name="Angle"><Real unit="rad" displayUnit="deg"/></SimpleType>
+    <SimpleType name="E"><Enumeration><Item name="A" value="1"/></Enumeration></SimpleType>
+  </TypeDefinitions>
+  <VendorAnnotations><Tool name="t"><X/></Tool></VendorAnnotations>
+  <ModelVariables>
+    <ScalarVariable name="a" valueReference="1" causality="output"><Real declaredType="Angle" start="0" nominal="1"/></ScalarVariable>
+    <ScalarVariable name="b" valueReference="1"><Real/><Annotations><Tool name="t"/></Annotations></ScalarVariable>
+    <ScalarVariable name="i" valueReference="1"><Integer start="4"/></ScalarVariable>
+    <ScalarVariable name="e" valueReference="2" causality="parameter" variability="fixed"><Enumeration declaredType="E" start="1"/></ScalarVariable>
+    <ScalarVariable name="s" valueReference="3" causality="parameter" variability="fixed"><String start="hi"/></ScalarVariable>
+  </ModelVariables>
+</fmiModelDescription>"#;
+        let d = parse(xml).unwrap();
+        assert!(d.directional_derivatives);
+        let a = d.variable("a").unwrap();
+        assert_eq!(
+            (a.unit.as_deref(), a.display_unit.as_deref()),
+            (Some("rad"), Some("deg"))
+        );
+        assert_eq!(d.variable("b").unwrap().alias_of.as_deref(), Some("a"));
+        assert_eq!(d.variable("i").unwrap().alias_of, None, "another type");
+        assert_eq!(d.variable("i").unwrap().variability, "discrete");
+        assert_eq!(d.variable("e").unwrap().start.as_deref(), Some("1 (A)"));
+        assert_eq!(d.variable("s").unwrap().start.as_deref(), Some("\"hi\""));
+    }
+
+    #[test]
+    fn a_bad_value_is_named_with_its_element_attribute_and_line() {
+        let fmi3 = |body: &str| {
+            format!(
+                r#"<fmiModelDescription fmiVersion="3.0" modelName="m" instantiationToken="t">
+<ModelVariables>{body}</ModelVariables></fmiModelDescription>"#
+            )
+        };
+        let cases = [
+            (
+                fmi3(r#"<Float64 name="a" valueReference="x1"/>"#),
+                r#"<Float64 name="a"> (line 2) has valueReference = "x1", not an unsigned 32-bit integer"#,
+            ),
+            (
+                fmi3(r#"<Float64 name="a"/>"#),
+                r#"<Float64 name="a"> (line 2) has no valueReference attribute"#,
+            ),
+            (
+                fmi3(r#"<Float64 name="a" valueReference="1"><Dimension/></Float64>"#),
+                "<Dimension> (line 2) of <Float64 name=\"a\"> (line 2) has neither start nor valueReference",
+            ),
+            (
+                fmi3(r#"<Float64 name="a" valueReference="1"><Dimension start="-1"/></Float64>"#),
+                r#"has start = "-1", not an unsigned integer"#,
+            ),
+            (
+                r#"<fmiModelDescription fmiVersion="2.0" modelName="m" guid="g"><ModelVariables>
+<ScalarVariable name="a" valueReference="1"/></ModelVariables></fmiModelDescription>"#
+                    .to_string(),
+                r#"<ScalarVariable name="a"> (line 2) has no Real, Integer, Boolean, String or Enumeration element"#,
+            ),
+            (
+                r#"<fmiModelDescription fmiVersion="3.0" modelName="m" instantiationToken="t">
+<CoSimulation modelIdentifier="m" canGetAndSetFMUState="yes"/></fmiModelDescription>"#
+                    .to_string(),
+                r#"<CoSimulation> (line 2) has canGetAndSetFMUState = "yes", not true or false"#,
+            ),
+            (
+                r#"<fmiModelDescription fmiVersion="1.0" modelName="m"/>"#.to_string(),
+                r#"has fmiVersion "1.0"; only FMI 2.0 and 3.0 are supported"#,
+            ),
+            (
+                r#"<fmiModelDescription fmiVersion="3.0" modelName="m"/>"#.to_string(),
+                "<fmiModelDescription> (line 1) has no instantiationToken attribute",
+            ),
+            (
+                "<fmiModelDescription".to_string(),
+                "modelDescription.xml is not well-formed XML",
+            ),
+        ];
+        for (xml, expected) in cases {
+            let message = parse(&xml).unwrap_err();
+            assert!(
+                message.contains(expected),
+                "{message}\nexpected: {expected}"
+            );
+        }
+    }
+}
