@@ -245,3 +245,36 @@ fn the_b747_fmus_with_units_simulate_and_lockstep_bit_identical_to_those_without
         eprintln!("FMI {version} with units: simulate, alias mapping and lockstep bit-identical");
     }
 }
+
+/// `mannhil fmu linearize` of the B747 config with `fmu` and `--set` items; returns stdout.
+fn linearize(fmu: &Path, sets: &[&str]) -> String {
+    let cfg = config("fmu_b747_mann.toml");
+    let mut args = vec!["fmu", "linearize", s(fmu), "--config", s(&cfg)];
+    args.extend(sets.iter().flat_map(|i| ["--set", *i]));
+    let output = mannhil(&args);
+    let (stdout, stderr) = text(&output);
+    assert!(output.status.success(), "{args:?}: {stderr}");
+    stdout
+}
+
+#[test]
+fn linearize_through_an_alias_equals_linearize_through_the_variable_it_aliases() {
+    let dir = tempfile::tempdir().unwrap();
+    for version in [2, 3] {
+        let units = b747(version, dir.path(), true);
+        let direct = linearize(&units, &[]);
+        let alias = linearize(
+            &units,
+            &[r#"plant.mapping.states=["e_I", "angle_of_attack", "q"]"#],
+        );
+        assert!(direct.contains("a = "), "{direct}");
+        assert_eq!(alias, direct, "FMI {version}");
+        let plain = linearize(&b747(version, dir.path(), false), &[]);
+        let body = |t: &str| t.lines().skip(1).collect::<Vec<_>>().join("\n");
+        assert_eq!(
+            body(&direct),
+            body(&plain),
+            "FMI {version}: units change nothing"
+        );
+    }
+}

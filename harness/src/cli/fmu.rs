@@ -21,7 +21,8 @@ pub struct FmuArgs {
 #[derive(Debug, Subcommand)]
 pub enum FmuAction {
     /// Print the FMI version, interfaces, step-size limits and every variable
-    /// (value reference, causality, variability, initial, type, start).
+    /// (value reference, causality, variability, initial, type, unit,
+    /// dimensions, alias, start).
     Inspect {
         /// The FMU file.
         fmu: PathBuf,

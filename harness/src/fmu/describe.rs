@@ -140,7 +140,8 @@ pub struct VarInfo {
     pub display_unit: Option<String>,
     /// Its dimensions; empty for a scalar.
     pub dims: Vec<Dim>,
-    /// The variable it aliases (an FMI 3 `<Alias>`, or an FMI 2 variable with an earlier one's value reference and type).
+    /// The variable it aliases: it is an FMI 3 `<Alias>`, or an FMI 2 variable
+    /// with an earlier one's value reference and type.
     pub alias_of: Option<String>,
 }
 
@@ -186,6 +187,13 @@ impl FmuDescription {
     /// The variable called `name`.
     pub fn variable(&self, name: &str) -> Option<&VarInfo> {
         self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The variable `v` aliases, or `v` itself: the one whose start value and `initial` count.
+    pub fn aliased<'a>(&'a self, v: &'a VarInfo) -> &'a VarInfo {
+        (v.alias_of.as_deref())
+            .and_then(|name| self.variable(name))
+            .unwrap_or(v)
     }
 
     /// Up to three variable names closest to `name` (edit distance), for error messages.

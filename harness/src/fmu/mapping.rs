@@ -73,7 +73,8 @@ fn lookup<'d>(d: &'d FmuDescription, key: String, name: &str) -> Result<&'d VarI
     })?;
     if !v.dims.is_empty() {
         return Err(wrong(format!(
-            "is an array (dimensions {}); mannhil maps scalar variables only, one per state, input or parameter",
+            "is an array (dimensions {}); mannhil maps scalar variables only, \
+             one per state, input or parameter",
             dims_text(d, &v.dims)
         )));
     }
@@ -130,7 +131,9 @@ impl FmuMapping {
         for (i, name) in self.states.iter().enumerate() {
             let key = format!("plant.mapping.states[{i}]");
             states.push(expect(d, key, name, &state_kinds)?);
-            states_settable &= d.variable(name).is_some_and(VarInfo::settable_start);
+            states_settable &= d
+                .variable(name)
+                .is_some_and(|v| d.aliased(v).settable_start());
         }
         let inputs = (self.inputs.iter().enumerate())
             .map(|(i, name)| expect(d, format!("plant.mapping.inputs[{i}]"), name, &["input"]))
@@ -167,7 +170,7 @@ impl FmuMapping {
                 value: name.clone(),
                 message,
             };
-            if v.causality != "parameter" && !v.settable_start() {
+            if v.causality != "parameter" && !d.aliased(v).settable_start() {
                 return Err(wrong(format!(
                     "has causality {} and no settable start value; needs a parameter",
                     v.causality

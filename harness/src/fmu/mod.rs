@@ -1,7 +1,8 @@
 //! Any FMU as the plant (`plant.model = "fmu"`): FMI 2.0 and 3.0
-//! Co-Simulation FMUs loaded with the `fmi` crate, unpacked into a per-run
-//! temporary directory (removed when the plant is dropped), stepped once per
-//! control period by the built-in plant process or `simulate`.
+//! Co-Simulation FMUs, unpacked into a per-run temporary directory (removed
+//! when the plant is dropped), stepped once per control period by the
+//! built-in plant process or `simulate`. mannhil reads the model description
+//! itself, tolerantly (`roxmltree`); the `fmi` crate loads and calls the binary.
 //!
 //! [`Fmu`] opens and describes an archive, [`FmuMapping`] says which variables
 //! are `x`, `u`, `s` and `f`, [`FmuPlant`] runs it, [`linearize`] derives the
