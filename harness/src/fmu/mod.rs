@@ -47,7 +47,8 @@ impl std::fmt::Display for FmuOrigin {
 /// process starts (exit code 2).
 #[derive(Debug, thiserror::Error)]
 pub enum FmuError {
-    /// The archive itself: missing, not a zip, wrong FMI version, no
+    /// The archive itself: missing, not a zip, a malformed model description
+    /// (naming element, attribute and value), wrong FMI version, no
     /// Co-Simulation interface, no binary for this platform.
     #[error("{origin} {path}: {message}")]
     File {
