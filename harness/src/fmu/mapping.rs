@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::FmuError;
 use super::describe::{FmuDescription, VarInfo, VarType};
+use super::inspect::dims_text;
 
 /// A parameter's start value: an integer (for Integer/Int32 parameters, or a
 /// real one) or a real.
@@ -57,15 +58,27 @@ pub struct Resolved {
     pub states_settable: bool,
 }
 
+/// The scalar variable `name`: an unknown name or an array is an error naming `key`.
 fn lookup<'d>(d: &'d FmuDescription, key: String, name: &str) -> Result<&'d VarInfo, FmuError> {
-    d.variable(name).ok_or_else(|| FmuError::Mapping {
-        key,
+    let wrong = |message: String| FmuError::Mapping {
+        key: key.clone(),
         value: name.to_string(),
-        message: format!(
+        message,
+    };
+    let v = d.variable(name).ok_or_else(|| {
+        wrong(format!(
             "no such variable in the model description; nearest: {}",
             d.nearest(name).join(", ")
-        ),
-    })
+        ))
+    })?;
+    if !v.dims.is_empty() {
+        return Err(wrong(format!(
+            "is an array (dimensions {}); mannhil maps scalar variables only, \
+             one per state, input or parameter",
+            dims_text(d, &v.dims)
+        )));
+    }
+    Ok(v)
 }
 
 fn expect(
@@ -118,7 +131,9 @@ impl FmuMapping {
         for (i, name) in self.states.iter().enumerate() {
             let key = format!("plant.mapping.states[{i}]");
             states.push(expect(d, key, name, &state_kinds)?);
-            states_settable &= d.variable(name).is_some_and(VarInfo::settable_start);
+            states_settable &= d
+                .variable(name)
+                .is_some_and(|v| d.aliased(v).settable_start());
         }
         let inputs = (self.inputs.iter().enumerate())
             .map(|(i, name)| expect(d, format!("plant.mapping.inputs[{i}]"), name, &["input"]))
@@ -155,13 +170,13 @@ impl FmuMapping {
                 value: name.clone(),
                 message,
             };
-            if v.causality != "parameter" && !v.settable_start() {
+            if v.causality != "parameter" && !d.aliased(v).settable_start() {
                 return Err(wrong(format!(
                     "has causality {} and no settable start value; needs a parameter",
                     v.causality
                 )));
             }
-            match (&v.ty, *value) {
+            match (v.ty, *value) {
                 (VarType::Real, ParamValue::Real(x)) => reals.push((v.vr, x)),
                 (VarType::Real, ParamValue::Int(x)) => reals.push((v.vr, x as f64)),
                 (VarType::Integer, ParamValue::Int(x)) => {
