@@ -232,6 +232,16 @@ pub enum TransportKind {
     Zenoh,
 }
 
+impl TransportKind {
+    /// Its name in the config and the reports (`iceoryx2`, `zenoh`).
+    pub fn name(self) -> &'static str {
+        match self {
+            TransportKind::Iceoryx2 => "iceoryx2",
+            TransportKind::Zenoh => "zenoh",
+        }
+    }
+}
+
 impl Default for RunSection {
     fn default() -> RunSection {
         RunSection {

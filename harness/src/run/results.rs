@@ -215,9 +215,9 @@ pub struct ControllerResult {
     /// host near zero; across hosts what the one-way rows are corrected by.
     #[serde(default)]
     pub clock_offset: Option<super::ClockOffsetSummary>,
-    /// `iceoryx2` or `zenoh`.
+    /// What carried the states and controls.
     #[serde(default)]
-    pub transport: Option<String>,
+    pub transport: Option<crate::config::TransportKind>,
     /// What went wrong, when the ending is not `complete`.
     pub error: Option<String>,
 }

@@ -20,7 +20,7 @@ use super::plant_view::PlantView;
 use super::receiver::{Received, StateReceiver};
 use super::stepper::{StepTimes, timed_step};
 use super::warm_step::WarmStep;
-use crate::config::ScenarioConfig;
+use crate::config::{ScenarioConfig, TransportKind};
 use crate::record::MetricsAccumulator;
 use crate::run::error::LoopError;
 use crate::run::offer::{InputClamp, PlantOffer};
@@ -94,41 +94,59 @@ struct ControllerLoop {
     overruns: u64,
     first_ns: u64,
     last_ns: u64,
-    /// `iceoryx2` or `zenoh`.
-    transport: &'static str,
-    /// Both processes read one clock (iceoryx2: one host), so one-way
-    /// latencies are exact; else they are corrected by the offset estimate.
-    one_clock: bool,
+    /// What carries the states and controls.
+    transport: TransportKind,
+}
+
+/// What the controller's start learned before its loop: everything the
+/// loop is built from, so that it is built complete.
+struct LoopParts {
+    timing: RunTiming,
+    scenario: Scenario,
+    output_index: usize,
+    signals: Option<SignalRecorder>,
+    view: PlantView,
+    offer: PlantOffer,
+    stream: Option<TickStream>,
+    transport: TransportKind,
 }
 
 impl ControllerLoop {
-    fn new(
-        timing: RunTiming,
-        scenario: Scenario,
-        output_index: usize,
-        signals: Option<SignalRecorder>,
-    ) -> ControllerLoop {
+    fn new(parts: LoopParts) -> ControllerLoop {
+        let LoopParts {
+            timing,
+            scenario,
+            output_index,
+            signals,
+            view,
+            offer,
+            stream,
+            transport,
+        } = parts;
         let (n, m) = (scenario.plant.model().n(), scenario.plant.model().m());
         let change_times = scenario.plant.change_times();
         let h = timing.period.0 as f64 / 1e9;
         let warm_step =
             timing.warm_step && timing.realtime() && timing.wait == crate::config::WaitMode::Poll;
+        let mut receiver = StateReceiver::new(timing, n, m);
+        receiver.expect(view.plant_outputs(), m, offer.extra_names.len() as u32);
         ControllerLoop {
             timing,
             warm: warm_step.then(|| WarmStep::new(&scenario.controller)),
             controller: scenario.controller,
-            receiver: StateReceiver::new(timing, n, m),
+            receiver,
             state: Received::default(),
-            view: PlantView::new(scenario.command.clone(), n, output_index, None),
-            offer: PlantOffer::default(),
-            clamp: InputClamp::default(),
+            view,
+            clamp: offer.clamp(),
+            offer,
             controls_lost: 0,
             accounts: TickAccounts::new(
                 DeadlineMonitor::new(timing.deadline.0, timing.stall.0)
                     .with_period(timing.period.0)
                     .with_miss_log(MISS_BATCH),
             )
-            .with_steps(timing.steps),
+            .with_steps(timing.steps)
+            .over_network(transport != TransportKind::Iceoryx2),
             recorder: Recorder {
                 latency: BatchedLatency::default(),
                 metrics: MetricsAccumulator::for_run(
@@ -140,7 +158,7 @@ impl ControllerLoop {
                 .with_u_ad_limit(scenario.u_ad_limit),
                 diverged: false,
             },
-            stream: None,
+            stream,
             signals,
             previous: StepTimes::default(),
             instrumentation_ns: 0,
@@ -148,9 +166,14 @@ impl ControllerLoop {
             overruns: 0,
             first_ns: 0,
             last_ns: 0,
-            transport: "iceoryx2",
-            one_clock: true,
+            transport,
         }
+    }
+
+    /// Both processes read one clock (iceoryx2: one host), so one-way
+    /// latencies are exact; else they are corrected by the offset estimate.
+    fn one_clock(&self) -> bool {
+        self.transport == TransportKind::Iceoryx2
     }
 
     fn run(
@@ -264,7 +287,7 @@ impl ControllerLoop {
             times,
             x_ref: &x_ref[..n],
             u_ad: self.controller.u_ad(),
-            clock_offset_ns: if self.one_clock {
+            clock_offset_ns: if self.one_clock() {
                 Some(0.0)
             } else {
                 self.accounts.offset.current_ns()
@@ -316,7 +339,7 @@ impl ControllerLoop {
         if let (
             false,
             LoopError::PeerGone { silent_ms, .. } | LoopError::PeerHung { silent_ms, .. },
-        ) = (self.one_clock, error)
+        ) = (self.one_clock(), error)
         {
             let silent_ns = (silent_ms * 1e6) as u64;
             self.accounts

@@ -41,8 +41,8 @@ pub struct TransportCounts {
     /// the controller from a plant on another host (`control_seq` splits
     /// them, for the built-in plant on this one).
     pub controls_discarded: Option<u64>,
-    /// `iceoryx2` or `zenoh`.
-    pub kind: Option<String>,
+    /// What carried them.
+    pub kind: Option<crate::config::TransportKind>,
     /// The controller's clock against the plant's (NTP-style, from the
     /// step exchanges); with Zenoh across hosts the one-way rows are the
     /// raw differences minus this offset, hence estimates.
@@ -61,11 +61,11 @@ impl TransportCounts {
         let discarded = self.controls_discarded.unwrap_or(0);
         let irregular =
             irregular + lost_controls + discarded + controls.duplicates + controls.stale;
-        let zenoh = self.kind.as_deref() == Some("zenoh");
+        let zenoh = self.kind == Some(crate::config::TransportKind::Zenoh);
         (zenoh || irregular > 0).then(|| {
             format!(
                 "messages ({}): states received {}, lost {}, repeated {}, out of date {}; controls lost {}, discarded by the plant {} (repeated or out of date)",
-                self.kind.as_deref().unwrap_or("iceoryx2"),
+                self.kind.unwrap_or_default().name(),
                 states.received,
                 states.lost,
                 states.duplicates,
@@ -264,7 +264,7 @@ impl Collected {
             control_seq: self.plant.as_ref().map(|p| p.control_seq),
             controls_lost: controller.and_then(|r| r.controls_lost_at_plant),
             controls_discarded: controller.map(|r| r.deadline.late_discarded),
-            kind: controller.and_then(|r| r.transport.clone()),
+            kind: controller.and_then(|r| r.transport),
             clock_offset: controller.and_then(|r| r.clock_offset.clone()),
         }
     }

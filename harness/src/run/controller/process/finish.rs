@@ -40,7 +40,7 @@ impl ControllerLoop {
             plant_offer: Some(self.offer.clone()),
             controls_lost_at_plant: Some(self.controls_lost),
             clock_offset: self.accounts.offset.summary(),
-            transport: Some(self.transport.into()),
+            transport: Some(self.transport),
             error,
         }
     }

@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 
-use super::ControllerLoop;
+use super::{ControllerLoop, LoopParts};
 use crate::config::{ScenarioConfig, TransportKind};
 use crate::run::controller::law_signals::SignalRecorder;
 use crate::run::controller::plant_view::PlantView;
@@ -46,15 +46,16 @@ pub(super) fn start(
     answer_hello(&endpoint, &hello, &expected)?;
     let signals = SignalRecorder::new(config, &scenario.controller).map_err(LoopError::Setup)?;
     let stream = open_stream(config, run_id, &hello)?;
-    let mut run = ControllerLoop::new(timing, scenario, config.plant.output_index, signals);
-    run.receiver.expect(view.plant_outputs(), m, hello.n_extra);
-    run.offer = PlantOffer::of(&hello);
-    run.clamp = run.offer.clamp();
-    run.view = view;
-    run.stream = stream;
-    run.transport = name;
-    run.one_clock = config.run.transport == TransportKind::Iceoryx2;
-    run.accounts = run.accounts.over_network(!run.one_clock);
+    let run = ControllerLoop::new(LoopParts {
+        timing,
+        scenario,
+        output_index: config.plant.output_index,
+        signals,
+        view,
+        offer: PlantOffer::of(&hello),
+        stream,
+        transport: config.run.transport,
+    });
     Ok((endpoint, run))
 }
 
