@@ -1,11 +1,11 @@
 //! A user-space relay that impairs a path between two test hosts, since this
-//! kernel's `tc` has no `netem`: it runs inside one network namespace (its
-//! sockets are made there, by a thread that entered it), accepts the
-//! controller on a local address and forwards to the plant's address, and on
-//! the way holds every chunk (TCP) or datagram (UDP) for a fixed delay and,
-//! for UDP, drops or duplicates every k-th datagram after a clean start.
-//! Every loop polls a stop flag at least every 50 ms; dropping the relay
-//! stops and joins its threads.
+//! kernel's `tc` has no `netem`. It runs inside one network namespace: a
+//! thread that entered it makes its sockets. It accepts the controller on a
+//! local address and forwards to the plant's address. On the way it holds
+//! every chunk (TCP) or datagram (UDP) for a fixed delay; for UDP it also
+//! drops or duplicates every k-th datagram after a clean start. Every loop
+//! polls a stop flag at least every 50 ms; dropping the relay stops and joins
+//! its threads.
 
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream, UdpSocket};

@@ -2,15 +2,16 @@
 //!
 //! The sweep ([`run_sweep`]) runs every point of a rates × sizes × wait
 //! modes × controllers matrix ([`matrix`]) as a real `mannhil run`, each in
-//! its own directory, and measures the transport's floor ([`measure_floor`]:
-//! a bare iceoryx2 ping-pong of one state message between the same cores, and
-//! UDP loopback for contrast, and the runs' own path paced at their rate)
-//! right before each run, and the run's own path again right after it, so
-//! every row's overhead ratio divides by floors of the same moment: the
-//! quietest of their short repeats ([`FLOOR_REPEATS`]). The scaling
-//! bench ([`run_scaling`]) times the controller step in process over `N` and
-//! `n_s` and fits its growth ([`fit_scaling`]). Either can be saved as a
-//! [`Baseline`] and compared with one later ([`compare`]).
+//! its own directory. Right before each run it measures the transport's
+//! floor (`floor::rows`): a bare iceoryx2 ping-pong of one state message
+//! between the same cores, UDP loopback for contrast, and the runs' own path
+//! paced at their rate. It measures the run's path again right after, so each
+//! row's overhead ratio divides by a floor of the same moment: the quietest
+//! of its short repeats ([`FLOOR_REPEATS`]).
+//!
+//! The scaling bench ([`run_scaling`]) times the controller step in process
+//! over `N` and `n_s` and fits its growth ([`fit_scaling`]). Either can be
+//! saved as a [`Baseline`] and compared with one later ([`compare`]).
 
 mod baseline;
 mod csv_out;

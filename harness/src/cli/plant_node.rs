@@ -40,8 +40,8 @@ pub struct PlantNodeArgs {
     /// Connect to the controller's Zenoh endpoint, e.g. tcp/10.0.0.2:7447 (repeatable).
     #[arg(long, value_name = "ENDPOINT")]
     pub connect: Vec<String>,
-    /// Where plant.json goes [default: runs/plant-node-<run id>; with
-    /// --serve, <run id>/plant.json under runs/plant-node-serve].
+    /// Where plant.json goes [default: `runs/plant-node-<run id>`; with
+    /// --serve, `<run id>/plant.json` under `runs/plant-node-serve`].
     #[arg(long)]
     pub out: Option<PathBuf>,
 }

@@ -2,17 +2,15 @@
 //! iceoryx2, with every step timed and every missed deadline counted and
 //! attributed. One folder per process, and the recording between them:
 //!
-//! - `parent/`: `mannhil run` itself ([`orchestrate`]). It spawns `mannhil
-//!   controller …` and `mannhil plant …`, watches them, and merges what they
-//!   leave in the run directory into `report.json` ([`RunReport`]).
-//! - `controller/`: the controller process ([`run_controller`]). It receives
-//!   each state, steps the controller, publishes the control, and times and
-//!   attributes every tick (each state also says how the plant fared with
-//!   the previous control).
+//! - `parent/`: `mannhil run` itself ([`orchestrate`]). It spawns the two
+//!   children, watches them, and merges their results into `report.json`
+//!   ([`RunReport`]).
+//! - `controller/`: the controller process ([`run_controller`]). It steps
+//!   the controller on each state, publishes the control, then times and
+//!   attributes the tick.
 //! - `plant/`: the built-in plant process ([`run_plant`]), the run's clock.
-//! - `recording/`: the tick stream from the controller to the parent, which
-//!   writes `recording.mcap`, `trajectory.csv`, `ticks.csv` and `misses.csv`
-//!   while the run runs.
+//! - `recording/`: the tick stream from the controller to the parent, and
+//!   the files the parent writes from it while the run runs.
 //!
 //! The files at this level are what the processes share: the run's timing,
 //! transports, set-up, latency rows, errors and result files.

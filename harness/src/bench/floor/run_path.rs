@@ -1,9 +1,12 @@
-//! The floor on the runs' own path: the same iceoryx2 services a run opens
-//! (the SDK's plant and controller endpoints: the step QoS, [`StateMsg`] and
-//! [`ControlMsg`] under a [`StepHeader`]), the same pacing (the plant side
-//! sleeps until `spin` before each tick and spins to it, the controller side
-//! sleeps until `spin` before the next tick it expects and then polls), the
-//! same cores, with no plant step and no controller compute between them.
+//! The floor on the runs' own path: the same iceoryx2 services a run opens,
+//! through the SDK's plant and controller endpoints (the step QoS,
+//! [`StateMsg`](crate::transport::wire::StateMsg) and
+//! [`ControlMsg`](crate::transport::wire::ControlMsg) under a
+//! [`StepHeader`](crate::transport::StepHeader)). It paces as a run does: the
+//! plant side sleeps until `spin` before each tick and spins to it, the
+//! controller side sleeps until `spin` before the tick it expects and then
+//! polls. It uses the same cores, with no plant step and no controller
+//! compute between them.
 //! It measures both one-way legs of each round trip (less the echo's
 //! turnaround), the span a run records as its `transport_legs` row; the
 //! bench divides the one by the other. Over Zenoh ([`FloorTransport::ZenohLoopback`])

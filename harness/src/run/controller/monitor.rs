@@ -3,16 +3,17 @@
 //!
 //! A tick's life (all `CLOCK_MONOTONIC` ns): scheduled `tick` → plant `wake` →
 //! state `published` → controller `received` → control `published` → plant
-//! received it (or the deadline passed). A miss is attributed to the segment
-//! that overshot its share the most; it also counts as *explained by a host
-//! stall* only when a process observed time in which it did not run, of at
-//! least the stall threshold and at least as long as the control was late,
-//! during the tick (for the controller: while the state waited for it, which
-//! after a stall includes the states queued behind it): a gap between two
-//! iterations of a busy-poll loop, an oversleep, or wall time of its compute
-//! that its thread was not on the CPU for. A long segment on its own is never
-//! a stall: time a process spent computing is the harness's or the
-//! controller's own.
+//! received it (or the deadline passed). A miss is blamed on the segment that
+//! overshot its share the most.
+//!
+//! A miss is also *explained by a host stall* when a process saw time in which
+//! it did not run during the tick. That pause must reach the stall threshold
+//! and last at least as long as the control was late. For the controller the
+//! tick spans the state's wait, which after a stall includes the states queued
+//! behind it. A pause is a gap between two polls of a busy-poll loop, an
+//! oversleep, or compute wall time its thread spent off the CPU. A long
+//! segment on its own is never a stall: time spent computing is the harness's
+//! or the controller's own.
 //!
 //! Over a network transport (Zenoh) a late state or control delivery, and a
 //! state lost on the way, are the network's: the message was in flight past
