@@ -47,31 +47,36 @@ pub fn parse_size(text: &str) -> Result<Size, String> {
     })
 }
 
+/// Parses one of `T`'s names as the config spells them; the error names
+/// `what` it is not and lists the names.
+fn parse_named<T>(text: &str, what: &str) -> Result<T, String>
+where
+    T: Copy + std::fmt::Display + strum::VariantArray,
+{
+    let name = text.trim();
+    T::VARIANTS
+        .iter()
+        .copied()
+        .find(|v| v.to_string() == name)
+        .ok_or_else(|| {
+            let names: Vec<String> = T::VARIANTS.iter().map(T::to_string).collect();
+            format!("{text:?} is not a {what} ({})", names.join(" or "))
+        })
+}
+
 /// Parses a wait mode: `poll` or `event`.
 pub fn parse_wait(text: &str) -> Result<WaitMode, String> {
-    match text.trim() {
-        "poll" => Ok(WaitMode::Poll),
-        "event" => Ok(WaitMode::Event),
-        _ => Err(format!("{text:?} is not a wait mode (poll or event)")),
-    }
+    parse_named(text, "wait mode")
 }
 
 /// Parses a clock mode: `realtime` or `lockstep`.
 pub fn parse_clock(text: &str) -> Result<ClockMode, String> {
-    match text.trim() {
-        "realtime" => Ok(ClockMode::Realtime),
-        "lockstep" => Ok(ClockMode::Lockstep),
-        _ => Err(format!("{text:?} is not a clock (realtime or lockstep)")),
-    }
+    parse_named(text, "clock")
 }
 
 /// Parses a controller kind: `mann` or `nn`.
 pub fn parse_kind(text: &str) -> Result<ControllerKind, String> {
-    match text.trim() {
-        "mann" => Ok(ControllerKind::Mann),
-        "nn" => Ok(ControllerKind::Nn),
-        _ => Err(format!("{text:?} is not a controller (mann or nn)")),
-    }
+    parse_named(text, "controller")
 }
 
 /// A rate as written on the command line: `500`, `1k`, `2.5k`.

@@ -22,7 +22,7 @@ pub use limits::{HostLimits, MAX_TIME_S, human_bytes, show_f64};
 pub use overrides::apply_override;
 pub use paths::PATH_KEYS;
 pub use sections::{
-    ClockMode, CommandKind, CommandSection, PlantModel, PlantSection, RunSection, StallPolicy,
+    ClockMode, CommandKind, CommandSection, OnStall, PlantModel, PlantSection, RunSection,
     TransportKind, WaitMode,
 };
 

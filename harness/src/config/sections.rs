@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+pub use mannhil_sdk::plant::OnStall;
+pub use mannhil_sdk::transport::WaitMode;
 use mannhil_sdk::transport::zenoh::ZenohSettings;
 use serde::{Deserialize, Serialize};
 use strum::{Display, VariantArray};
@@ -143,28 +145,6 @@ pub enum ClockMode {
     Lockstep,
 }
 
-/// How each side waits for the other's message; it prints as the config
-/// spells it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Display, VariantArray)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
-pub enum WaitMode {
-    /// Busy-poll on a pinned core (the default at >= 1 kHz).
-    Poll,
-    /// Block on an iceoryx2 event (low rates, shared cores).
-    Event,
-}
-
-/// What the plant does after a stall longer than a period.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StallPolicy {
-    /// Skip the ticks whose time has passed (counted as missed), resume on the next one.
-    Skip,
-    /// Run the missed ticks back to back until on schedule again.
-    CatchUp,
-}
-
 /// `[run]`: rate, duration and the real-time settings (ignored by `simulate`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -190,7 +170,7 @@ pub struct RunSection {
     /// The controller's compute budget (step total), in periods.
     pub budget_periods: f64,
     /// `"skip"` or `"catch_up"` after a stall.
-    pub on_stall: StallPolicy,
+    pub on_stall: OnStall,
     /// Abort the run after this many consecutive misses (0 = never).
     pub abort_after_misses: u64,
     /// Sleep until this long before a tick, then spin, µs. Absent: spin
@@ -255,7 +235,7 @@ impl Default for RunSection {
             fifo_priority: 80,
             deadline_periods: 1.0,
             budget_periods: 1.0,
-            on_stall: StallPolicy::Skip,
+            on_stall: OnStall::Skip,
             abort_after_misses: 0,
             spin_us: None,
             warm_step: true,

@@ -4,43 +4,29 @@
 use anyhow::Context;
 
 use super::timing::RunTiming;
-use crate::config::{ClockMode, ScenarioConfig, WaitMode as ConfigWait};
+use crate::config::{ClockMode, ScenarioConfig};
 use crate::realtime::{Granted, pin_to_core, request_realtime};
 use crate::transport::wire::{
     CLOCK_ANY, CLOCK_LOCKSTEP, CLOCK_REALTIME, Hello, HelloAck, ICEORYX2_VERSION, PROTOCOL_VERSION,
 };
-use crate::transport::{RunId, WaitMode, cleanup_dead_nodes};
+use crate::transport::{RunId, cleanup_dead_nodes};
 
-/// A child process, pinned and (if asked) real-time.
-pub struct ProcessSetup {
-    /// What the OS granted.
-    pub granted: Granted,
-    /// The transport's wait mode for this run.
-    pub wait_mode: WaitMode,
-}
-
-impl ProcessSetup {
-    /// Pins the calling process to `core`, requests SCHED_FIFO and mlockall
-    /// when `run.realtime_priority` is set (warning on stderr where denied),
-    /// and removes the iceoryx2 leftovers of dead processes.
-    pub fn enter(core: usize, config: &ScenarioConfig) -> anyhow::Result<ProcessSetup> {
-        pin_to_core(core).with_context(|| format!("pinning to core {core}"))?;
-        let granted = if config.run.realtime_priority {
-            let granted = request_realtime(config.run.fifo_priority);
-            for warning in &granted.warnings {
-                eprintln!("warning: {warning}; going on without it");
-            }
-            granted
-        } else {
-            Granted::default()
-        };
-        cleanup_dead_nodes().context("cleaning up dead iceoryx2 nodes")?;
-        let wait_mode = match config.run.wait {
-            ConfigWait::Poll => WaitMode::Poll,
-            ConfigWait::Event => WaitMode::Event,
-        };
-        Ok(ProcessSetup { granted, wait_mode })
-    }
+/// Pins the calling process to `core`, requests SCHED_FIFO and mlockall
+/// when `run.realtime_priority` is set (warning on stderr where denied),
+/// and removes the iceoryx2 leftovers of dead processes; what the OS granted.
+fn enter_process(core: usize, config: &ScenarioConfig) -> anyhow::Result<Granted> {
+    pin_to_core(core).with_context(|| format!("pinning to core {core}"))?;
+    let granted = if config.run.realtime_priority {
+        let granted = request_realtime(config.run.fifo_priority);
+        for warning in &granted.warnings {
+            eprintln!("warning: {warning}; going on without it");
+        }
+        granted
+    } else {
+        Granted::default()
+    };
+    cleanup_dead_nodes().context("cleaning up dead iceoryx2 nodes")?;
+    Ok(granted)
 }
 
 /// What both child processes do first: resolve the run's timing, pin to
@@ -50,12 +36,12 @@ pub fn enter_child(
     config: &ScenarioConfig,
     core: usize,
     process: &mut super::results::ProcessInfo,
-) -> Result<(RunTiming, ProcessSetup), super::error::LoopError> {
+) -> Result<RunTiming, super::error::LoopError> {
     use super::error::LoopError;
     let timing = RunTiming::resolve(&config.run).map_err(LoopError::setup)?;
-    let setup = ProcessSetup::enter(core, config).map_err(LoopError::Setup)?;
-    *process = super::results::ProcessInfo::current(core, &setup.granted);
-    Ok((timing, setup))
+    let granted = enter_process(core, config).map_err(LoopError::Setup)?;
+    *process = super::results::ProcessInfo::current(core, &granted);
+    Ok(timing)
 }
 
 /// The wire code of the config's clock mode.

@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use crate::config::{ClockMode, RunSection, StallPolicy, WaitMode};
+use crate::config::{ClockMode, OnStall, RunSection, WaitMode};
 
 /// A span of `CLOCK_MONOTONIC` time in whole nanoseconds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, serde::Serialize)]
@@ -71,7 +71,7 @@ pub struct RunTiming {
     /// Poll or event.
     pub wait: WaitMode,
     /// What the plant does after a stall.
-    pub on_stall: StallPolicy,
+    pub on_stall: OnStall,
     /// Consecutive misses after which the plant aborts (0 = never).
     pub abort_after_misses: u64,
 }

@@ -12,8 +12,9 @@ use super::tick::TickLoop;
 use crate::transport::{HelloAck, PlantEndpoint, RunId, Transport, WaitMode, cleanup_dead_nodes};
 
 /// What the plant does with a tick it wakes for after its deadline passed
-/// (it stalled through the whole deadline).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// (it stalled through the whole deadline); `run.on_stall` in a config.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum OnStall {
     /// Count a miss, integrate with the held control, publish nothing.
     #[default]

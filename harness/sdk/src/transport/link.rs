@@ -15,8 +15,22 @@ use super::services::{
 use super::wire::{PROTOCOL_VERSION, StepHeader};
 use crate::clock::now_ns;
 
-/// How a receiver waits for the next message.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+/// How a receiver waits for the next message (`run.wait` in a config; it
+/// prints as the config spells it).
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    strum::Display,
+    strum::VariantArray,
+)]
+#[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum WaitMode {
     /// Busy-spin on the subscriber (lowest latency, burns the core).
     #[default]

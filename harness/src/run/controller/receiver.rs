@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 use super::pauses::Pauses;
 use super::warm_step::WarmStep;
 use crate::clock::{MARK_SLACK_NS, SPIN_GAP_FLOOR_NS, now_ns, sleep_until_then_spin};
-use crate::config::{ClockMode, WaitMode as ConfigWait};
+use crate::config::ClockMode;
 use crate::run::error::{LoopError, Peer};
 use crate::run::timing::RunTiming;
 use crate::transport::wire::StateMsg;
@@ -336,7 +336,7 @@ impl StateReceiver {
         if !hdr.is_end() {
             self.check_payload(hdr, msg)?;
         }
-        if self.timing.realtime() && self.timing.wait == ConfigWait::Poll {
+        if self.timing.realtime() && self.timing.wait == WaitMode::Poll {
             self.next_tick_ns = Some(hdr.tick_time_ns + self.timing.period.0);
         }
         Ok(class)

@@ -7,11 +7,11 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use mannhil_sdk::plant::{
-    OnStall, Outputs, PlantEnding, PlantInfo, PlantMonitor, PlantReport, PlantRunner, RunParams,
-    SimError, Simulator, Step,
+    Outputs, PlantEnding, PlantInfo, PlantMonitor, PlantReport, PlantRunner, RunParams, SimError,
+    Simulator, Step,
 };
 
-use crate::config::{ScenarioConfig, StallPolicy};
+use crate::config::ScenarioConfig;
 use crate::plant_sim::PlantSim;
 use crate::run::error::LoopError;
 use crate::run::latency::{LatencySet, LatencySummary, Row};
@@ -99,16 +99,13 @@ fn start(
     stop: Arc<AtomicBool>,
     process: &mut ProcessInfo,
 ) -> Result<PlantResult, LoopError> {
-    let (timing, setup) = enter_child(config, config.run.plant_core, process)?;
+    let timing = enter_child(config, config.run.plant_core, process)?;
     let mut plant = BuiltinPlant::new(config).map_err(LoopError::setup)?;
     let runner = PlantRunner::new(run_id)
-        .wait(setup.wait_mode)
+        .wait(timing.wait)
         .transport(transport)
         .spin_ns(timing.spin.0)
-        .on_stall(match timing.on_stall {
-            StallPolicy::Skip => OnStall::Skip,
-            StallPolicy::CatchUp => OnStall::CatchUp,
-        })
+        .on_stall(timing.on_stall)
         .abort_after_misses(timing.abort_after_misses)
         .startup_timeout(timing.startup_timeout.duration())
         .stop_flag(stop);

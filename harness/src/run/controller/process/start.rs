@@ -23,14 +23,14 @@ pub(super) fn start(
     run_id: RunId,
     process: &mut ProcessInfo,
 ) -> Result<(ControllerEndpoint, ControllerLoop), LoopError> {
-    let (timing, setup) = enter_child(config, config.run.controller_core, process)?;
+    let timing = enter_child(config, config.run.controller_core, process)?;
     let scenario = Scenario::build_for_controller(config).map_err(LoopError::setup)?;
     let view = plant_view(config, &scenario);
     let m = scenario.plant.model().m();
     let transport = crate::run::controller_transport(config);
     let name: &'static str = transport.name();
     let endpoint = ControllerEndpoint::builder(run_id)
-        .wait(setup.wait_mode)
+        .wait(timing.wait)
         .transport(transport)
         .open_or_create()
         .with_context(|| format!("opening the controller's {name} services"))
