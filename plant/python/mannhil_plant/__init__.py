@@ -28,8 +28,8 @@ protocol version 2 (docs/protocol.md). The package is
 """
 
 from .sdk import Outputs, RunParams, Simulator, plant_arguments, run, serve
-from .simulator import Diverged
+from .simulator import Diverged, Unfit
 
 #: The public API, in the order of its reference (docs/python-sdk.md).
-__all__ = ["Simulator", "serve", "run", "plant_arguments", "RunParams", "Outputs", "Diverged"]
+__all__ = ["Simulator", "serve", "run", "plant_arguments", "RunParams", "Outputs", "Diverged", "Unfit"]
 __version__ = "0.2.0"

@@ -2,6 +2,7 @@
 as a mannhil plant, on the plant SDK (``pip install './plant/python[jsbsim]'``).
 
     python -m mannhil_plant.jsbsim_747 [--mach 0.8] [--altitude-ft 19685] [--autothrottle]
+        [--events | --uncertainty N [--uncertainty-jump K] [--uncertainty-times T1,T2]]
 
 It loads JSBSim's ``B747`` (or ``--aircraft``), trims it in level flight at
 the Mach number and altitude given, and then, each control period, sets the
@@ -21,6 +22,21 @@ centre-of-gravity shift: at 5 s the fuel tanks move 600 in aft (the CG about
 15 in, a nose-up pitching moment), at 25 s 1200 in (about 30 in);
 ``plant.change_times_s = [5.0, 25.0]`` puts the metrics' windows there.
 
+With ``--uncertainty N`` (instead of ``--events``) the elevator gets the
+paper's matched uncertainty of example N (1-4, docs/model.md §1): the
+aircraft flies ``trim + u + f_t(x)``, clamped to the elevator's travel, with
+``x = [α − α_trim (rad), q (rad/s)]`` the state the plant sends (the built-in
+plant's ``x`` also holds ``e_I``, which this plant does not have). ``f`` is
+evaluated at the start of each period and held over it, like ``u``; its
+coefficient ``C_f`` jumps at 5 s and 25 s as in the example's row of the
+table. ``--uncertainty-jump K`` replaces the first jump (``C_f ← K C_f`` in
+examples 1-3, ``C_f ← K ‖x‖`` in example 4; the second keeps its rule,
+``× 2`` or ``10 K ‖x‖``); ``--uncertainty-times T1,T2`` moves the changes,
+which must fall inside the run (else exit 2). ``f`` is logged
+(``trajectory.csv``'s ``f``); ``u_applied`` stays the part of the elevator
+that is the controller's, ``position − trim − f``. The plant id gains
+`` ex=N``, then ``*K`` and ``@T1,T2`` when given.
+
 Leaving the envelope (by default ``|α| > 15°``, load factor outside
 [−1, 2.5] g, or calibrated airspeed below 150 kt; ``--alpha-max-deg``,
 ``--nz-min``, ``--nz-max``, ``--vc-min-kt``) ends the run as ``diverged`` with
@@ -35,13 +51,63 @@ import sys
 
 import jsbsim
 
+from .model import Coefficient, Uncertainty, example
 from .sdk import Outputs, RunParams, Simulator, plant_arguments, serve
-from .simulator import Diverged
+from .simulator import Diverged, Unfit
 
 #: The elevator's travel in JSBSim's B747: command −1 → −0.35 rad, +1 → +0.175 rad.
 ELEVATOR_DOWN_RAD, ELEVATOR_UP_RAD = 0.175, -0.35
 #: ``--events``: (time s, how far aft the fuel tanks move, in), as the paper's 5 s / 25 s changes.
 EVENTS = ((5.0, 600.0), (25.0, 1200.0))
+#: ``--uncertainty``: each example's first jump of ``C_f`` (docs/model.md §1 table).
+FIRST_JUMP = {1: 50.0, 2: 10.0, 3: 100.0, 4: 1.0}
+#: The longest plant id the handshake carries, bytes.
+PLANT_ID_MAX = 63
+
+
+def paper_uncertainty(number: int, jump=None, times=None) -> Uncertainty:
+    """The paper's example ``number`` (:func:`mannhil_plant.model.example`), its first
+    jump replaced by ``jump`` and its change times by ``times`` when given."""
+    base = example(number)
+    phases = base.phases
+    if jump is not None:
+        ratio = jump / FIRST_JUMP[number]
+        phases = (phases[0],) + tuple(Coefficient(c.value * ratio, c.norm_scaled) for c in phases[1:])
+    return Uncertainty(base.form, phases, tuple(times) if times else base.change_times)
+
+
+def parse_jump(text: str) -> float:
+    """Parses ``--uncertainty-jump``: a finite number >= 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
+    return value
+
+
+def parse_times(text: str):
+    """Parses ``--uncertainty-times T1,T2``: two finite times, 0 <= T1 <= T2."""
+    try:
+        times = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        times = ()
+    if len(times) != 2 or not all(math.isfinite(t) for t in times) or not 0.0 <= times[0] <= times[1]:
+        raise argparse.ArgumentTypeError(f"must be two times in s, 0 <= T1 <= T2, got {text!r}")
+    return times
+
+
+def plant_id(args: argparse.Namespace) -> str:
+    """The plant id: the aircraft, trim point and autothrottle, then ``events=0|1`` or
+    ``ex=N[*K][@T1,T2]`` for ``--uncertainty``."""
+    base = (f"jsbsim-{args.aircraft} mach={args.mach} h={args.altitude_ft:g}ft"
+            f" autothrottle={int(args.autothrottle)}")
+    if args.uncertainty is None:
+        return f"{base} events={int(args.events)}"
+    jump = "" if args.uncertainty_jump is None else f"*{args.uncertainty_jump:g}"
+    times = "" if args.uncertainty_times is None else "@{:g},{:g}".format(*args.uncertainty_times)
+    return f"{base} ex={args.uncertainty}{jump}{times}"
 
 
 @contextlib.contextmanager
@@ -70,9 +136,11 @@ class Jsbsim747(Simulator):
 
     def __init__(self, args: argparse.Namespace) -> None:
         self.args = args
-        self.plant_id = (f"jsbsim-{args.aircraft} mach={args.mach} h={args.altitude_ft:g}ft"
-                         f" autothrottle={int(args.autothrottle)} events={int(args.events)}")
+        self.plant_id = plant_id(args)
+        self.uncertainty = None if args.uncertainty is None else paper_uncertainty(
+            args.uncertainty, args.uncertainty_jump, args.uncertainty_times)
         self.fdm = None
+        self.h = 0.0
         self.trim_fdm(substep_dt=1e-3)  # the limits depend on the trim elevator
 
     def trim_fdm(self, substep_dt: float) -> None:
@@ -116,15 +184,35 @@ class Jsbsim747(Simulator):
                     self.fdm[f"propulsion/tank[{i}]/x-position"] = x + aft_in
 
     def reset(self, run: RunParams) -> Outputs:
-        """Trims afresh with JSBSim stepping ``h / substeps``."""
-        self.trim_fdm(run.period_s / self.args.substeps)
+        """Trims afresh with JSBSim stepping ``h / substeps``.
+
+        Raises :class:`Unfit` when an uncertainty change falls after the run's last tick.
+        """
         self.h = run.period_s
+        self.check_change_times(run)
+        self.trim_fdm(run.period_s / self.args.substeps)
         return self.outputs(self.elevator_trim)
 
+    def check_change_times(self, run: RunParams) -> None:
+        """Raises :class:`Unfit` if a change of ``C_f`` would apply at no tick of ``run``."""
+        last_tick_s = (run.steps - 1) * run.period_s
+        for at in self.uncertainty.change_times if self.uncertainty else ():
+            if at - 0.5 * run.period_s > last_tick_s:
+                raise Unfit(f"--uncertainty-times: the change at {at:g} s is past the run "
+                            f"({run.duration_s:g} s)")
+
+    def uncertainty_now(self, x) -> float:
+        """``f_t(x)`` at the current tick (docs/model.md §1); 0 without ``--uncertainty``."""
+        if self.uncertainty is None:
+            return 0.0
+        return self.uncertainty.value(self.uncertainty.phase_at(self.t, self.h), x)
+
     def advance(self, u, h: float) -> Outputs:
-        """One control period: elevator at trim + u, JSBSim stepped ``substeps`` times."""
-        fdm = self.fdm
-        fdm["fcs/elevator-cmd-norm"] = elevator_norm(self.elevator_trim + u[0]) - self.trim_norm
+        """One control period: elevator at trim + u + f (clamped to its travel), JSBSim
+        stepped ``substeps`` times."""
+        fdm, f = self.fdm, self.f
+        elevator = min(ELEVATOR_DOWN_RAD, max(ELEVATOR_UP_RAD, self.elevator_trim + u[0] + f))
+        fdm["fcs/elevator-cmd-norm"] = elevator_norm(elevator) - self.trim_norm
         if self.args.autothrottle:
             self.hold_speed(h)
         if self.args.events:
@@ -133,7 +221,7 @@ class Jsbsim747(Simulator):
             fdm.run()
         self.t += h
         self.check_envelope()
-        return self.outputs(fdm["fcs/elevator-pos-rad"])
+        return self.outputs(fdm["fcs/elevator-pos-rad"] - f)
 
     def hold_speed(self, h: float) -> None:
         """A PI autothrottle on calibrated airspeed around the trim throttle."""
@@ -155,12 +243,14 @@ class Jsbsim747(Simulator):
             raise Diverged(f"calibrated airspeed {vc:.0f} kt is below {a.vc_min_kt:g} kt (--vc-min-kt)")
 
     def outputs(self, elevator_rad: float) -> Outputs:
-        """The short-period deviations, the elevator applied, and the extra signals."""
+        """The short-period deviations, ``f`` for the next period, the controller's share
+        ``elevator_rad`` of the elevator applied, and the extra signals."""
         fdm = self.fdm
         x = [fdm["aero/alpha-rad"] - self.alpha_trim, fdm["velocities/q-rad_sec"]]
+        self.f = self.uncertainty_now(x)
         extra = [fdm["velocities/vc-kts"], fdm["position/h-sl-ft"], fdm["attitude/theta-deg"],
                  fdm["accelerations/Nz"], fdm["fcs/throttle-cmd-norm[0]"]]
-        return Outputs(x, u_applied=[elevator_rad - self.elevator_trim], extra=extra)
+        return Outputs(x, f=[self.f], u_applied=[elevator_rad - self.elevator_trim], extra=extra)
 
 
 def linearize(sim: Jsbsim747) -> str:
@@ -196,6 +286,7 @@ def main() -> None:
                         help="hold the trim airspeed with a PI autothrottle")
     parser.add_argument("--events", action="store_true",
                         help="shift the CG aft at 5 s and 25 s (the paper's two abrupt changes)")
+    add_uncertainty_arguments(parser)
     parser.add_argument("--alpha-max-deg", type=float, default=15.0, help="envelope: |alpha| (default 15)")
     parser.add_argument("--nz-min", type=float, default=-1.0, help="envelope: load factor, g (default -1)")
     parser.add_argument("--nz-max", type=float, default=2.5, help="envelope: load factor, g (default 2.5)")
@@ -204,11 +295,34 @@ def main() -> None:
     parser.add_argument("--linearize", action="store_true",
                         help="print the nominal a, b, b_r at the trim point as TOML and exit")
     args = parser.parse_args()
+    check_uncertainty_arguments(parser, args)
     sim = Jsbsim747(args)
     if args.linearize:
         print(linearize(sim), end="")
         return
     serve(sim, parser=_Parsed(args))
+
+
+def add_uncertainty_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--uncertainty N``, ``--uncertainty-jump K``, ``--uncertainty-times T1,T2``."""
+    parser.add_argument("--uncertainty", type=int, choices=sorted(FIRST_JUMP), metavar="N",
+                        help="add the paper's matched uncertainty f_t(x) of example N (1-4, "
+                             "docs/model.md) to the elevator; not with --events")
+    parser.add_argument("--uncertainty-jump", type=parse_jump, metavar="K",
+                        help="the first jump of C_f instead of the example's (>= 0)")
+    parser.add_argument("--uncertainty-times", type=parse_times, metavar="T1,T2",
+                        help="when C_f changes, s, inside the run (default 5,25)")
+
+
+def check_uncertainty_arguments(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """Exits 2 (``parser.error``) on options that do not go together or an id too long."""
+    if args.uncertainty is None and (args.uncertainty_jump, args.uncertainty_times) != (None, None):
+        parser.error("--uncertainty-jump and --uncertainty-times need --uncertainty")
+    if args.uncertainty is not None and args.events:
+        parser.error("--uncertainty and --events are two kinds of abrupt change: give one")
+    if len(plant_id(args).encode("utf-8")) > PLANT_ID_MAX:
+        parser.error(f"the plant id {plant_id(args)!r} is longer than {PLANT_ID_MAX} bytes: "
+                     f"shorten --uncertainty-jump or --uncertainty-times")
 
 
 class _Parsed:

@@ -17,7 +17,7 @@ from . import wire
 from .endpoint import (SLOW_NS, Endpoint, PlantError, Wake, now_ns, off_cpu,
                        sleep_until_then_spin, thread_usage)
 from .faults import inject
-from .simulator import Diverged, Outputs, RunParams, Simulator
+from .simulator import Diverged, Outputs, RunParams, Simulator, Unfit
 
 #: After this long without a control (across ticks) the plant checks thoroughly
 #: that the controller lives (its node is not dead), ns.
@@ -46,7 +46,10 @@ class Outcome:
 
     @property
     def exit_status(self) -> int:
-        """0 after a complete run or when the controller ended it as diverged, else 1."""
+        """0 after a complete run or when the controller ended it as diverged, 2 when the
+        simulator found the run unfit for its options (:class:`Unfit`), else 1."""
+        if self.loop.unfit:
+            return 2
         ok = (wire.END_COMPLETE, wire.END_DIVERGED) if self.by_controller else (wire.END_COMPLETE,)
         return 0 if self.code in ok else 1
 
@@ -97,6 +100,8 @@ class TickLoop:
         self.peer_check_ns = min(PEER_CHECK_NS, run.peer_timeout_ns or PEER_CHECK_NS)
         self.next_peer_check = 0
         self.peer_end = None
+        #: ``reset`` raised :class:`Unfit`: the plant exits with status 2.
+        self.unfit = False
 
     def execute(self) -> Outcome:
         """Runs every tick, then publishes the END state; never raises for a failed run."""
@@ -180,6 +185,9 @@ class TickLoop:
             return method(*args)
         except Diverged as e:
             raise PlantError(wire.END_DIVERGED, str(e)) from e
+        except Unfit as e:
+            self.unfit = True
+            raise PlantError(wire.END_FAILED, str(e)) from e
         except Exception as e:
             traceback.print_exc()
             raise PlantError(wire.END_FAILED, f"{type(e).__name__}: {e}") from e

@@ -212,8 +212,9 @@ def run(sim: Simulator, args: argparse.Namespace) -> int:
         The exit status: 0 every tick ran or the controller ended the run as
         diverged; 1 it failed (the attributes, a refusal, no controller in
         time, the controller vanished or broke the protocol, the simulator
-        raised, a signal); 2 no run id or an unusable transport setting
-        (``MANNHIL_TRANSPORT``, ``MANNHIL_ZENOH_*``).
+        raised, a signal); 2 no run id, an unusable transport setting
+        (``MANNHIL_TRANSPORT``, ``MANNHIL_ZENOH_*``), or ``reset`` raised
+        :class:`~mannhil_plant.simulator.Unfit`.
     """
     if args.run_id is None:
         print(f"error: no run id: pass --run-id HEX (the id `mannhil run` prints) or set "

@@ -19,6 +19,15 @@ class Diverged(Exception):
     """
 
 
+class Unfit(Exception):
+    """Raise it from ``reset`` when the run does not fit the simulator's options.
+
+    For example an event scheduled past the run's end, which only the run's
+    length shows. The run ends with END ``failed`` and ``str(exception)`` as
+    its ``end_text``; the plant exits with status 2, as for bad arguments.
+    """
+
+
 @dataclass
 class Outputs:
     """What :meth:`Simulator.reset` or :meth:`Simulator.advance` may return.
@@ -142,6 +151,7 @@ class Simulator:
 
         Raises:
             Diverged: The initial state is outside the envelope: END ``diverged``.
+            Unfit: The run does not fit the simulator's options: END ``failed``, exit status 2.
         """
         raise NotImplementedError(f"{type(self).__name__}.reset")
 
