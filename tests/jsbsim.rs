@@ -2,8 +2,10 @@
 //! Boeing 747 (`mannhil_plant.jsbsim_747`, on the Python plant SDK) flown by
 //! the MANN controller through `mannhil run --plant-cmd`, in lockstep so the
 //! outcome is the controller's and the aircraft's, not the host's. The
-//! uncertainty is the plant's own: the CG shifts aft at 5 s (`--events`).
+//! uncertainty is the plant's own: the CG shifts aft at 5 s (`--events`), or
+//! the paper's matched uncertainty on the elevator (`--uncertainty N`).
 
+use std::path::Path;
 use std::time::Duration;
 
 use mannhil_e2e::{config, last_row, plant_python, read_json, run, text};
@@ -147,4 +149,93 @@ fn a_realtime_run_at_1khz_completes() {
         "JSBSim 747 realtime 1 kHz 5 s: {} misses, round trip p50 {} ns",
         d["misses"], report["latency_ns"]["round_trip"]["p50"]
     );
+}
+
+/// `(t, f / xᵀx)` for every row of `dir/trajectory.csv` with `xᵀx > 0`,
+/// `x = [x_1, x_2]` the short-period state the plant sends.
+fn f_over_xtx(dir: &Path) -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(dir.join("trajectory.csv")).expect("trajectory.csv");
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (t, alpha, q, f) = (col("t"), col("x_1"), col("x_2"), col("f"));
+    text.lines()
+        .skip(1)
+        .map(|line| {
+            line.split(',')
+                .map(|v| v.parse().unwrap())
+                .collect::<Vec<f64>>()
+        })
+        .filter(|row| row[alpha] * row[alpha] + row[q] * row[q] > 0.0)
+        .map(|row| (row[t], row[f] / (row[alpha] * row[alpha] + row[q] * row[q])))
+        .collect()
+}
+
+#[test]
+#[file_serial(rt)]
+fn the_papers_example_1_on_the_elevator_jumps_c_f_at_the_given_times() {
+    let id = "jsbsim-B747 mach=0.8 h=19685ft autothrottle=1 ex=1@2,6";
+    let (output, out) = fly(
+        &[
+            "run.duration_s=8",
+            &format!("plant.id=\"{id}\""),
+            "plant.change_times_s=[2.0, 6.0]",
+        ],
+        "--autothrottle --uncertainty 1 --uncertainty-times 2,6",
+    );
+    assert!(output.status.success(), "{:?}", text(&output));
+    let report = read_json(&out.path().join("report.json"));
+    assert_eq!(report["plant_offer"]["id"], id, "{report}");
+    // docs/model.md §1, example 1: f = C_f xᵀx, C_f = 0.1, then ×50, then ×2,
+    // each from the first tick t_k >= T - h/2 (h = 1 ms).
+    let ratios = f_over_xtx(out.path());
+    assert!(ratios.len() > 7_900, "{} rows with x ≠ 0", ratios.len());
+    for (t, ratio) in ratios {
+        let c_f = if t < 1.9995 {
+            0.1
+        } else if t < 5.9995 {
+            5.0
+        } else {
+            10.0
+        };
+        assert!(
+            (ratio - c_f).abs() <= 1e-9 * c_f,
+            "t = {t} s: f / xᵀx = {ratio}, the model's C_f = {c_f}"
+        );
+    }
+    let metrics = read_json(&out.path().join("metrics.json"));
+    assert_eq!(metrics["diverged"], false, "{metrics}");
+}
+
+#[test]
+#[file_serial(rt)]
+fn a_bad_uncertainty_option_makes_the_plant_exit_2_naming_it() {
+    let cases = [
+        (
+            "--uncertainty 7",
+            "argument --uncertainty: invalid choice: 7",
+        ),
+        (
+            "--uncertainty 1 --uncertainty-jump -5",
+            "argument --uncertainty-jump: must be",
+        ),
+        // The default changes at 5 s and 25 s: the second is past a 10 s run.
+        (
+            "--uncertainty 1",
+            "--uncertainty-times: the change at 25 s is past the run (10 s)",
+        ),
+    ];
+    // The id the third case offers, so that its run gets past the handshake.
+    let id = "plant.id=\"jsbsim-B747 mach=0.8 h=19685ft autothrottle=0 ex=1\"";
+    for (flags, expected) in cases {
+        let (output, out) = fly(&["run.duration_s=10", id], flags);
+        assert_eq!(
+            output.status.code(),
+            Some(1),
+            "{flags}: {:?}",
+            text(&output)
+        );
+        let errors = read_json(&out.path().join("report.json"))["errors"].to_string();
+        assert!(errors.contains("exited with status 2"), "{flags}: {errors}");
+        assert!(errors.contains(expected), "{flags}: {errors}");
+    }
 }
