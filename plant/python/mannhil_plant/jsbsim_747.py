@@ -34,8 +34,8 @@ examples 1-3, ``C_f ← K ‖x‖`` in example 4; the second keeps its rule,
 ``× 2`` or ``10 K ‖x‖``); ``--uncertainty-times T1,T2`` moves the changes,
 which must fall inside the run (else exit 2). ``f`` is logged
 (``trajectory.csv``'s ``f``); ``u_applied`` stays the part of the elevator
-that is the controller's, ``position − trim − f``. The plant id gains
-`` ex=N``, then ``*K`` and ``@T1,T2`` when given.
+that is the controller's, ``position − trim − f``. The plant id ends in
+``ex=N`` instead of ``events=0``, then ``*K`` and ``@T1,T2`` when given.
 
 Leaving the envelope (by default ``|α| > 15°``, load factor outside
 [−1, 2.5] g, or calibrated airspeed below 150 kt; ``--alpha-max-deg``,
