@@ -5,18 +5,20 @@
 # venv (scripts/fmu-test-env.sh), and zipped with Python's zipfile.
 #
 #   scripts/build-test-fmu.sh MODEL VERSION OUT.fmu [--interface ModelExchange] [--platform DIR]
-#                             [--description NAME]
+#                             [--description NAME] [--define MACRO]
 #
 # MODEL: b747 | pendulum; VERSION: 2 | 3. --interface and --platform make
 # deliberately unusable FMUs for the error tests (the binary is unchanged).
 # --description takes tests/fmu/NAME_fmiVERSION.xml instead of MODEL's
 # (e.g. b747_units: the same binary described with units, aliases and arrays).
+# --define compiles the C sources with -DMACRO (LOCKED_STATES: states refuse being set).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 model="$1" version="$2" out="$3"
 shift 3
 interface=CoSimulation
 description="$model"
+defines=()
 case "$version" in
     2) platform=linux64 ;;
     3) platform=x86_64-linux ;;
@@ -27,6 +29,7 @@ while [[ $# -gt 0 ]]; do
         --interface) interface="$2"; shift 2 ;;
         --platform) platform="$2"; shift 2 ;;
         --description) description="$2"; shift 2 ;;
+        --define) defines+=("-D$2"); shift 2 ;;
         *) echo "unknown option $1" >&2; exit 2 ;;
     esac
 done
@@ -39,7 +42,7 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$work/binaries/$platform"
 cc -shared -fPIC -O2 -ffp-contract=off -std=gnu11 -Wall -Wextra -Wno-old-style-definition \
-    -I"$headers" -DMODEL_GUID="\"$guid\"" \
+    -I"$headers" ${defines[@]+"${defines[@]}"} -DMODEL_GUID="\"$guid\"" \
     -o "$work/binaries/$platform/$model.so" \
     "$src/c/fmi${version}_cs.c" "$src/c/fmi${version}_stubs.c" "$src/c/core.c" "$src/c/$model.c" -lm
 # Model Exchange has no communication step: drop that Co-Simulation attribute.

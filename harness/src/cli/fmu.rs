@@ -71,13 +71,18 @@ pub fn run(args: FmuArgs) -> Result<ExitCode, CliError> {
             };
             let fmu = Fmu::open(&path, origin).map_err(CliError::input)?;
             let mapping = config.plant.mapping.clone().unwrap_or_default();
-            let n = mapping.states.len();
-            let x_op = config.plant.x0.clone().unwrap_or_else(|| vec![0.0; n]);
-            let lin = linearize(&fmu, &mapping, &x_op, config.period(), delta)
-                .map_err(CliError::input)?;
+            let lin = linearize(
+                &fmu,
+                &mapping,
+                config.plant.x0.as_deref(),
+                config.period(),
+                delta,
+            )
+            .map_err(CliError::input)?;
             println!(
-                "# mannhil fmu linearize {}: x_op = {x_op:?}, u = 0, s = 0, h = {} s, delta = {delta}",
+                "# mannhil fmu linearize {}: x_op = {:?}, u = 0, s = 0, h = {} s, delta = {delta}",
                 path.display(),
+                lin.x_op,
                 config.period()
             );
             print!("{}", lin.to_toml());

@@ -169,7 +169,7 @@ pub struct FmuDescription {
     pub model_exchange: bool,
     /// Whether it offers Scheduled Execution (FMI 3).
     pub scheduled_execution: bool,
-    /// `canGetAndSetFMUState` of the Co-Simulation interface.
+    /// `canGetAndSetFMUstate` (FMI 2) / `canGetAndSetFMUState` (FMI 3) of the Co-Simulation interface.
     pub can_get_set_state: bool,
     /// `providesDirectionalDerivative(s)` of the Co-Simulation interface.
     pub directional_derivatives: bool,

@@ -49,9 +49,15 @@ fn from2(r: Result<Fmi2Res, Fmi2Error>) -> Result<StepCode, Failure> {
     match r {
         Ok(Fmi2Res::Warning) => Ok(StepCode::Warning),
         Ok(_) => Ok(StepCode::Ok),
-        Err(Fmi2Error::Discard) => Err(Failure::Discard),
-        Err(Fmi2Error::Fatal) => Err(Failure::Fatal),
-        Err(_) => Err(Failure::Error),
+        Err(e) => Err(failure2(e)),
+    }
+}
+
+fn failure2(e: Fmi2Error) -> Failure {
+    match e {
+        Fmi2Error::Discard => Failure::Discard,
+        Fmi2Error::Fatal => Failure::Fatal,
+        _ => Failure::Error,
     }
 }
 
@@ -166,6 +172,28 @@ impl FmuInstance {
                 }
                 Ok(code)
             }
+        }
+    }
+}
+
+/// A saved FMU state (FMI 2 `fmi2GetFMUstate`), freed with the instance that saved it.
+pub struct SavedState(fmi::fmi2::instance::FmuState);
+
+impl FmuInstance {
+    /// Saves the FMU state. FMI 2 only: `fmi` 0.8 does not bind `fmi3GetFMUState`,
+    /// so an FMI 3 instance answers `Error` (linearize never asks one).
+    pub fn save_state(&mut self) -> Result<SavedState, Failure> {
+        match self {
+            FmuInstance::V2(i) => i.get_fmu_state().map(SavedState).map_err(failure2),
+            FmuInstance::V3(_) => Err(Failure::Error),
+        }
+    }
+
+    /// Restores a state this instance saved (FMI 2 only, as [`FmuInstance::save_state`]).
+    pub fn restore_state(&mut self, state: &SavedState) -> Result<StepCode, Failure> {
+        match self {
+            FmuInstance::V2(i) => from2(i.set_fmu_state(&state.0).into()),
+            FmuInstance::V3(_) => Err(Failure::Error),
         }
     }
 }

@@ -1,25 +1,67 @@
 //! `mannhil fmu linearize`: the nominal `a`, `b`, `b_r` of an FMU at its
-//! operating point, by central differences of one communication step.
+//! operating point, from the one-period maps `Φ = ∂x(h)/∂x₀`, `Γ = ∂x(h)/∂(u, s)`
+//! of the zero-order-hold discretisation (series.rs turns them into `A`, `B`).
 //!
-//! Each perturbed evaluation is a fresh instance started at `x_op ± δ e_j`
-//! (the state variables' start values) with `u_op ± δ e_j` or `s_op ± δ`,
-//! stepped once over `h`. That gives the one-period maps `Φ = ∂x(h)/∂x₀`,
-//! `Γ = ∂x(h)/∂u`, `Γ_r = ∂x(h)/∂s` of the zero-order-hold discretisation;
-//! the continuous matrices follow from `A = log(Φ)/h` and
-//! `B = (h Ψ)⁻¹ Γ` with `Ψ = Σ (A h)^k/(k+1)!` (both by their series, which
-//! converge fast because `A h` is small at control rates). Needs no
-//! get/set-state or directional-derivative support, only settable state start values.
+//! Three ways to measure them, chosen by what the FMU supports:
+//! - [`Method::StartValues`]: the states take start values. Each perturbed run
+//!   is a fresh instance started at `x_op ± δ e_j`, stepped once (start.rs).
+//! - [`Method::FmuState`]: the states cannot be set, but FMI 2 get/set FMU
+//!   state is declared. Held input steps move x off the operating point; each
+//!   excursion is saved and stepped once, mirrored excursions cancel the even terms (restore.rs).
+//! - [`Method::Identification`]: neither. One run from the FMU's own start
+//!   takes input doublets, and a least-squares fit gives `Φ`, `Γ` (identify.rs).
+//!
+//! Directional derivatives are not used: for Co-Simulation they give partial
+//! derivatives at one communication point (outputs by inputs), not the
+//! one-period maps, and `fmi` 0.8 binds none for FMI 3.
+//! Every method runs at `δ` and `δ/2`; the largest difference is the error estimate.
 
-use nalgebra::DMatrix;
+mod identify;
+mod restore;
+mod series;
+mod start;
+
+use nalgebra::{DMatrix, DVector};
 
 use super::FmuError;
-use super::describe::Fmu;
-use super::instance::{Failure, last_log, report_warning};
+use super::describe::{FmiVersion, Fmu};
+use super::instance::{Failure, FmuInstance, SavedState, last_log, report_warning};
 use super::mapping::{FmuMapping, Resolved};
-use super::plant::{input_vrs, output_vrs, start_instance};
+use super::plant::{SETTING_X0, input_vrs, output_vrs, start_instance};
 
-/// Terms of the series for `log(Φ)` and `Ψ`.
-const SERIES_TERMS: usize = 30;
+/// Held-step lengths, in periods, of the excitation that moves x off the operating point.
+const HOLDS: [usize; 3] = [1, 10, 100];
+
+/// How the one-period maps were measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Central differences from perturbed start values.
+    StartValues,
+    /// Central differences around excursions saved with get/set FMU state.
+    FmuState,
+    /// A least-squares fit to one run with small input doublets.
+    Identification,
+}
+
+impl Method {
+    /// The method as `fmu linearize` names it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::StartValues => "start-values",
+            Method::FmuState => "fmu-state",
+            Method::Identification => "identification",
+        }
+    }
+
+    /// What it does, in a few words.
+    fn what(self) -> &'static str {
+        match self {
+            Method::StartValues => "central differences from perturbed start values",
+            Method::FmuState => "central differences around saved FMU states",
+            Method::Identification => "a least-squares fit to small input doublets",
+        }
+    }
+}
 
 /// The linearisation of an FMU at an operating point.
 #[derive(Debug, Clone)]
@@ -30,10 +72,20 @@ pub struct Linearization {
     pub b: DMatrix<f64>,
     /// `B_r` (n); zero when no command is mapped.
     pub b_r: Vec<f64>,
+    /// How `Φ`, `Γ` were measured.
+    pub method: Method,
+    /// Why that method: what the FMU supports.
+    pub reason: String,
+    /// The operating point: `plant.x0` or where the FMU starts.
+    pub x_op: Vec<f64>,
+    /// The largest difference of any entry of `a`, `b`, `b_r` between `δ` and `δ/2`.
+    pub error: f64,
+    /// The fit's relative residual (identification and fmu-state; none for start-values).
+    pub residual: Option<f64>,
 }
 
 impl Linearization {
-    /// `a`, `b`, `b_r` as `[plant]` TOML lines, ready to paste.
+    /// `# method`, `# error` comment lines, then `a`, `b`, `b_r` as `[plant]` TOML lines.
     pub fn to_toml(&self) -> String {
         let rows = |m: &DMatrix<f64>| {
             let rows: Vec<String> = (0..m.nrows())
@@ -41,8 +93,15 @@ impl Linearization {
                 .collect();
             format!("[{}]", rows.join(", "))
         };
+        let residual = (self.residual)
+            .map(|r| format!(", relative fit residual {r:.2e}"))
+            .unwrap_or_default();
         format!(
-            "a = {}\nb = {}\nb_r = [{}]\n",
+            "# method: {}, {}\n# because {}\n# error estimate: max |delta - delta/2| over a, b, b_r = {:.2e}{residual}\na = {}\nb = {}\nb_r = [{}]\n",
+            self.method.name(),
+            self.method.what(),
+            self.reason,
+            self.error,
             rows(&self.a),
             rows(&self.b),
             join(self.b_r.iter().copied())
@@ -62,146 +121,258 @@ fn clean(v: f64) -> f64 {
     if v.abs() < 1e-9 { 0.0 } else { v }
 }
 
-/// One step from `x0` with inputs `inputs` (`u`, then `s`): `x(h)`.
-fn step(fmu: &Fmu, r: &Resolved, x0: &[f64], inputs: &[f64], h: f64) -> Result<Vec<f64>, FmuError> {
-    let mut inst = start_instance(fmu, r, Some(x0), inputs)?;
-    let fail = |during: &str, f: Failure| FmuError::Setup {
-        origin: fmu.origin,
-        path: fmu.path.clone(),
-        during: during.to_string(),
-        message: format!("{}: {}", f.name(), last_log()),
-    };
-    report_warning(inst.do_step(0.0, h).map_err(|f| fail("doStep", f))?);
-    let vrs = output_vrs(r);
-    let mut out = vec![0.0; vrs.len()];
-    report_warning(
-        inst.get_reals(&vrs, &mut out)
-            .map_err(|f| fail("reading x", f))?,
-    );
-    out.truncate(r.states.len());
-    Ok(out)
+/// What a method measured: `x_op`, `E = Φ − I`, `Γ` (columns `u`, then `s`), the fit residual.
+struct Maps {
+    x_op: Vec<f64>,
+    e: DMatrix<f64>,
+    gamma: DMatrix<f64>,
+    residual: Option<f64>,
 }
 
-/// Linearises `fmu` under `mapping` at `x_op` with `u = 0`, `s = 0`, over
-/// one period `h`, perturbing by `delta`.
+/// The FMU under a resolved mapping, with the calls every method makes.
+struct Probe<'a> {
+    fmu: &'a Fmu,
+    r: Resolved,
+    h: f64,
+    /// `u`, then `s`.
+    n_in: usize,
+    /// What the FMU lacks for start values, for messages.
+    lacks: String,
+}
+
+impl Probe<'_> {
+    fn fail(&self, during: &str, f: Failure) -> FmuError {
+        FmuError::Setup {
+            origin: self.fmu.origin,
+            path: self.fmu.path.clone(),
+            during: during.to_string(),
+            message: format!("{}: {}", f.name(), last_log()),
+        }
+    }
+
+    /// Reads the state `x`.
+    fn read_x(&self, inst: &mut FmuInstance) -> Result<DVector<f64>, FmuError> {
+        let vrs = output_vrs(&self.r);
+        let mut out = vec![0.0; vrs.len()];
+        report_warning(
+            inst.get_reals(&vrs, &mut out)
+                .map_err(|f| self.fail("reading x", f))?,
+        );
+        Ok(DVector::from_iterator(
+            self.r.states.len(),
+            out.into_iter().take(self.r.states.len()),
+        ))
+    }
+
+    /// Sets `inputs` (`u`, then `s`), steps `[t, t + h]` and reads `x`.
+    fn step(
+        &self,
+        inst: &mut FmuInstance,
+        t: f64,
+        inputs: &[f64],
+    ) -> Result<DVector<f64>, FmuError> {
+        let (vrs, _) = input_vrs(&self.r);
+        report_warning(
+            inst.set_reals(&vrs, inputs)
+                .map_err(|f| self.fail("setting u and s", f))?,
+        );
+        report_warning(
+            inst.do_step(t, self.h)
+                .map_err(|f| self.fail("doStep", f))?,
+        );
+        self.read_x(inst)
+    }
+
+    fn save(&self, inst: &mut FmuInstance) -> Result<SavedState, FmuError> {
+        inst.save_state()
+            .map_err(|f| self.fail("fmi2GetFMUstate", f))
+    }
+
+    fn restore(&self, inst: &mut FmuInstance, state: &SavedState) -> Result<(), FmuError> {
+        report_warning(
+            inst.restore_state(state)
+                .map_err(|f| self.fail("fmi2SetFMUstate", f))?,
+        );
+        Ok(())
+    }
+
+    /// The excitation input of index `j` at `amplitude`, the others 0.
+    fn pulse(&self, j: usize, amplitude: f64) -> Vec<f64> {
+        let mut w = vec![0.0; self.n_in];
+        w[j] = amplitude;
+        w
+    }
+
+    /// Fits `targets ≈ Θ regressors` (samples as columns, each regressor row
+    /// scaled to unit peak first); fails naming what the FMU lacks when the
+    /// excitation does not reach every direction.
+    fn fit(
+        &self,
+        regressors: &DMatrix<f64>,
+        targets: &DMatrix<f64>,
+    ) -> Result<(DMatrix<f64>, f64), FmuError> {
+        let q = regressors.nrows();
+        let scale: Vec<f64> = (0..q).map(|i| regressors.row(i).amax()).collect();
+        let scaled = DMatrix::from_fn(q, regressors.ncols(), |i, k| {
+            regressors[(i, k)] / scale[i].max(f64::MIN_POSITIVE)
+        });
+        let svd = scaled.transpose().svd(true, true);
+        let rank = svd.rank(1e-9 * svd.singular_values.max());
+        if rank < q {
+            // The rows past the n states (inputs, a constant) are independent by construction.
+            let n = targets.nrows();
+            return Err(self.unreachable(rank.saturating_sub(q - n), n));
+        }
+        let solved = (svd.solve(&targets.transpose(), 0.0)).expect("U and V were computed");
+        let theta = DMatrix::from_fn(targets.nrows(), q, |a, i| solved[(i, a)] / scale[i]);
+        let norm = targets.norm();
+        let residual = if norm > 0.0 {
+            (targets - &theta * regressors).norm() / norm
+        } else {
+            0.0
+        };
+        Ok((theta, residual))
+    }
+
+    /// The error when input steps move x in only `reached` of its `n` directions.
+    fn unreachable(&self, reached: usize, n: usize) -> FmuError {
+        FmuError::File {
+            origin: self.fmu.origin,
+            path: self.fmu.path.clone(),
+            message: format!(
+                "cannot be linearized: {}, and small steps of plant.mapping.inputs and \
+                 plant.mapping.command move x in only {reached} of its {n} independent directions \
+                 (every state must be reached from the inputs)",
+                self.lacks
+            ),
+        }
+    }
+}
+
+/// Linearises `fmu` under `mapping` at `x0` (`plant.x0`, else 0 or where the
+/// FMU starts) with `u = 0`, `s = 0`, over one period `h`, perturbing by `delta`.
 pub fn linearize(
     fmu: &Fmu,
     mapping: &FmuMapping,
-    x_op: &[f64],
+    x0: Option<&[f64]>,
     h: f64,
     delta: f64,
 ) -> Result<Linearization, FmuError> {
     let r = mapping.resolve(&fmu.description)?;
-    if !r.states_settable {
-        return Err(FmuError::Missing {
-            key: "plant.mapping.states with settable start values",
-            hint: " to linearize (each perturbed run starts from a chosen state)",
-        });
-    }
-    let n = r.states.len();
     let (in_vrs, m) = input_vrs(&r);
-    let n_in = in_vrs.len();
-    let inputs0 = vec![0.0; n_in];
-    let mut phi = DMatrix::zeros(n, n);
-    let mut gamma = DMatrix::zeros(n, n_in);
-    for j in 0..n {
-        let (mut plus, mut minus) = (x_op.to_vec(), x_op.to_vec());
-        plus[j] += delta;
-        minus[j] -= delta;
-        let d = diff(
-            &step(fmu, &r, &plus, &inputs0, h)?,
-            &step(fmu, &r, &minus, &inputs0, h)?,
-            delta,
-        );
-        phi.set_column(j, &d);
+    let mut probe = Probe {
+        fmu,
+        n_in: in_vrs.len(),
+        r,
+        h,
+        lacks: String::new(),
+    };
+    let (method, reason) = choose(&mut probe, x0)?;
+    let measure = |d: f64| match method {
+        Method::StartValues => start::maps(&probe, x0, d),
+        Method::FmuState => restore::maps(&probe, d),
+        Method::Identification => identify::maps(&probe, d),
+    };
+    let (full, half) = (measure(delta)?, measure(delta / 2.0)?);
+    if let Some(x0) = x0.filter(|_| method != Method::StartValues) {
+        check_x0(&probe, x0, &full.x_op)?;
     }
-    for j in 0..n_in {
-        let (mut plus, mut minus) = (inputs0.clone(), inputs0.clone());
-        plus[j] += delta;
-        minus[j] -= delta;
-        let d = diff(
-            &step(fmu, &r, x_op, &plus, h)?,
-            &step(fmu, &r, x_op, &minus, h)?,
-            delta,
-        );
-        gamma.set_column(j, &d);
+    let lin = continuous(&full, h, m, method, reason);
+    let other = continuous(&half, h, m, method, String::new());
+    let diff = |p: &[f64], q: &[f64]| {
+        p.iter()
+            .zip(q)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    let error = (diff(lin.a.as_slice(), other.a.as_slice()))
+        .max(diff(lin.b.as_slice(), other.b.as_slice()))
+        .max(diff(&lin.b_r, &other.b_r));
+    Ok(Linearization { error, ..lin })
+}
+
+/// Picks the method by what the FMU supports, and says why.
+fn choose(probe: &mut Probe, x0: Option<&[f64]>) -> Result<(Method, String), FmuError> {
+    let (fmu, r) = (probe.fmu, &probe.r);
+    probe.lacks =
+        "its states have no settable start value (initial=\"calculated\" or no start)".into();
+    if r.states_settable {
+        let x_op = x0.map_or_else(|| vec![0.0; r.states.len()], <[f64]>::to_vec);
+        match start_instance(fmu, r, Some(&x_op), &vec![0.0; probe.n_in]) {
+            Ok(_) => return Ok((Method::StartValues, "the states take start values".into())),
+            Err(FmuError::Setup {
+                during, message, ..
+            }) if during == SETTING_X0 => {
+                probe.lacks = format!(
+                    "it refused its states' start values before initialisation ({message})"
+                );
+            }
+            Err(e) => return Err(e),
+        }
     }
-    let a = log_series(&phi) / h;
-    let psi = psi_series(&(&a * h));
-    let psi_inv = psi
+    let d = &fmu.description;
+    Ok(match (d.can_get_set_state, d.version) {
+        (true, FmiVersion::V2) => (
+            Method::FmuState,
+            format!("{}; it declares canGetAndSetFMUstate", probe.lacks),
+        ),
+        (true, FmiVersion::V3) => (
+            Method::Identification,
+            format!(
+                "{}; it declares canGetAndSetFMUState, but the fmi crate 0.8 does not bind fmi3GetFMUState",
+                probe.lacks
+            ),
+        ),
+        (false, _) => (
+            Method::Identification,
+            format!("{}; it does not declare canGetAndSetFMUstate", probe.lacks),
+        ),
+    })
+}
+
+/// With states that cannot be set, `plant.x0` must be where the FMU starts.
+fn check_x0(probe: &Probe, x0: &[f64], x_op: &[f64]) -> Result<(), FmuError> {
+    let close = x0.len() == x_op.len()
+        && x0
+            .iter()
+            .zip(x_op)
+            .all(|(a, b)| (a - b).abs() <= 1e-9 * (1.0 + b.abs()));
+    if close {
+        return Ok(());
+    }
+    Err(FmuError::Mapping {
+        key: "plant.x0".into(),
+        value: format!("{x0:?}"),
+        message: format!(
+            "linearize cannot start the FMU there: {}, so it linearizes where the FMU starts, \
+             x = {x_op:?}; drop plant.x0 or set it to that",
+            probe.lacks
+        ),
+    })
+}
+
+/// `A`, `B`, `B_r` from the one-period maps (`m` inputs, then the command if mapped).
+fn continuous(maps: &Maps, h: f64, m: usize, method: Method, reason: String) -> Linearization {
+    let n = maps.e.nrows();
+    let a = series::log_series(&maps.e) / h;
+    let psi_inv = (series::psi_series(&(&a * h)))
         .try_inverse()
         .expect("Ψ = I + O(Ah) is invertible for small A h");
-    let g = &psi_inv * gamma / h;
+    let g = &psi_inv * &maps.gamma / h;
     let b = g.columns(0, m).into_owned();
-    let b_r = if n_in > m {
+    let b_r = if g.ncols() > m {
         g.column(m).iter().copied().collect()
     } else {
         vec![0.0; n]
     };
-    Ok(Linearization { a, b, b_r })
-}
-
-fn diff(plus: &[f64], minus: &[f64], delta: f64) -> nalgebra::DVector<f64> {
-    nalgebra::DVector::from_iterator(
-        plus.len(),
-        plus.iter().zip(minus).map(|(p, m)| (p - m) / (2.0 * delta)),
-    )
-}
-
-/// `log(Φ) = Σ_{k≥1} (-1)^{k+1} (Φ - I)^k / k`.
-fn log_series(phi: &DMatrix<f64>) -> DMatrix<f64> {
-    let n = phi.nrows();
-    let e = phi - DMatrix::identity(n, n);
-    let mut term = e.clone();
-    let mut sum = DMatrix::zeros(n, n);
-    for k in 1..=SERIES_TERMS {
-        let sign = if k % 2 == 1 { 1.0 } else { -1.0 };
-        sum += &term * (sign / k as f64);
-        term = &term * &e;
-    }
-    sum
-}
-
-/// `Ψ = Σ_{k≥0} M^k / (k+1)!` for `M = A h`.
-fn psi_series(m: &DMatrix<f64>) -> DMatrix<f64> {
-    let n = m.nrows();
-    let mut term = DMatrix::identity(n, n);
-    let mut sum = DMatrix::zeros(n, n);
-    let mut fact = 1.0;
-    for k in 0..SERIES_TERMS {
-        fact *= (k + 1) as f64;
-        sum += &term / fact;
-        term = &term * m;
-    }
-    sum
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// `exp(M)` by its Taylor series (small `M`).
-    fn expm(m: &DMatrix<f64>) -> DMatrix<f64> {
-        let n = m.nrows();
-        let (mut term, mut sum) = (DMatrix::identity(n, n), DMatrix::identity(n, n));
-        for k in 1..40 {
-            term = &term * m / k as f64;
-            sum += &term;
-        }
-        sum
-    }
-
-    #[test]
-    fn the_series_invert_the_zero_order_hold_discretisation() {
-        // A singular A (an integrator state), as the B747's is.
-        let a = DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, 0.0, -0.5, 2.0, 0.0, -3.0, -0.7]);
-        let b = DMatrix::from_row_slice(3, 1, &[0.0, 0.3, -1.2]);
-        let h = 1e-3;
-        let phi = expm(&(&a * h));
-        let gamma = &psi_series(&(&a * h)) * &b * h;
-        let a_back = log_series(&phi) / h;
-        assert!((&a_back - &a).amax() < 1e-9, "{a_back} vs {a}");
-        let b_back = psi_series(&(&a_back * h)).try_inverse().unwrap() * gamma / h;
-        assert!((&b_back - &b).amax() < 1e-9, "{b_back} vs {b}");
+    Linearization {
+        a,
+        b,
+        b_r,
+        method,
+        reason,
+        x_op: maps.x_op.clone(),
+        error: 0.0,
+        residual: maps.residual,
     }
 }

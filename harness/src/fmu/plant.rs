@@ -26,6 +26,9 @@ pub struct StepFailure {
     pub message: String,
 }
 
+/// The `during` of the setup error when the FMU refuses the states' start values.
+pub(crate) const SETTING_X0: &str = "setting plant.x0 as start values";
+
 /// Instantiates and initialises one instance: parameters, then (when given)
 /// the initial state as the state variables' start values, then inputs.
 pub(crate) fn start_instance(
@@ -60,7 +63,7 @@ pub(crate) fn start_instance(
         }
         report_warning(
             inst.set_reals(&r.states, x0)
-                .map_err(|f| setup("setting plant.x0 as start values", f))?,
+                .map_err(|f| setup(SETTING_X0, f))?,
         );
     }
     report_warning(

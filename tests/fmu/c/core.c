@@ -23,6 +23,10 @@ int core_get_real(const Core *c, unsigned vr, double *v) {
 }
 
 int core_set_real(Core *c, unsigned vr, double v) {
+#ifdef LOCKED_STATES
+    /* Built for the linearize tests: the states are computed, never set. */
+    if (vr >= VR_X0 && vr < VR_X0 + (unsigned)MODEL.nx) return -1;
+#endif
     if (vr >= VR_X0 && vr < VR_X0 + (unsigned)MODEL.nx) { c->x[vr - VR_X0] = v; return 0; }
     if (vr >= VR_U0 && vr < VR_U0 + (unsigned)MODEL.nu) { c->u[vr - VR_U0] = v; return 0; }
     if (vr == VR_S) { c->s = v; return 0; }

@@ -69,7 +69,12 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
     for (size_t i = 0; i < n; i++)
-        if (core_set_real(&((Inst *)c)->core, vr[i], v[i]) != 0) return fmi2Error;
+        if (core_set_real(&((Inst *)c)->core, vr[i], v[i]) != 0) {
+            char msg[96];
+            snprintf(msg, sizeof msg, "fmi2SetReal: variable %u cannot be set", vr[i]);
+            say(c, fmi2Error, msg);
+            return fmi2Error;
+        }
     return fmi2OK;
 }
 
@@ -117,3 +122,26 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_pr
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) { (void)c; return fmi2Error; }
+
+/* The FMU state is a copy of the core (the description declares
+ * canGetAndSetFMUstate only in the b747_locked_state variant). */
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    Core *copy = *state ? (Core *)*state : malloc(sizeof *copy);
+    if (!copy) return fmi2Error;
+    *copy = ((Inst *)c)->core;
+    *state = copy;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    if (!state) return fmi2Error;
+    ((Inst *)c)->core = *(const Core *)state;
+    return fmi2OK;
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    (void)c;
+    free(*state);
+    *state = NULL;
+    return fmi2OK;
+}

@@ -3,9 +3,6 @@
  * fmi2Error (3). Deliberately compiled without fmi2Functions.h: the
  * arguments are never read. */
 #define STUB(name) int name() { return 3; }
-STUB(fmi2GetFMUstate)
-STUB(fmi2SetFMUstate)
-STUB(fmi2FreeFMUstate)
 STUB(fmi2SerializedFMUstateSize)
 STUB(fmi2SerializeFMUstate)
 STUB(fmi2DeSerializeFMUstate)

@@ -76,7 +76,12 @@ fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
                           const fmi3Float64 v[], size_t nv) {
     if (nv != n) return fmi3Error;
     for (size_t i = 0; i < n; i++)
-        if (core_set_real(&((Inst *)c)->core, vr[i], v[i]) != 0) return fmi3Error;
+        if (core_set_real(&((Inst *)c)->core, vr[i], v[i]) != 0) {
+            char msg[96];
+            snprintf(msg, sizeof msg, "fmi3SetFloat64: variable %u cannot be set", vr[i]);
+            say(c, fmi3Error, msg);
+            return fmi3Error;
+        }
     return fmi3OK;
 }
 

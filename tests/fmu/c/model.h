@@ -8,7 +8,8 @@
  *   0 time; 1..nx the states x; 10..10+nu-1 the inputs u; 19 the command s;
  *   20 the true uncertainty f (output); 30+i the real parameters;
  *   40 substeps, 41 fail_at_step, 42 warn_at_step (integers; -1 = never).
- * Written for the mannhil tests, independently of mannhil's plant crate. */
+ * Built with -DLOCKED_STATES, setting a state returns an error (as many
+ * FMUs' computed states do). Written for the mannhil tests, independently of mannhil's plant crate. */
 #ifndef MANNHIL_TEST_MODEL_H
 #define MANNHIL_TEST_MODEL_H
 
@@ -51,7 +52,7 @@ typedef struct {
 } Core;
 
 void core_init(Core *c);
-/* 0 on success, -1 for an unknown value reference. */
+/* 0 on success, -1 for an unknown value reference (or a locked state). */
 int core_get_real(const Core *c, unsigned vr, double *v);
 int core_set_real(Core *c, unsigned vr, double v);
 int core_get_int(const Core *c, unsigned vr, int *v);

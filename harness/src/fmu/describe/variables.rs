@@ -274,7 +274,7 @@ mod tests {
     #[test]
     fn an_fmi2_alias_shares_value_reference_and_type_and_types_give_units() {
         let xml = r#"<fmiModelDescription fmiVersion="2.0" modelName="m" guid="{g}">
-  <CoSimulation modelIdentifier="m" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="m" providesDirectionalDerivative="true" canGetAndSetFMUstate="true"/>
   <TypeDefinitions>
     <SimpleType name="Angle"><Real unit="rad" displayUnit="deg"/></SimpleType>
     <SimpleType name="E"><Enumeration><Item name="A" value="1"/></Enumeration></SimpleType>
@@ -290,6 +290,7 @@ mod tests {
 </fmiModelDescription>"#;
         let d = parse(xml).unwrap();
         assert!(d.directional_derivatives);
+        assert!(d.can_get_set_state, "FMI 2 spells it canGetAndSetFMUstate");
         let a = d.variable("a").unwrap();
         assert_eq!(
             (a.unit.as_deref(), a.display_unit.as_deref()),

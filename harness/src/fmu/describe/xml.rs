@@ -94,9 +94,10 @@ pub(super) fn parse(xml: &str) -> Result<FmuDescription, String> {
     };
     let cs = child(root, "CoSimulation");
     let flag = |key: &str| cs.map(|c| boolean(c, key)).transpose().map(Option::flatten);
-    let directional_key = match version {
-        FmiVersion::V2 => "providesDirectionalDerivative",
-        FmiVersion::V3 => "providesDirectionalDerivatives",
+    // The two versions spell these flags differently (FMI 2 `FMUstate`, FMI 3 `FMUState`).
+    let (state_key, directional_key) = match version {
+        FmiVersion::V2 => ("canGetAndSetFMUstate", "providesDirectionalDerivative"),
+        FmiVersion::V3 => ("canGetAndSetFMUState", "providesDirectionalDerivatives"),
     };
     let experiment = child(root, "DefaultExperiment");
     Ok(FmuDescription {
@@ -109,7 +110,7 @@ pub(super) fn parse(xml: &str) -> Result<FmuDescription, String> {
             .transpose()?,
         model_exchange: child(root, "ModelExchange").is_some(),
         scheduled_execution: child(root, "ScheduledExecution").is_some(),
-        can_get_set_state: flag("canGetAndSetFMUState")?.unwrap_or(false),
+        can_get_set_state: flag(state_key)?.unwrap_or(false),
         directional_derivatives: flag(directional_key)?.unwrap_or(false),
         variable_step: flag("canHandleVariableCommunicationStepSize")?,
         fixed_internal_step: cs
