@@ -209,7 +209,12 @@ fn the_nonlinear_pendulum_gets_its_nominal_model_from_linearize_and_stays_bounde
     ];
     assert_close(&a, &want_a, 1e-6, "a");
     assert_close(&b, &[vec![0.0], vec![0.0], vec![gain]], 1e-6, "b");
-    assert_close(&[b_r.clone()], &[vec![-1.0, 0.0, 0.0]], 1e-6, "b_r");
+    assert_close(
+        std::slice::from_ref(&b_r),
+        &[vec![-1.0, 0.0, 0.0]],
+        1e-6,
+        "b_r",
+    );
     let with_model = base.replacen(
         "\n[plant.mapping]",
         &format!("output_index = 1\na = {a:?}\nb = {b:?}\nb_r = {b_r:?}\n\n[plant.mapping]"),

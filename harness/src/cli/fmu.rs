@@ -27,8 +27,16 @@ pub enum FmuAction {
         /// The FMU file.
         fmu: PathBuf,
     },
-    /// Print `a`, `b`, `b_r` at the operating point (`plant.x0`, u = 0, s = 0)
-    /// by central differences of one period, as TOML for `[plant]`.
+    /// Print `a`, `b`, `b_r` at the operating point (u = 0, s = 0), as TOML for `[plant]`.
+    ///
+    /// The method is the first the FMU supports. start-values: the states
+    /// take start values; fresh instances at plant.x0 ± delta (default
+    /// x0 = 0), central differences. fmu-state: FMI 2 with
+    /// canGetAndSetFMUstate; held input steps from the saved operating point,
+    /// mirrored. identification: otherwise; one run with input doublets, a
+    /// least-squares fit. The last two linearize where the FMU starts.
+    /// Comment lines name the method, why, and the error estimate (the
+    /// largest change of any entry between delta and delta/2).
     Linearize {
         /// The FMU file [default: the config's plant.fmu].
         fmu: Option<PathBuf>,
@@ -38,7 +46,7 @@ pub enum FmuAction {
         /// Override a config key (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
-        /// The perturbation of each state and input.
+        /// The perturbation of each state and input, or the size of each input step.
         #[arg(long, default_value_t = 1e-6)]
         delta: f64,
     },

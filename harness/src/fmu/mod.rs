@@ -6,7 +6,7 @@
 //!
 //! [`Fmu`] opens and describes an archive, [`FmuMapping`] says which variables
 //! are `x`, `u`, `s` and `f`, [`FmuPlant`] runs it, [`linearize`] derives the
-//! nominal `a`, `b`, `b_r` by central differences, [`inspect`] prints what a
+//! nominal `a`, `b`, `b_r` by what the FMU supports, [`inspect`] prints what a
 //! user needs to write the mapping.
 
 mod describe;

@@ -1,7 +1,7 @@
 //! [`Method::FmuState`](super::Method::FmuState): the states cannot be set,
-//! before initialisation or (FMI 2 §4.2.4: only inputs and tunable parameters)
-//! after it, so FMU states reach the perturbations instead. From the saved
-//! operating point, input `j` held at `±δ` for `k` periods moves x to
+//! before initialisation or after it (FMI 2.0 then allows only inputs and
+//! tunable parameters), so saved FMU states reach the perturbations instead.
+//! From the saved operating point, input `j` held at `±δ` for `k` periods moves x to
 //! `x_op ± d`; one more period with zero input from there measures `Φ d`.
 //! Mirrored pairs cancel the even terms, as central differences do.
 
