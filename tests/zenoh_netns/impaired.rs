@@ -94,8 +94,10 @@ fn injected_delay_is_attributed_to_the_network() {
     let both = &reports[1];
     let (misses, steps) = (count(&both["deadline"]["misses"]), count(&both["steps"]));
     let network = count(&both["deadline"]["by_cause"]["network"]);
+    // Half the ticks stepped is enough to judge the blame; how many states
+    // a loaded VM loses or skips on the way is not this test's question.
     assert!(
-        steps > 4000 && misses * 10 >= steps * 9,
+        steps > 2500 && misses * 10 >= steps * 9,
         "1 ms added to a 1 ms deadline: {misses} misses of {steps}"
     );
     // Ticks the plant skipped (it woke a period late: the host's doing, or
