@@ -20,6 +20,7 @@ pub(crate) mod output;
 pub(crate) mod paper;
 pub(crate) mod plant_sim;
 pub(crate) mod record;
+pub mod replay;
 pub mod run;
 pub mod scenario;
 

@@ -15,6 +15,7 @@ mod outdir;
 mod paper;
 mod plant_node;
 mod plant_serve;
+mod replay;
 mod report;
 mod run;
 mod simulate;
@@ -156,6 +157,22 @@ pub enum Command {
         after_help = "Examples:\n  # the MANN and the plain NN side by side\n  mannhil margin configs/ex1_mann_n4.toml configs/ex1_nn_n4.toml\n  # only delays, at 100 Hz\n  mannhil margin configs/ex1_mann_n4.toml --faults delay --set run.rate_hz=100\n  # bursts every 50 ticks, a tighter peak bound\n  mannhil margin configs/ex1_mann_n4.toml --faults bursts --burst-every 50 --peak-pct 5"
     )]
     Margin(margin::MarginArgs),
+    /// Re-run a recorded real-time run exactly, then with every control on
+    /// time, and say what the run's timing cost the control.
+    ///
+    /// Feeds the offline loop what each side got at each tick of the run
+    /// (which states the controller stepped, which controls the plant took
+    /// or held, from ticks.csv and plant.json). Its trajectory must equal the
+    /// run's trajectory.csv byte for byte (exit 1 if not). Then the same run
+    /// with every control on time ("ideal") and, with --stretch K, with each
+    /// run of held ticks K times as long: peak deviation, settling time and
+    /// ∫|y − s| per change window, against the ideal run (docs/replay.md).
+    /// A run that cannot be replayed (not recorded, records lost, an
+    /// external plant, older than replay) is refused with the reason (exit 2).
+    #[command(
+        after_help = "Examples:\n  mannhil run configs/ex1_mann_n4.toml --set run.duration_s=20\n  mannhil replay runs/run-ex1_mann_n4\n  # and if every miss streak lasted 10 times as long\n  mannhil replay runs/run-ex1_mann_n4 --stretch 10,100"
+    )]
+    Replay(replay::ReplayArgs),
     /// The plant process of a run (started by `mannhil run`).
     #[command(hide = true)]
     Plant(child::ChildArgs),
@@ -185,6 +202,7 @@ fn dispatch(command: Command) -> Result<ExitCode, CliError> {
         Command::Simulate(args) => simulate::run(args),
         Command::Paper(args) => paper::run(args),
         Command::Margin(args) => margin::run(args),
+        Command::Replay(args) => replay::run(args),
         Command::Run(args) => run::run(args),
         Command::Bench(args) => bench::run(*args),
         Command::Check(args) => check::run(args),

@@ -100,4 +100,13 @@ impl<W: Write> TrajectoryWriter<W> {
         self.write_header()?;
         self.out.flush()
     }
+
+    /// The writer's destination, everything flushed into it.
+    #[cfg(test)]
+    pub fn into_inner(mut self) -> io::Result<W> {
+        self.flush()?;
+        self.out
+            .into_inner()
+            .map_err(io::IntoInnerError::into_error)
+    }
 }

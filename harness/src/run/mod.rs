@@ -38,6 +38,7 @@ pub use controller::monitor::{
     DeadlineMonitor, DeadlineSummary, MissCause, MissEvent, PerCause, TickTimes, WINDOWS,
     WeaklyHard, WindowProfile,
 };
+pub use controller::plant_view::PlantView;
 pub use controller::probe_cost::{ProbeCost, SPAN_PARTS, SpanBreakdown, SpanPart};
 pub use controller::process::run_controller;
 pub use error::{LoopError, Peer};

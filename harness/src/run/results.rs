@@ -7,6 +7,7 @@ use super::DeadlineSummary;
 use super::latency::{LatencySummary, PerRow};
 use crate::realtime::Granted;
 use crate::transport::SeqCounts;
+use mannhil_sdk::plant::Hold;
 
 /// Where a process ran and what the OS granted it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -153,6 +154,11 @@ pub struct PlantResult {
     /// FMI calls that returned `Warning` (0 for the built-in plant).
     #[serde(default)]
     pub fmu_warnings: u64,
+    /// The runs of ticks over which the plant held an older control than
+    /// the tick's own (misses and skipped ticks), for `mannhil replay`;
+    /// `null` when not logged (an external plant, or a run too long).
+    #[serde(default)]
+    pub holds: Option<Vec<Hold>>,
 }
 
 impl PlantResult {
@@ -170,6 +176,7 @@ impl PlantResult {
             error: Some(error.to_string()),
             plant_step: None,
             fmu_warnings: 0,
+            holds: None,
         }
     }
 }

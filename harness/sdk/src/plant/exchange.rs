@@ -196,6 +196,7 @@ impl TickLoop<'_> {
     fn hold_control(&mut self, plan: &TickPlan, now: u64, control: &ControlMsg) {
         self.held_u[..self.m].copy_from_slice(&control.u[..self.m]);
         self.held_s = control.s;
+        self.taken.take(plan.tick);
         self.c.control_came = true;
         if now <= plan.deadline {
             self.c.streak = 0;

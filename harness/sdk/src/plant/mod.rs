@@ -32,11 +32,13 @@
 //! ```
 
 mod exchange;
+mod holds;
 mod info;
 mod report;
 mod runner;
 mod tick;
 
+pub use holds::{Hold, MAX_LOGGED_TICKS, TakenControls};
 pub use info::{Clock, Outputs, PlantInfo, RunParams, SimError, Simulator, Step};
 pub use report::{PlantEnding, PlantReport};
 pub use runner::{OnStall, PlantRunner};

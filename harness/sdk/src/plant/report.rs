@@ -3,6 +3,7 @@
 use crate::transport::SeqCounts;
 use crate::transport::wire::EndCode;
 
+use super::holds::Hold;
 use super::info::RunParams;
 
 /// How the plant's side of a run ended.
@@ -82,6 +83,11 @@ pub struct PlantReport {
     pub max_gap_ns: u64,
     /// Control sequence numbers as received (lost = ring overflows).
     pub control_seq: SeqCounts,
+    /// The runs of ticks that held an older control than their own, in
+    /// order (`None`: the run was too long to log, [`MAX_LOGGED_TICKS`]).
+    ///
+    /// [`MAX_LOGGED_TICKS`]: super::holds::MAX_LOGGED_TICKS
+    pub holds: Option<Vec<Hold>>,
     /// What went wrong, in words, when the run did not complete.
     pub error: Option<String>,
 }
@@ -98,6 +104,7 @@ impl PlantReport {
             skipped: 0,
             max_gap_ns: 0,
             control_seq: SeqCounts::default(),
+            holds: None,
             error: Some(error),
         }
     }

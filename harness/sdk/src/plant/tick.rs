@@ -7,6 +7,7 @@
 use std::sync::atomic::Ordering;
 
 use super::PlantMonitor;
+use super::holds::TakenControls;
 use super::info::{Outputs, PlantInfo, RunParams, Simulator, Step};
 use super::report::{PlantEnding, PlantReport};
 use super::runner::{OnStall, PlantRunner};
@@ -81,6 +82,8 @@ pub(super) struct TickLoop<'r> {
     pub(super) seq: SeqTracker,
     pub(super) held_u: [f64; MAX_INPUT],
     pub(super) held_s: f64,
+    /// Which ticks' own controls were taken (the rest held an older one).
+    pub(super) taken: TakenControls,
     pub(super) c: Counters,
 }
 
@@ -108,6 +111,7 @@ impl<'r> TickLoop<'r> {
             seq: SeqTracker::new(),
             held_u: [0.0; MAX_INPUT],
             held_s: 0.0,
+            taken: TakenControls::for_steps(params.steps),
             c: Counters {
                 prev_status: PREV_NONE,
                 ..Counters::default()
@@ -145,6 +149,7 @@ impl<'r> TickLoop<'r> {
             skipped: self.c.skipped,
             max_gap_ns: self.c.max_gap_ns,
             control_seq: self.seq.counts(),
+            holds: self.taken.holds(ticks),
             error,
         }
     }

@@ -8,6 +8,8 @@
 use plant::Command;
 
 use super::receiver::Received;
+use crate::config::ScenarioConfig;
+use crate::scenario::Scenario;
 use crate::transport::wire::{MAX_STATE, StateMsg};
 
 /// The controller's own tracking-error integral over the plant's outputs.
@@ -49,6 +51,18 @@ impl PlantView {
             outputs: n - usize::from(integral.is_some()),
             integral,
         }
+    }
+
+    /// How the controller reads the plant's states under `config`, whose
+    /// scenario is `scenario`.
+    pub fn of(config: &ScenarioConfig, scenario: &Scenario) -> PlantView {
+        let n = scenario.plant.model().n();
+        let e_i0 = config
+            .controller
+            .options
+            .integrate_error
+            .then(|| config.plant.x0.as_ref().map_or(0.0, |x0| x0[0]));
+        PlantView::new(scenario.command.clone(), n, config.plant.output_index, e_i0)
     }
 
     /// How many outputs the plant must send per state.

@@ -146,5 +146,6 @@ fn result_of(report: PlantReport, latency: &LatencySet, fmu_warnings: u64) -> Pl
         error: report.error,
         plant_step: Some(LatencySummary::of(latency.get(Row::PlantStep))),
         fmu_warnings,
+        holds: report.holds,
     }
 }

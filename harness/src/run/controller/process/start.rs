@@ -25,7 +25,7 @@ pub(super) fn start(
 ) -> Result<(ControllerEndpoint, ControllerLoop), LoopError> {
     let timing = enter_child(config, config.run.controller_core, process)?;
     let scenario = Scenario::build_for_controller(config).map_err(LoopError::setup)?;
-    let view = plant_view(config, &scenario);
+    let view = PlantView::of(config, &scenario);
     let m = scenario.plant.model().m();
     let transport = crate::run::controller_transport(config);
     let name: &'static str = transport.name();
@@ -57,17 +57,6 @@ pub(super) fn start(
         transport: config.run.transport,
     });
     Ok((endpoint, run))
-}
-
-/// How the controller reads the plant's states under `config`.
-fn plant_view(config: &ScenarioConfig, scenario: &Scenario) -> PlantView {
-    let n = scenario.plant.model().n();
-    let e_i0 = config
-        .controller
-        .options
-        .integrate_error
-        .then(|| config.plant.x0.as_ref().map_or(0.0, |x0| x0[0]));
-    PlantView::new(scenario.command.clone(), n, config.plant.output_index, e_i0)
 }
 
 /// The plant's offer for run `run_id`, waited for up to the run's startup
