@@ -12,6 +12,10 @@ pub enum Unit {
     Rate,
     /// Nanoseconds.
     Ns,
+    /// Percent.
+    Percent,
+    /// Seconds.
+    Seconds,
 }
 
 /// One metric of a run beside its budget.
@@ -50,6 +54,8 @@ impl Gate {
             Unit::Count => format!("{value:.0}"),
             Unit::Rate => format!("{:.3} %", 100.0 * value),
             Unit::Ns => format!("{value:.0} ns"),
+            Unit::Percent => format!("{value:+.2} %"),
+            Unit::Seconds => format!("{value:+.3} s"),
         }
     }
 
@@ -70,6 +76,9 @@ impl Gate {
             Some(limit) => {
                 let by = match self.unit {
                     Unit::Count => format!("over by {:.0}", self.actual - limit),
+                    Unit::Percent | Unit::Seconds => {
+                        format!("over by {}", self.show(self.actual - limit))
+                    }
                     Unit::Rate | Unit::Ns => format!("{:.2}x the budget", self.actual / limit),
                 };
                 format!(

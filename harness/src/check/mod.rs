@@ -7,6 +7,7 @@
 //! start, a peer vanished, a result file is missing, the run timed out).
 
 mod budget;
+mod consequence;
 mod junit;
 mod margins;
 mod markdown;
@@ -15,6 +16,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 pub use budget::{Gate, evaluate};
+pub use consequence::consequence_gates;
 pub use junit::write_junit;
 pub use margins::Margins;
 pub use markdown::markdown_summary;

@@ -16,7 +16,9 @@ use clap::Args;
 
 use super::CliError;
 use crate::check::Margins;
-use crate::check::{BudgetVerdict, ScenarioOutcome, evaluate, markdown_summary, write_junit};
+use crate::check::{
+    BudgetVerdict, ScenarioOutcome, consequence_gates, evaluate, markdown_summary, write_junit,
+};
 use crate::config::ScenarioConfig;
 use crate::output::{controller_label, describe_scenario};
 use crate::run::{PlantChoice, RunRequest, run_in_dir};
@@ -116,6 +118,7 @@ fn check_one(
     }) {
         Ok(report) => {
             let mut gates = evaluate(&p.config.budget, &report);
+            gates.extend(consequence_gates(&p.config.budget, &dir));
             if let Some(m) = margins {
                 gates.extend(m.gates(&controller_label(&p.config), &report));
             }

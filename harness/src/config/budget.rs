@@ -52,6 +52,12 @@ pub struct BudgetSection {
     pub lost_states_in: [Option<u64>; WINDOWS.len()],
     /// Allowed longest run of lost states on consecutive ticks.
     pub max_lost_streak: Option<u64>,
+    /// Allowed increase of the peak deviation over the same run with every
+    /// control on time, in any change window, percent (`mannhil replay`).
+    pub max_peak_increase_pct: Option<f64>,
+    /// Allowed increase of the settling time over that run, in any change
+    /// window, s.
+    pub max_settling_increase_s: Option<f64>,
 }
 
 impl Default for BudgetSection {
@@ -72,6 +78,8 @@ impl Default for BudgetSection {
             misses_in: [None; WINDOWS.len()],
             lost_states_in: [None; WINDOWS.len()],
             max_lost_streak: None,
+            max_peak_increase_pct: None,
+            max_settling_increase_s: None,
         }
     }
 }
@@ -90,6 +98,16 @@ pub fn latency_key(row: Row, q: &str) -> String {
 /// `misses` or `lost_states`.
 pub fn window_key(what: &str, window: u64) -> String {
     format!("max_{what}_in_{window}")
+}
+
+/// The slots of every key holding a number that need not be whole, by name.
+fn float_slots(b: &mut BudgetSection) -> [(&'static str, &mut Option<f64>); 4] {
+    [
+        ("max_miss_rate", &mut b.max_miss_rate),
+        ("max_unexplained_rate", &mut b.max_unexplained_rate),
+        ("max_peak_increase_pct", &mut b.max_peak_increase_pct),
+        ("max_settling_increase_s", &mut b.max_settling_increase_s),
+    ]
 }
 
 /// The slots of every count key, by name.
@@ -121,16 +139,14 @@ impl TryFrom<BTreeMap<String, toml::Value>> for BudgetSection {
     fn try_from(keys: BTreeMap<String, toml::Value>) -> Result<BudgetSection, String> {
         let mut b = BudgetSection::default();
         for (key, value) in keys {
-            if let Some(rate) = match key.as_str() {
-                "max_miss_rate" => Some(&mut b.max_miss_rate),
-                "max_unexplained_rate" => Some(&mut b.max_unexplained_rate),
-                _ => None,
-            } {
+            let mut floats = float_slots(&mut b);
+            if let Some((_, slot)) = floats.iter_mut().find(|(k, _)| *k == key) {
                 let v = value
                     .as_float()
                     .or_else(|| value.as_integer().map(|i| i as f64))
-                    .ok_or_else(|| format!("budget.{key} must be a number, got {value}"))?;
-                *rate = Some(v);
+                    .filter(|v| v.is_finite() && *v >= 0.0)
+                    .ok_or_else(|| format!("budget.{key} must be a number >= 0, got {value}"))?;
+                **slot = Some(v);
                 continue;
             }
             let mut slots = count_slots(&mut b);
@@ -152,11 +168,8 @@ impl TryFrom<BTreeMap<String, toml::Value>> for BudgetSection {
 impl From<BudgetSection> for BTreeMap<String, toml::Value> {
     fn from(mut b: BudgetSection) -> BTreeMap<String, toml::Value> {
         let mut keys = BTreeMap::new();
-        for (key, rate) in [
-            ("max_miss_rate", b.max_miss_rate),
-            ("max_unexplained_rate", b.max_unexplained_rate),
-        ] {
-            if let Some(v) = rate {
+        for (key, slot) in float_slots(&mut b) {
+            if let Some(v) = *slot {
                 keys.insert(key.to_string(), toml::Value::Float(v));
             }
         }
@@ -199,5 +212,15 @@ mod tests {
         assert!(e.contains("budget.compute_p999"), "{e}");
         let e = parse("misses = -1").unwrap_err();
         assert!(e.contains("budget.misses") && e.contains("-1"), "{e}");
+        let e = parse("max_peak_increase_pct = -5.0").unwrap_err();
+        assert!(
+            e.contains("budget.max_peak_increase_pct") && e.contains("-5"),
+            "{e}"
+        );
+        let ok = parse("max_peak_increase_pct = 10\nmax_settling_increase_s = 0.5").unwrap();
+        assert_eq!(
+            (ok.max_peak_increase_pct, ok.max_settling_increase_s),
+            (Some(10.0), Some(0.5))
+        );
     }
 }
