@@ -95,7 +95,7 @@ fn print_report(report: &ReplayReport, run: &RecordedRun, seconds: f64, out: &Pa
     let t = &run.timeline;
     let runs = t.held_runs();
     println!(
-        "  {} ticks ({:?}): the plant held an older control over {} ({} runs, longest {}); the controller never saw {}",
+        "  {} ticks ({} clock): the plant held an older control over {} ({} runs, longest {}); the controller never saw {}",
         t.ticks(),
         run.clock,
         t.held(),

@@ -1,8 +1,9 @@
 //! What a run's timing cost the control, change window by change window: the
-//! peak deviation `max |y − s|` (from the output's first tick in the 1 % band
-//! on: a command step's overshoot, not the step itself), the settling time
-//! into that band (docs/model.md §3) and the integral of `|y − s|`, over
-//! every tick the plant ran (docs/replay.md).
+//! peak deviation `max |y − s|` (after an uncertainty change from the change
+//! on; after a command change from the output's first tick in the 1 % band
+//! on, its overshoot), the settling time into that band (docs/model.md §3)
+//! and the integral of `|y − s|`, over every tick the plant ran
+//! (docs/replay.md).
 
 use serde::{Deserialize, Serialize};
 
@@ -14,8 +15,9 @@ pub struct WindowCost {
     pub from_s: f64,
     /// Where it ends, s.
     pub to_s: f64,
-    /// `max |y − s|` from the window's first tick in the 1 % band on,
-    /// degrees; `null` when the output never enters the band in it.
+    /// `max |y − s|` over the window (a command change's window: from the
+    /// output's first tick in the 1 % band on), degrees; `null` when that
+    /// never came.
     pub peak_deg: Option<f64>,
     /// From the window's start until `|y − s| ≤ 0.01 |s|` holds to its end,
     /// s; `null` when it is outside the band at the window's last tick.
@@ -43,8 +45,10 @@ pub struct CostAccumulator {
 
 impl CostAccumulator {
     /// Windows from 0 to `end_s` split at the `changes` inside it, for a
-    /// period of `h` s.
-    pub fn new(changes: &[f64], end_s: f64, h: f64) -> CostAccumulator {
+    /// period of `h` s. The first window starts with the command's step;
+    /// the others with a change of the command when `commanded`, else of
+    /// the uncertainty.
+    pub fn new(changes: &[f64], end_s: f64, h: f64, commanded: bool) -> CostAccumulator {
         let mut starts = vec![0.0];
         starts.extend(changes.iter().copied().filter(|&c| c > 0.0 && c < end_s));
         let windows = starts
@@ -59,7 +63,7 @@ impl CostAccumulator {
                     iae_deg_s: 0.0,
                 },
                 peak: 0.0,
-                entered: false,
+                entered: i > 0 && !commanded,
                 last_outside: None,
                 last_seen: None,
             })
@@ -116,7 +120,7 @@ mod tests {
 
     #[test]
     fn each_window_keeps_its_own_peak_settling_and_integral() {
-        let mut acc = CostAccumulator::new(&[1.0, 9.0], 2.0, 0.1);
+        let mut acc = CostAccumulator::new(&[1.0, 9.0], 2.0, 0.1, true);
         let s = 1.0_f64.to_radians();
         for k in 0..20 {
             let t = k as f64 * 0.1;
@@ -142,8 +146,13 @@ mod tests {
         assert!((w[0].settling_s.expect("settles") - 0.8).abs() < 1e-9);
         assert!((w[1].settling_s.expect("settles") - 0.3).abs() < 1e-9);
         assert_eq!((w[1].from_s, w[1].to_s), (1.0, 2.0));
-        let mut never = CostAccumulator::new(&[], 1.0, 0.1);
+        let mut never = CostAccumulator::new(&[], 1.0, 0.1, true);
         (0..10).for_each(|k| never.observe(k as f64 * 0.1, 0.0, s));
         assert_eq!(never.finish()[0].peak_deg, None, "never in the band");
+        let mut uncertain = CostAccumulator::new(&[0.5], 1.0, 0.1, false);
+        (0..10).for_each(|k| uncertain.observe(k as f64 * 0.1, 0.0, s));
+        let w = uncertain.finish();
+        assert_eq!(w[0].peak_deg, None, "the rise is not a peak");
+        assert!((w[1].peak_deg.expect("from the change") - 1.0).abs() < 1e-12);
     }
 }

@@ -51,13 +51,13 @@ pub fn replay<E: From<StepFailure>>(
         u_ad_limit,
     } = scenario;
     let (n, m, h) = (controller.n(), controller.m(), plant.period());
-    let changes = match plant.change_times() {
-        [] => command.change_times(2),
-        c => c.to_vec(),
+    let (changes, commanded) = match plant.change_times() {
+        [] => (command.change_times(2), true),
+        c => (c.to_vec(), false),
     };
     let mut metrics = MetricsAccumulator::for_run(output_index, plant.change_times(), command, h)
         .with_u_ad_limit(*u_ad_limit);
-    let mut costs = CostAccumulator::new(&changes, timeline.ticks() as f64 * h, h);
+    let mut costs = CostAccumulator::new(&changes, timeline.ticks() as f64 * h, h, commanded);
     // The plant sends its outputs; the view may prepend the controller's e_I.
     let y_index = output_index - (n - view.plant_outputs());
     let mut held = HeldControl {
