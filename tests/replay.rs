@@ -37,6 +37,9 @@ fn edit_json(path: &Path, edit: impl FnOnce(&mut serde_json::Value)) {
     std::fs::write(path, serde_json::to_string(&value).unwrap()).unwrap();
 }
 
+/// A tampered copy's name, how it is tampered, and the reason it is refused for.
+type Refusal = (&'static str, fn(&Path), &'static str);
+
 #[test]
 #[file_serial(rt)]
 fn a_run_with_a_stopped_controller_replays_byte_for_byte() {
@@ -112,7 +115,7 @@ fn a_run_with_a_stopped_controller_replays_byte_for_byte() {
     );
 
     // Runs that cannot be replayed are refused with the reason.
-    let refusals: [(&str, fn(&Path), &str); 3] = [
+    let refusals: [Refusal; 3] = [
         (
             "no-holds",
             |d| {
