@@ -100,6 +100,20 @@ fn a_run_with_a_stopped_controller_replays_byte_for_byte() {
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     assert_eq!(rows as usize, csv.lines().count() - 1);
 
+    // The run's page replays it too, and draws where the two runs part.
+    let output = run(&["report", out.to_str().unwrap()], Duration::from_secs(60));
+    assert!(output.status.success(), "{:?}", text(&output));
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let cost = &page[page.find(r#"id="cost""#).expect("a Timing's cost section")..];
+    assert!(
+        cost.contains("equal trajectory.csv byte for byte"),
+        "{}",
+        &cost[..400]
+    );
+    let chart = &cost[cost.find("data-points=\"").unwrap() + 13..];
+    let points: usize = chart[..chart.find('"').unwrap()].parse().unwrap();
+    assert!(points > 100, "the Δα chart is drawn: {points} points");
+
     // One digit changed in the run's trajectory is found.
     let changed = dir.path().join("changed");
     tampered(&out, &changed, |d| {

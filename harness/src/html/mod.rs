@@ -19,6 +19,7 @@ mod svg;
 mod sweep_page;
 mod thin;
 mod timeline;
+mod timing_cost;
 mod weakly_hard;
 
 use std::path::{Path, PathBuf};

@@ -13,6 +13,7 @@ use super::page::{Page, escape, figure, key_values, note, verdict};
 use super::percentile::{hist_table, percentile_chart, summary_points};
 use super::probe_section::probe_html;
 use super::timeline::timeline_section;
+use super::timing_cost::timing_cost_section;
 use super::weakly_hard::weakly_hard_html;
 
 /// The whole page of `run`.
@@ -35,6 +36,9 @@ pub fn run_page(run: &RunDir) -> String {
         page.section("memory", "Memory over the run", &memory_section(run));
     }
     page.section("trajectory", "Trajectory", &trajectory_section(run));
+    if run.kind == DirKind::Run {
+        page.section("cost", "Timing's cost", &timing_cost_section(run));
+    }
     page.section("adaptive", "Adaptive law health", &adaptive_section(run));
     page.finish()
 }

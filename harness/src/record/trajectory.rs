@@ -102,7 +102,6 @@ impl<W: Write> TrajectoryWriter<W> {
     }
 
     /// The writer's destination, everything flushed into it.
-    #[cfg(test)]
     pub fn into_inner(mut self) -> io::Result<W> {
         self.flush()?;
         self.out

@@ -13,7 +13,9 @@ mod timeline;
 pub use cost::{CostAccumulator, WindowCost};
 pub use replay_loop::{Replayed, replay};
 pub use run_dir::{RecordedRun, Unreplayable};
-pub use summary::{ReplayReport, TimelineCost, cost_table, first_difference};
+pub use summary::{
+    ReplayReport, TimelineCost, WindowDelta, cost_table, first_difference, first_difference_in,
+};
 pub use timeline::{TickFate, Timeline, TimelineError};
 
 use crate::record::TickRow;

@@ -133,25 +133,35 @@ impl ReplayReport {
     }
 }
 
-/// Where `ours` and `theirs` first differ: `None` when byte for byte equal,
-/// else the line number and both lines.
+/// Where the files `ours` and `theirs` first differ: `None` when byte for
+/// byte equal, else the line number and both lines.
 pub fn first_difference(ours: &Path, theirs: &Path) -> std::io::Result<Option<String>> {
-    let (a, b) = (std::fs::read(ours)?, std::fs::read(theirs)?);
-    if a == b {
-        return Ok(None);
+    Ok(first_difference_in(
+        &std::fs::read(ours)?,
+        &std::fs::read(theirs)?,
+    ))
+}
+
+/// [`first_difference`] of two texts in memory.
+pub fn first_difference_in(ours: &[u8], theirs: &[u8]) -> Option<String> {
+    if ours == theirs {
+        return None;
     }
-    let (a, b) = (String::from_utf8_lossy(&a), String::from_utf8_lossy(&b));
+    let (a, b) = (
+        String::from_utf8_lossy(ours),
+        String::from_utf8_lossy(theirs),
+    );
     let mut lines = a.lines().zip(b.lines()).enumerate();
     let found = lines
         .find(|(_, (x, y))| x != y)
         .map(|(i, (x, y))| format!("line {}: replay {x:?}, run {y:?}", i + 1));
-    Ok(Some(found.unwrap_or_else(|| {
+    Some(found.unwrap_or_else(|| {
         format!(
             "one is a prefix of the other: {} lines against {}",
             a.lines().count(),
             b.lines().count()
         )
-    })))
+    }))
 }
 
 /// An optional number with `digits` decimals, or "—".
