@@ -24,6 +24,9 @@ pub struct WindowCost {
     pub settling_s: Option<f64>,
     /// `∫ |y − s| dt` over the window (rectangle rule), degree-seconds.
     pub iae_deg_s: f64,
+    /// Ticks observed in the window (fewer than its length after a
+    /// divergence; 0: never reached).
+    pub ticks: u64,
 }
 
 /// A window being accumulated.
@@ -61,6 +64,7 @@ impl CostAccumulator {
                     peak_deg: None,
                     settling_s: None,
                     iae_deg_s: 0.0,
+                    ticks: 0,
                 },
                 peak: 0.0,
                 entered: i > 0 && !commanded,
@@ -84,6 +88,10 @@ impl CostAccumulator {
             return;
         };
         let deviation = (y - s).abs().to_degrees();
+        if !deviation.is_finite() {
+            // The loop has diverged: the metrics say where, and the replay stops.
+            return;
+        }
         let inside = (y - s).abs() <= 0.01 * s.abs();
         w.entered |= inside;
         if w.entered {
@@ -91,6 +99,7 @@ impl CostAccumulator {
         }
         w.cost.iae_deg_s += deviation * self.h;
         w.last_seen = Some(t);
+        w.cost.ticks += 1;
         if !inside {
             w.last_outside = Some(t);
         }
@@ -107,7 +116,7 @@ impl CostAccumulator {
                     (Some(seen), Some(out)) if out >= seen => None,
                     (Some(_), Some(out)) => Some(out + self.h - w.cost.from_s),
                 },
-                peak_deg: w.entered.then_some(w.peak),
+                peak_deg: (w.entered && w.cost.ticks > 0).then_some(w.peak),
                 ..w.cost
             })
             .collect()
@@ -146,6 +155,7 @@ mod tests {
         assert!((w[0].settling_s.expect("settles") - 0.8).abs() < 1e-9);
         assert!((w[1].settling_s.expect("settles") - 0.3).abs() < 1e-9);
         assert_eq!((w[1].from_s, w[1].to_s), (1.0, 2.0));
+        assert_eq!((w[0].ticks, w[1].ticks), (10, 10));
         let mut never = CostAccumulator::new(&[], 1.0, 0.1, true);
         (0..10).for_each(|k| never.observe(k as f64 * 0.1, 0.0, s));
         assert_eq!(never.finish()[0].peak_deg, None, "never in the band");
@@ -154,5 +164,14 @@ mod tests {
         let w = uncertain.finish();
         assert_eq!(w[0].peak_deg, None, "the rise is not a peak");
         assert!((w[1].peak_deg.expect("from the change") - 1.0).abs() < 1e-12);
+        let mut cut = CostAccumulator::new(&[0.5], 1.0, 0.1, false);
+        (0..3).for_each(|k| cut.observe(k as f64 * 0.1, 0.0, s));
+        cut.observe(0.3, f64::NAN, s);
+        let w = cut.finish();
+        assert_eq!(
+            (w[0].ticks, w[1].ticks, w[1].peak_deg),
+            (3, 0, None),
+            "never reached"
+        );
     }
 }

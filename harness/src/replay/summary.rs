@@ -47,6 +47,10 @@ pub struct TimelineCost {
     pub held_ticks: u64,
     /// Whether the loop left the docs/model.md §3 bounds (the replay stopped there).
     pub diverged: bool,
+    /// When, s, and why.
+    pub diverged_at_s: Option<f64>,
+    /// Why it diverged.
+    pub diverged_reason: Option<String>,
     /// The cost of each change window.
     pub windows: Vec<WindowCost>,
     /// Each window's cost less the ideal run's.
@@ -62,6 +66,8 @@ impl TimelineCost {
             ticks: replayed.ticks,
             held_ticks: timeline.held(),
             diverged: replayed.metrics.diverged,
+            diverged_at_s: replayed.metrics.diverged_at_s,
+            diverged_reason: replayed.metrics.diverged_reason.clone(),
             windows: replayed.costs.clone(),
             delta: Vec::new(),
         }
@@ -185,6 +191,14 @@ pub fn cost_table(report: &ReplayReport) -> String {
                 0 => format!("{:.0}–{:.0} s", c.from_s, c.to_s),
                 _ => String::new(),
             };
+            if c.ticks == 0 {
+                let _ = writeln!(
+                    out,
+                    "  {window:<11} {:<12} not reached: it diverged before",
+                    t.timeline
+                );
+                continue;
+            }
             let _ = writeln!(
                 out,
                 "  {window:<11} {:<12} {:>9} {:>9} {:>10} {:>9} {:>10.4} {:>+10.4}",
@@ -197,6 +211,15 @@ pub fn cost_table(report: &ReplayReport) -> String {
                 d.iae_deg_s,
             );
         }
+    }
+    for t in report.timelines.iter().filter(|t| t.diverged) {
+        let _ = writeln!(
+            out,
+            "  {} diverged at t = {} s: {}",
+            t.timeline,
+            opt(t.diverged_at_s, 3),
+            t.diverged_reason.as_deref().unwrap_or("")
+        );
     }
     out
 }
@@ -212,6 +235,7 @@ mod tests {
             peak_deg: Some(peak_deg),
             settling_s,
             iae_deg_s: peak_deg,
+            ticks: 100,
         }
     }
 
