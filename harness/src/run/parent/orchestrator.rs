@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 
+use super::issues::RunIssue;
 use super::report::{Collected, RunReport};
 use super::resources::ResourceLog;
 use crate::config::{ClockMode, ScenarioConfig, WaitMode};
@@ -139,7 +140,7 @@ impl Supervised {
         unsafe { libc::kill(target, sig) };
     }
 
-    fn finish(mut self, errors: &mut Vec<String>) {
+    fn finish(mut self, errors: &mut Vec<RunIssue>) {
         let status = match self.status {
             Some(s) => s,
             None => {
@@ -157,7 +158,10 @@ impl Supervised {
         // The child's own account is its result file; a status that is not
         // an exit code (a signal) is worth a line of its own.
         if status.code().is_none() {
-            errors.push(format!("{} process ended by {status}", self.name));
+            errors.push(RunIssue::EndedBySignal {
+                process: self.name,
+                status: status.to_string(),
+            });
         }
     }
 }
@@ -191,7 +195,7 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
     let mut children = spawn_children(request, run_id, progress)?;
     let mut errors = Vec::new();
     let mut resources = ResourceLog::create(request.out, children.len() > 1)
-        .map_err(|e| errors.push(format!("resources.csv: {e}")))
+        .map_err(|e| errors.push(RunIssue::ResourceLog(e.to_string())))
         .ok();
     supervise(request, &mut children, started, &mut resources, &mut errors);
     let wall_time_s = started.elapsed().as_secs_f64();
@@ -202,7 +206,7 @@ pub fn orchestrate(request: &RunRequest<'_>) -> anyhow::Result<RunReport> {
     let sent = controller.as_ref().and_then(|c| c.records_sent);
     let recording = recording.map(|r| r.finish(sent));
     if request.stop.load(Ordering::Relaxed) {
-        errors.push(crate::signals::interrupted());
+        errors.push(RunIssue::Interrupted);
     }
     Ok(RunReport::merge(Collected {
         run_id: run_id.to_string(),
@@ -248,7 +252,7 @@ fn supervise(
     children: &mut [Supervised],
     started: Instant,
     resources: &mut Option<ResourceLog>,
-    errors: &mut Vec<String>,
+    errors: &mut Vec<RunIssue>,
 ) {
     let limit = time_limit(request.config);
     let grace =
@@ -270,16 +274,12 @@ fn supervise(
         if done.iter().any(|d| *d) {
             let since = *first_exit.get_or_insert_with(Instant::now);
             if since.elapsed() > grace {
-                errors.push(format!(
-                    "a process outlived its peer by {grace:?} and was killed"
-                ));
+                errors.push(RunIssue::OutlivedPeer(grace));
                 break;
             }
         }
         if started.elapsed() > limit {
-            errors.push(format!(
-                "the run exceeded its time limit of {limit:?} and was killed"
-            ));
+            errors.push(RunIssue::TimeLimit(limit));
             break;
         }
         // Asleep until a child exits, a signal comes or a duty is due (a
@@ -296,11 +296,11 @@ fn supervise(
 
 /// Samples the resources of the children `pids` into `resources` when due;
 /// a failure goes to `errors` and ends the log.
-fn sample_resources(resources: &mut Option<ResourceLog>, pids: &[u32], errors: &mut Vec<String>) {
+fn sample_resources(resources: &mut Option<ResourceLog>, pids: &[u32], errors: &mut Vec<RunIssue>) {
     if let Some(log) = resources.as_mut()
         && let Err(e) = log.sample_if_due(pids[0], pids.get(1).copied())
     {
-        errors.push(format!("resources.csv: {e}"));
+        errors.push(RunIssue::ResourceLog(e.to_string()));
         *resources = None;
     }
 }
@@ -309,7 +309,7 @@ fn sample_resources(resources: &mut Option<ResourceLog>, pids: &[u32], errors: &
 /// files, each one missing or unreadable noted in `errors`.
 fn read_results(
     request: &RunRequest<'_>,
-    errors: &mut Vec<String>,
+    errors: &mut Vec<RunIssue>,
 ) -> (Option<PlantResult>, Option<ControllerResult>) {
     let plant: Option<PlantResult> = read_result(
         &request.out.join("plant.json"),
@@ -323,7 +323,7 @@ fn read_results(
 
 fn read_result<T: serde::de::DeserializeOwned>(
     path: &PathBuf,
-    errors: &mut Vec<String>,
+    errors: &mut Vec<RunIssue>,
     expected: bool,
 ) -> Option<T> {
     if !expected {
@@ -332,17 +332,20 @@ fn read_result<T: serde::de::DeserializeOwned>(
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) => {
-            errors.push(format!(
-                "{} is missing ({e}): that process ended before writing it",
-                path.display()
-            ));
+            errors.push(RunIssue::ResultMissing {
+                path: path.clone(),
+                why: e.to_string(),
+            });
             return None;
         }
     };
     match serde_json::from_str(&text) {
         Ok(v) => Some(v),
         Err(e) => {
-            errors.push(format!("{} is unreadable: {e}", path.display()));
+            errors.push(RunIssue::ResultUnreadable {
+                path: path.clone(),
+                why: e.to_string(),
+            });
             None
         }
     }

@@ -11,6 +11,7 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 
 use anyhow::Context;
 
+use super::issues::RunIssue;
 use super::orchestrator::{RunRequest, Supervised};
 use crate::transport::services::RUN_ID_ENV;
 use crate::transport::{RunId, Transport};
@@ -30,7 +31,7 @@ pub struct PlantCommand {
 impl PlantCommand {
     /// Its exit status into the run's errors when it failed, with the end
     /// of its log.
-    pub fn finish(&self, status: ExitStatus, errors: &mut Vec<String>) {
+    pub fn finish(&self, status: ExitStatus, errors: &mut Vec<RunIssue>) {
         if status.success() {
             return;
         }
@@ -42,11 +43,12 @@ impl PlantCommand {
             (None, Some(sig)) => format!("was killed by signal {sig}"),
             (None, None) => format!("ended with {status}"),
         };
-        errors.push(format!(
-            "the plant process (`{}`) {how}; the end of its output ({}): {tail}",
-            self.cmd,
-            self.log.display()
-        ));
+        errors.push(RunIssue::PlantCommandFailed {
+            cmd: self.cmd.clone(),
+            how,
+            log: self.log.clone(),
+            tail,
+        });
     }
 }
 

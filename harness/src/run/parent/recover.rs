@@ -8,6 +8,7 @@ use std::path::Path;
 use anyhow::Context;
 use mannhil_sdk::usage::PauseKind;
 
+use super::issues::RunIssue;
 use super::report::{Collected, RunReport};
 use crate::config::ScenarioConfig;
 use crate::run::controller::monitor::{DeadlineMonitor, MissCause, MissEvent};
@@ -54,7 +55,7 @@ pub fn recover_report(dir: &Path) -> anyhow::Result<RunReport> {
         controller: None,
         recording: None,
         resources: None,
-        errors: vec![RECOVERED_NOTE.to_string()],
+        errors: vec![RunIssue::Recovered],
     });
     report.steps = steps;
     report.loop_time_s = loop_time_s;

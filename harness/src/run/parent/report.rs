@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use super::issues::{RunIssue, issue_lines};
 use super::resources::ResourceSummary;
 use crate::config::{ClockMode, WaitMode};
 use crate::host::HostFingerprint;
@@ -194,8 +195,8 @@ pub struct Collected {
     pub recording: Option<RecordingSummary>,
     /// The processes' memory over the run, when it could be logged.
     pub resources: Option<ResourceSummary>,
-    /// Errors seen by the parent (exit statuses, time-outs, stderr tails).
-    pub errors: Vec<String>,
+    /// What the parent saw go wrong (exit statuses, time-outs, result files).
+    pub errors: Vec<RunIssue>,
 }
 
 impl Collected {
@@ -213,17 +214,18 @@ impl Collected {
 
     /// The errors the plant and the controller reported, in that order,
     /// each prefixed with its side.
-    fn side_errors(&self) -> Vec<String> {
-        let plant = self
-            .plant
-            .as_ref()
-            .and_then(|p| p.error.clone())
-            .map(|e| format!("plant: {e}"));
-        let controller = self
-            .controller
-            .as_ref()
-            .and_then(|p| p.error.clone())
-            .map(|e| format!("controller: {e}"));
+    fn side_errors(&self) -> Vec<RunIssue> {
+        let side = |side, error: Option<&String>| {
+            error.map(|e| RunIssue::Side {
+                side,
+                error: e.clone(),
+            })
+        };
+        let plant = side("plant", self.plant.as_ref().and_then(|p| p.error.as_ref()));
+        let controller = side(
+            "controller",
+            self.controller.as_ref().and_then(|p| p.error.as_ref()),
+        );
         plant.into_iter().chain(controller).collect()
     }
 
@@ -316,8 +318,9 @@ impl RunReport {
         let transport = c.transport_counts();
         let plant = c.plant_counters();
         let side_errors = c.side_errors();
-        let mut errors = c.errors;
-        errors.extend(side_errors);
+        let mut issues = c.errors;
+        issues.extend(side_errors);
+        let errors = issue_lines(&issues);
         let steps = c.controller.as_ref().map_or(0, |r| r.steps);
         RunReport {
             complete: sides_complete && errors.is_empty(),
