@@ -140,6 +140,24 @@ fn a_plant_command_that_fails_is_reported_with_its_status_and_output() {
 
 #[test]
 #[file_serial(rt)]
+fn a_plant_that_refuses_its_input_with_exit_2_makes_the_run_exit_2() {
+    let (output, _out) = msd_run(&[
+        "--set",
+        "run.startup_timeout_s=2",
+        "--plant-cmd",
+        "echo 'plant: --gain: -1 is not >= 0' >&2; exit 2",
+    ]);
+    let (_, stderr) = text(&output);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("the plant refused its input"), "{stderr}");
+    assert!(
+        stderr.contains("--gain: -1 is not >= 0"),
+        "the plant's own words: {stderr}"
+    );
+}
+
+#[test]
+#[file_serial(rt)]
 fn a_plant_that_exits_is_reported_as_exited_with_its_status_never_as_hung() {
     let exit_plant = format!(
         "{} {}",

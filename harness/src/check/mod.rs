@@ -73,6 +73,10 @@ impl ScenarioOutcome {
                 ending_text(&report),
                 report.errors.join("; ")
             )),
+            RunVerdict::BadInput => BudgetVerdict::RunFailed(format!(
+                "the plant refused its input, so no budget was judged: {}",
+                report.errors.join("; ")
+            )),
             RunVerdict::HarnessFailed => BudgetVerdict::HarnessFailed(format!(
                 "the run is incomplete ({}): {}",
                 ending_text(&report),

@@ -90,6 +90,10 @@ pub fn run(args: RunArgs) -> Result<ExitCode, CliError> {
     crate::html::finish_with_report(&out, args.no_report);
     match report.verdict() {
         Verdict::Success => Ok(ExitCode::SUCCESS),
+        Verdict::BadInput => Err(CliError::input(anyhow::anyhow!(
+            "the plant refused its input: {}",
+            report.errors.join("; ")
+        ))),
         verdict => Err(CliError::with_code(
             verdict.code(),
             anyhow::anyhow!("the run is incomplete: {}", report.errors.join("; ")),

@@ -85,6 +85,9 @@ pub enum Verdict {
     /// 1: the run ran but failed: it diverged, aborted, was interrupted, or a
     /// process of the loop died, hung or broke the protocol.
     RunFailed,
+    /// 2: the plant refused its input: its command exited with 2, the plant
+    /// SDKs' code for a bad option or value.
+    BadInput,
     /// 3: the harness could not do its job: the transport or a process's
     /// setup (pinning, services, handshake time-out) failed.
     HarnessFailed,
@@ -96,6 +99,7 @@ impl Verdict {
         match self {
             Verdict::Success => 0,
             Verdict::RunFailed => 1,
+            Verdict::BadInput => 2,
             Verdict::HarnessFailed => 3,
         }
     }

@@ -24,6 +24,8 @@ pub enum RunIssue {
     PlantCommandFailed {
         /// The command line.
         cmd: String,
+        /// Its exit code, if it exited (2: it refused its input).
+        code: Option<i32>,
         /// How it ended, in words.
         how: String,
         /// Its log file.
@@ -67,6 +69,13 @@ pub enum RunIssue {
         /// Its error, as it wrote it.
         error: String,
     },
+}
+
+impl RunIssue {
+    /// Whether it says the plant refused its input (its command exited with 2).
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, RunIssue::PlantCommandFailed { code: Some(2), .. })
+    }
 }
 
 /// The issues as `report.json` keeps them: one line each, in order.

@@ -45,6 +45,7 @@ impl PlantCommand {
         };
         errors.push(RunIssue::PlantCommandFailed {
             cmd: self.cmd.clone(),
+            code: status.code(),
             how,
             log: self.log.clone(),
             tail,

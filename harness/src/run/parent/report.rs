@@ -124,6 +124,9 @@ pub struct RunReport {
     pub ending: Endings,
     /// Errors the processes reported.
     pub errors: Vec<String>,
+    /// The plant's command exited with 2: it refused its input (the run's
+    /// exit code is then 2).
+    pub plant_refused_input: bool,
     /// The run id (hex) its iceoryx2 services live under.
     pub run_id: String,
     /// `realtime` or `lockstep`.
@@ -213,8 +216,10 @@ impl Collected {
     }
 
     /// The errors the plant and the controller reported, in that order,
-    /// each prefixed with its side.
-    fn side_errors(&self) -> Vec<RunIssue> {
+    /// each prefixed with its side. A plant command that exited looks hung
+    /// to the controller (its node outlives it): the controller's line says
+    /// what happened instead.
+    fn side_errors(&self, plant_exited: bool) -> Vec<RunIssue> {
         let side = |side, error: Option<&String>| {
             error.map(|e| RunIssue::Side {
                 side,
@@ -222,9 +227,13 @@ impl Collected {
             })
         };
         let plant = side("plant", self.plant.as_ref().and_then(|p| p.error.as_ref()));
+        let exited = "the plant's process exited; its own error is above".to_string();
         let controller = side(
             "controller",
-            self.controller.as_ref().and_then(|p| p.error.as_ref()),
+            self.controller.as_ref().and_then(|p| match p.ending {
+                Ending::PeerHung if plant_exited => Some(&exited),
+                _ => p.error.as_ref(),
+            }),
         );
         plant.into_iter().chain(controller).collect()
     }
@@ -305,6 +314,7 @@ impl RunReport {
     /// run failed at least.
     pub fn verdict(&self) -> Verdict {
         match self.ending.verdict() {
+            _ if self.plant_refused_input => Verdict::BadInput,
             Verdict::Success if !self.complete => Verdict::RunFailed,
             v => v,
         }
@@ -317,7 +327,11 @@ impl RunReport {
         let ending = c.endings();
         let transport = c.transport_counts();
         let plant = c.plant_counters();
-        let side_errors = c.side_errors();
+        let plant_exited = c
+            .errors
+            .iter()
+            .any(|i| matches!(i, RunIssue::PlantCommandFailed { .. }));
+        let side_errors = c.side_errors(plant_exited);
         let mut issues = c.errors;
         issues.extend(side_errors);
         let errors = issue_lines(&issues);
@@ -326,6 +340,7 @@ impl RunReport {
             complete: sides_complete && errors.is_empty(),
             ending,
             errors,
+            plant_refused_input: issues.iter().any(RunIssue::is_bad_input),
             run_id: c.run_id,
             clock: c.clock,
             wait: c.wait,
