@@ -7,6 +7,7 @@ use controller::AdaptiveControl;
 use crate::fmu::StepFailure;
 use crate::record::{Metrics, MetricsAccumulator, TickRow};
 use crate::scenario::Scenario;
+use crate::transport::wire::{MAX_STATE, StateMsg};
 
 /// What reaches the plant each tick: the control as computed ([`OnTime`]),
 /// or what a timing fault made of it (`margin::FaultLink`).
@@ -58,21 +59,29 @@ pub fn run_linked<E: From<StepFailure>>(
         controller,
         command,
         u_ad_limit,
+        view,
     } = scenario;
     let h = plant.period();
     let mut metrics = MetricsAccumulator::for_run(output_index, plant.change_times(), command, h)
         .with_u_ad_limit(*u_ad_limit);
-    let mut x_ref = vec![0.0; controller.n()];
+    let n = controller.n();
+    let mut x_ref = vec![0.0; n];
     let mut applied = vec![0.0; controller.m()];
+    let (mut msg, mut x) = (StateMsg::default(), [0.0; MAX_STATE]);
+    let from = view.outputs_from(plant.state());
     for k in 0..steps {
         let t = plant.time();
-        let s = command.value(t);
+        // The state as the controller reads it (docs/protocol.md §4).
+        let sent = &plant.state()[from..];
+        msg.t = t;
+        msg.x[..sent.len()].copy_from_slice(sent);
+        let s = view.resolve(&msg, &mut x);
         let f = plant.uncertainty_now();
         // docs/model.md §2.9: what the plant applied over the last period
         // (zero before the first tick).
         controller.hedge(&applied);
         x_ref.copy_from_slice(controller.x_ref());
-        controller.observe(plant.state(), s);
+        controller.observe(&x[..n], s);
         controller.memory_read();
         controller.control();
         if link.deliver(k, controller.u(), controller.u_ad(), &mut applied) {
@@ -81,7 +90,7 @@ pub fn run_linked<E: From<StepFailure>>(
         }
         let row = TickRow {
             t,
-            x: plant.state(),
+            x: &x[..n],
             x_ref: &x_ref,
             s,
             u: controller.u(),

@@ -1,6 +1,7 @@
 //! A scenario built from its config: the plant, the command and the controller,
 //! ready to step. Shared by `simulate`, `paper` and the real-time processes.
 
+use crate::run::PlantView;
 use std::path::PathBuf;
 
 use controller::{Controller, Design, Weights};
@@ -88,6 +89,9 @@ pub struct Scenario {
     pub command: Command,
     /// `controller.u_ad_limit`: past it the run counts as diverged.
     pub u_ad_limit: Option<f64>,
+    /// How the controller reads the plant's outputs: as they are, or with
+    /// `e_I` prepended when it integrates the error itself.
+    pub view: PlantView,
 }
 
 impl Scenario {
@@ -151,11 +155,13 @@ impl Scenario {
         let controller = Controller::new(&params, design, weights, &x0)?;
         let command = command(config)?;
         command.validate()?;
+        let view = PlantView::for_config(config, command.clone(), n);
         Ok(Scenario {
             plant,
             controller,
             command,
             u_ad_limit: config.controller.options.u_ad_limit,
+            view,
         })
     }
 }

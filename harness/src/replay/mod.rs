@@ -19,7 +19,6 @@ pub use summary::{
 pub use timeline::{TickFate, Timeline, TimelineError};
 
 use crate::record::TickRow;
-use crate::run::PlantView;
 use crate::scenario::Scenario;
 
 /// Which timeline a replay follows.
@@ -62,11 +61,9 @@ pub fn replay_run(
     on_row: impl FnMut(&TickRow<'_>) -> anyhow::Result<()>,
 ) -> anyhow::Result<Replayed> {
     let mut scenario = Scenario::build(&run.config)?;
-    let mut view = PlantView::of(&run.config, &scenario);
     let timeline = which.timeline(&run.timeline);
     replay(
         &mut scenario,
-        &mut view,
         run.config.plant.output_index,
         &timeline,
         on_row,

@@ -10,7 +10,6 @@ use super::cost::{CostAccumulator, WindowCost};
 use super::timeline::{TickFate, Timeline};
 use crate::fmu::StepFailure;
 use crate::record::{Metrics, MetricsAccumulator, TickRow};
-use crate::run::PlantView;
 use crate::scenario::Scenario;
 use crate::transport::wire::{MAX_INPUT, MAX_STATE, StateMsg};
 
@@ -39,7 +38,6 @@ struct HeldControl {
 /// it stops the replay.
 pub fn replay<E: From<StepFailure>>(
     scenario: &mut Scenario,
-    view: &mut PlantView,
     output_index: usize,
     timeline: &Timeline,
     mut on_row: impl FnMut(&TickRow<'_>) -> Result<(), E>,
@@ -49,6 +47,7 @@ pub fn replay<E: From<StepFailure>>(
         controller,
         command,
         u_ad_limit,
+        view,
     } = scenario;
     let (n, m, h) = (controller.n(), controller.m(), plant.period());
     let (changes, commanded) = match plant.change_times() {
@@ -59,7 +58,8 @@ pub fn replay<E: From<StepFailure>>(
         .with_u_ad_limit(*u_ad_limit);
     let mut costs = CostAccumulator::new(&changes, timeline.ticks() as f64 * h, h, commanded);
     // The plant sends its outputs; the view may prepend the controller's e_I.
-    let y_index = output_index - (n - view.plant_outputs());
+    let from = view.outputs_from(plant.state());
+    let y_index = output_index - (n - view.plant_outputs()) + from;
     let mut held = HeldControl {
         u: [0.0; MAX_INPUT],
         s: 0.0,
@@ -73,7 +73,8 @@ pub fn replay<E: From<StepFailure>>(
         let fate = timeline.fate(k);
         if fate != TickFate::Unseen {
             msg.t = t;
-            msg.x[..plant.state().len()].copy_from_slice(plant.state());
+            let sent = &plant.state()[from..];
+            msg.x[..sent.len()].copy_from_slice(sent);
             let s = view.resolve(&msg, &mut x);
             let f = plant.uncertainty_now();
             // The real-time step (run/controller/stepper.rs), in its order.
@@ -130,15 +131,10 @@ mod tests {
     /// The rows of a replay of `timeline`, as `trajectory.csv` holds them.
     fn replayed_rows(config: &ScenarioConfig, timeline: &Timeline) -> (Vec<u8>, Replayed) {
         let mut scenario = Scenario::build(config).expect("builds");
-        let mut view = PlantView::of(config, &scenario);
         let mut out = TrajectoryWriter::new(Vec::new(), 3, 1).expect("header");
-        let replayed = replay(
-            &mut scenario,
-            &mut view,
-            1,
-            timeline,
-            |row| -> anyhow::Result<()> { Ok(out.write(row)?) },
-        )
+        let replayed = replay(&mut scenario, 1, timeline, |row| -> anyhow::Result<()> {
+            Ok(out.write(row)?)
+        })
         .expect("replays");
         (out.into_inner().expect("flushed"), replayed)
     }

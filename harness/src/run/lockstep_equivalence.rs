@@ -16,7 +16,16 @@ use crate::transport::{RunId, Transport};
 #[test]
 #[serial_test::file_serial(rt)]
 fn the_two_loops_in_lockstep_compute_what_simulate_computes() {
-    let mut config = ScenarioConfig::default();
+    for integrate_error in [false, true] {
+        let mut config = ScenarioConfig::default();
+        // With it the plant sends states 1…n−1 and both loops integrate e_I.
+        config.controller.options.integrate_error = integrate_error;
+        lockstep_equals_simulate(config);
+    }
+}
+
+/// Runs `config` in lockstep in two threads and offline; every metric equal.
+fn lockstep_equals_simulate(mut config: ScenarioConfig) {
     config.run.clock = ClockMode::Lockstep;
     config.run.duration_s = 3.0;
     config.run.record = false;

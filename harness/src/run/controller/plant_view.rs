@@ -9,7 +9,6 @@ use plant::Command;
 
 use super::receiver::Received;
 use crate::config::ScenarioConfig;
-use crate::scenario::Scenario;
 use crate::transport::wire::{MAX_STATE, StateMsg};
 
 /// The controller's own tracking-error integral over the plant's outputs.
@@ -53,16 +52,22 @@ impl PlantView {
         }
     }
 
-    /// How the controller reads the plant's states under `config`, whose
-    /// scenario is `scenario`.
-    pub fn of(config: &ScenarioConfig, scenario: &Scenario) -> PlantView {
-        let n = scenario.plant.model().n();
+    /// How the controller reads the plant's states under `config`, for a
+    /// model of `n` states and `command`.
+    pub fn for_config(config: &ScenarioConfig, command: Command, n: usize) -> PlantView {
         let e_i0 = config
             .controller
             .options
             .integrate_error
             .then(|| config.plant.x0.as_ref().map_or(0.0, |x0| x0[0]));
-        PlantView::new(scenario.command.clone(), n, config.plant.output_index, e_i0)
+        PlantView::new(command, n, config.plant.output_index, e_i0)
+    }
+
+    /// Where the outputs the plant sends start in a simulated plant's state
+    /// `state`: 1 when the controller integrates `e_I` and the plant carries
+    /// it too (the built-in models), else 0.
+    pub fn outputs_from(&self, state: &[f64]) -> usize {
+        state.len().saturating_sub(self.outputs)
     }
 
     /// How many outputs the plant must send per state.

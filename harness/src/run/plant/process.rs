@@ -25,6 +25,9 @@ use crate::transport::{RunId, Transport};
 pub struct BuiltinPlant {
     plant: PlantSim,
     id: String,
+    /// The first state it sends: 1 when the controller integrates `e_I`
+    /// itself (`controller.integrate_error`) and the model carries it too.
+    from: usize,
 }
 
 impl BuiltinPlant {
@@ -32,23 +35,28 @@ impl BuiltinPlant {
     pub fn new(config: &ScenarioConfig) -> anyhow::Result<BuiltinPlant> {
         let scenario = Scenario::build(config)?;
         Ok(BuiltinPlant {
+            from: scenario.view.outputs_from(scenario.plant.state()),
             plant: scenario.plant,
             id: config.plant_id(),
         })
     }
 
+    /// The outputs it sends.
+    fn sent(&self) -> &[f64] {
+        &self.plant.state()[self.from..]
+    }
+
     fn write(&self, out: &mut Outputs) {
-        let (n, m) = (self.plant.model().n(), self.plant.model().m());
+        let (sent, m) = (self.sent(), self.plant.model().m());
         out.t = self.plant.time();
-        out.x[..n].copy_from_slice(self.plant.state());
+        out.x[..sent.len()].copy_from_slice(sent);
         out.f[..m].fill(self.plant.uncertainty_now());
     }
 }
 
 impl Simulator for BuiltinPlant {
     fn info(&self) -> PlantInfo {
-        let model = self.plant.model();
-        PlantInfo::new(model.n(), model.m()).id(self.id.clone())
+        PlantInfo::new(self.sent().len(), self.plant.model().m()).id(self.id.clone())
     }
 
     fn reset(&mut self, _run: &RunParams, out: &mut Outputs) -> Result<(), SimError> {

@@ -6,7 +6,6 @@ use anyhow::Context;
 use super::{ControllerLoop, LoopParts};
 use crate::config::{ScenarioConfig, TransportKind};
 use crate::run::controller::law_signals::SignalRecorder;
-use crate::run::controller::plant_view::PlantView;
 use crate::run::error::{LoopError, Peer};
 use crate::run::offer::PlantOffer;
 use crate::run::recording::stream::TickStream;
@@ -25,7 +24,7 @@ pub(super) fn start(
 ) -> Result<(ControllerEndpoint, ControllerLoop), LoopError> {
     let timing = enter_child(config, config.run.controller_core, process)?;
     let scenario = Scenario::build_for_controller(config).map_err(LoopError::setup)?;
-    let view = PlantView::of(config, &scenario);
+    let view = scenario.view.clone();
     let m = scenario.plant.model().m();
     let transport = crate::run::controller_transport(config);
     let name: &'static str = transport.name();
