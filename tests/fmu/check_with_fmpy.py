@@ -3,7 +3,8 @@
     python check_with_fmpy.py FMU b747|pendulum
 
 fmpy validates the model description, then simulates 2 s of Co-Simulation
-at 1 ms steps from x0 with u = s = 0 and the uncertainty off (b747: C_f0 = 0)
+at 1 ms steps (a Model-Exchange-only FMU: with fmpy's CVode at a relative
+tolerance of 1e-12, output every 1 ms) from x0 with u = s = 0 and the uncertainty off (b747: C_f0 = 0)
 or a small angle (pendulum: sin(theta) ~ theta to 1e-13 relative). That
 motion is linear, x(t) = expm(A t) x0, with A the model's Jacobian at 0,
 computed here by numpy from the model's equations as written in the FMU's
@@ -13,7 +14,7 @@ when it exceeds the tolerance.
 import sys
 
 import numpy as np
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
 
 TOLERANCE = 1e-9
 
@@ -47,9 +48,12 @@ def main():
     else:
         sys.exit(f"unknown model {model}")
     start.update(dict(zip(names, x0)))
+    cs = read_model_description(path).coSimulation is not None
     result = simulate_fmu(
         path,
-        fmi_type="CoSimulation",
+        fmi_type="CoSimulation" if cs else "ModelExchange",
+        solver="CVode",
+        relative_tolerance=1e-12,
         start_time=0.0,
         stop_time=2.0,
         step_size=1e-3,
@@ -63,7 +67,8 @@ def main():
         x = np.array([row[n] for n in names])
         want = expm(a * row["time"]) @ x0
         worst = max(worst, float(np.max(np.abs(x - want))) / float(np.max(np.abs(x0))))
-    print(f"fmpy {path}: {len(result)} rows, largest relative error vs expm(A t) x0 = {worst:.3e}")
+    kind = "Co-Simulation" if cs else "Model Exchange"
+    print(f"fmpy {path} ({kind}): {len(result)} rows, largest relative error vs expm(A t) x0 = {worst:.3e}")
     sys.exit(0 if worst <= TOLERANCE and len(result) >= 2000 else 1)
 
 

@@ -38,4 +38,4 @@ static void deriv(const double *p, int ph, const double *x, const double *u, dou
     }
 }
 
-const ModelDef MODEL = {3, 1, 1, P_DEFAULT, deriv, uncertainty, phase};
+const ModelDef MODEL = {3, 1, 1, P_DEFAULT, deriv, uncertainty, phase, 2, CHANGE_T};

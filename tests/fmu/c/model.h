@@ -8,6 +8,8 @@
  *   0 time; 1..nx the states x; 10..10+nu-1 the inputs u; 19 the command s;
  *   20 the true uncertainty f (output); 30+i the real parameters;
  *   40 substeps, 41 fail_at_step, 42 warn_at_step (integers; -1 = never).
+ * Model Exchange (fmi2_me.c, fmi3_me.c) adds 50..50+nx-1 the derivatives
+ * and 43 terminate_at_s (real; the FMU asks to terminate at that time, -1 = never).
  * Built with -DLOCKED_STATES, setting a state returns an error (as many
  * FMUs' computed states do). Written for the mannhil tests, independently of mannhil's plant crate. */
 #ifndef MANNHIL_TEST_MODEL_H
@@ -28,6 +30,8 @@
 #define VR_SUBSTEPS 40
 #define VR_FAIL_AT 41
 #define VR_WARN_AT 42
+#define VR_TERMINATE_AT 43
+#define VR_DX0 50
 
 typedef struct {
     int nx, nu, np;
@@ -39,6 +43,9 @@ typedef struct {
     double (*uncertainty)(const double *p, int phase, const double *x);
     /* The phase in force during the period that starts at t_k (period h). */
     int (*phase)(double t_k, double h);
+    /* The times the phase changes (Model Exchange: time events), ascending. */
+    int n_changes;
+    const double *change_t;
 } ModelDef;
 
 extern const ModelDef MODEL;

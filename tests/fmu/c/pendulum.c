@@ -30,4 +30,4 @@ static void deriv(const double *p, int ph, const double *x, const double *u, dou
     dx[2] = -p[0] * sin(x[1]) - p[1] * x[2] + p[2] * u[0];
 }
 
-const ModelDef MODEL = {3, 1, 3, P_DEFAULT, deriv, uncertainty, phase};
+const ModelDef MODEL = {3, 1, 3, P_DEFAULT, deriv, uncertainty, phase, 0, NULL};
