@@ -202,11 +202,11 @@ fn bad_fmu_input_exits_2_with_a_clear_message_before_any_process_starts() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = config("fmu_b747_mann.toml");
     let good = build("b747", 3, &dir.path().join("good.fmu"), &[]);
-    let me_only = build(
+    let se_only = build(
         "b747",
         3,
-        &dir.path().join("me.fmu"),
-        &["--interface", "ModelExchange"],
+        &dir.path().join("se.fmu"),
+        &["--interface", "ScheduledExecution"],
     );
     let other_platform = build(
         "b747",
@@ -235,8 +235,8 @@ fn bad_fmu_input_exits_2_with_a_clear_message_before_any_process_starts() {
     );
     assert_rejected(
         &cfg,
-        with_fmu(&me_only, &[]),
-        &["only Model Exchange", "Co-Simulation"],
+        with_fmu(&se_only, &[]),
+        &["neither a Co-Simulation nor a Model Exchange interface"],
     );
     assert_rejected(
         &cfg,

@@ -12,7 +12,7 @@ use crate::fmu::{Fmu, FmuError, FmuOrigin, FmuPlant, StepFailure};
 pub enum PlantSim {
     /// The built-in linear plant with its uncertainty, integrated by RK4.
     Linear(Plant),
-    /// An FMU for Co-Simulation.
+    /// An FMU (Co-Simulation, or Model Exchange integrated by mannhil).
     Fmu(FmuPlant),
 }
 
@@ -23,7 +23,8 @@ impl PlantSim {
         let path = p.fmu.as_ref().expect("validated: fmu needs plant.fmu");
         let fmu = Fmu::open(path, FmuOrigin::Config)?;
         let mapping = p.mapping.clone().unwrap_or_default();
-        let plant = FmuPlant::new(fmu, &mapping, nominal, p.x0.as_deref(), config.period())?;
+        let x0 = p.x0.as_deref();
+        let plant = FmuPlant::new(fmu, &mapping, nominal, x0, config.period(), p.substeps)?;
         Ok(PlantSim::Fmu(plant))
     }
 

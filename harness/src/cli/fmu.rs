@@ -83,7 +83,7 @@ pub fn run(args: FmuArgs) -> Result<ExitCode, CliError> {
                 &fmu,
                 &mapping,
                 config.plant.x0.as_deref(),
-                config.period(),
+                (config.period(), config.plant.substeps),
                 delta,
             )
             .map_err(CliError::input)?;

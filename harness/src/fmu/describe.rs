@@ -23,6 +23,25 @@ pub enum FmiVersion {
     V3,
 }
 
+/// The FMI interface mannhil runs an FMU through.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interface {
+    /// Co-Simulation: the FMU integrates itself, one `doStep` per period.
+    CoSimulation,
+    /// Model Exchange: mannhil integrates the FMU's continuous states (fmu/me.rs).
+    ModelExchange,
+}
+
+impl Interface {
+    /// The interface as the standard names it, e.g. `Model Exchange`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Interface::CoSimulation => "Co-Simulation",
+            Interface::ModelExchange => "Model Exchange",
+        }
+    }
+}
+
 /// The type of a variable: every type of FMI 2.0 and 3.0.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum VarType {
@@ -165,13 +184,17 @@ pub struct FmuDescription {
     pub token: String,
     /// The Co-Simulation model identifier, when the FMU has that interface.
     pub cs_identifier: Option<String>,
-    /// Whether it also offers Model Exchange.
-    pub model_exchange: bool,
+    /// The Model Exchange model identifier, when the FMU has that interface.
+    pub me_identifier: Option<String>,
+    /// The number of continuous states (`<Derivatives>` in the model structure).
+    pub continuous_states: usize,
+    /// The number of event indicators (Model Exchange).
+    pub event_indicators: usize,
     /// Whether it offers Scheduled Execution (FMI 3).
     pub scheduled_execution: bool,
-    /// `canGetAndSetFMUstate` (FMI 2) / `canGetAndSetFMUState` (FMI 3) of the Co-Simulation interface.
+    /// `canGetAndSetFMUstate` (FMI 2) / `canGetAndSetFMUState` (FMI 3) of the interface used.
     pub can_get_set_state: bool,
-    /// `providesDirectionalDerivative(s)` of the Co-Simulation interface.
+    /// `providesDirectionalDerivative(s)` of the interface used.
     pub directional_derivatives: bool,
     /// `canHandleVariableCommunicationStepSize`.
     pub variable_step: Option<bool>,
@@ -274,23 +297,36 @@ impl Fmu {
         })
     }
 
-    /// Checks that the FMU has a Co-Simulation interface with a binary for this platform.
-    pub fn require_cs_binary(&self) -> Result<&str, FmuError> {
+    /// The interface mannhil uses: Co-Simulation when offered, else Model Exchange.
+    pub fn interface(&self) -> Option<Interface> {
+        let d = &self.description;
+        match (&d.cs_identifier, &d.me_identifier) {
+            (Some(_), _) => Some(Interface::CoSimulation),
+            (None, Some(_)) => Some(Interface::ModelExchange),
+            (None, None) => None,
+        }
+    }
+
+    /// Checks that the FMU has an interface mannhil runs (Co-Simulation or
+    /// Model Exchange) with a binary for this platform; returns it and its model identifier.
+    pub fn require_binary(&self) -> Result<(Interface, &str), FmuError> {
         let fail = |message: String| FmuError::File {
             origin: self.origin,
             path: self.path.clone(),
             message,
         };
         let d = &self.description;
-        let Some(id) = d.cs_identifier.as_deref() else {
-            let has = if d.model_exchange {
-                "only Model Exchange"
-            } else {
-                "no Co-Simulation interface"
-            };
-            return Err(fail(format!(
-                "has {has}; mannhil runs FMUs for Co-Simulation (CoSimulation element in modelDescription.xml)"
-            )));
+        let (interface, id) = match (self.interface(), &d.cs_identifier, &d.me_identifier) {
+            (Some(Interface::CoSimulation), Some(id), _) => (Interface::CoSimulation, id),
+            (Some(Interface::ModelExchange), _, Some(id)) => (Interface::ModelExchange, id),
+            _ => {
+                return Err(fail(
+                    "has neither a Co-Simulation nor a Model Exchange interface; mannhil runs \
+                     FMUs through one of them (CoSimulation or ModelExchange element in \
+                     modelDescription.xml)"
+                        .into(),
+                ));
+            }
         };
         let lib = match &self.import {
             Import::V2(i) => i.shared_lib_path(id),
@@ -298,7 +334,7 @@ impl Fmu {
         };
         let lib = lib.map_err(|e| fail(e.to_string()))?;
         binary::check(self.unpacked(), &lib).map_err(fail)?;
-        Ok(id)
+        Ok((interface, id))
     }
 
     /// The temporary directory the archive is unpacked in.

@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use super::describe::{Dim, Fmu, FmuDescription, VarInfo};
+use super::describe::{Dim, Fmu, FmuDescription, Interface, VarInfo};
 
 /// The table's columns; `vr` is right-aligned.
 const HEADER: [&str; 10] = [
@@ -30,11 +30,15 @@ pub fn inspect(fmu: &Fmu) -> String {
     let _ = writeln!(
         s,
         "  kinds               co-simulation: {}, model exchange: {}, scheduled execution: {}",
-        d.cs_identifier
-            .as_deref()
-            .map_or("no".to_string(), |id| format!("yes ({id})")),
-        yes(d.model_exchange),
+        offered(d.cs_identifier.as_deref()),
+        offered(d.me_identifier.as_deref()),
         yes(d.scheduled_execution)
+    );
+    let _ = writeln!(s, "  runs as             {}", runs_as(fmu.interface()));
+    let _ = writeln!(
+        s,
+        "  continuous states   {}   event indicators: {}",
+        d.continuous_states, d.event_indicators
     );
     let opt = |v: Option<f64>| v.map_or("not given".to_string(), |v| format!("{v} s"));
     let _ = writeln!(s, "  default step size   {}", opt(d.default_step));
@@ -52,6 +56,22 @@ pub fn inspect(fmu: &Fmu) -> String {
     );
     let _ = writeln!(s, "  {} variables:", d.variables.len());
     s + &table(d)
+}
+
+/// `yes (identifier)` or `no`.
+fn offered(identifier: Option<&str>) -> String {
+    identifier.map_or("no".to_string(), |id| format!("yes ({id})"))
+}
+
+/// Which interface mannhil uses, and what that means.
+fn runs_as(interface: Option<Interface>) -> &'static str {
+    match interface {
+        Some(Interface::CoSimulation) => "Co-Simulation (one doStep per control period)",
+        Some(Interface::ModelExchange) => {
+            "Model Exchange (mannhil integrates it: RK4, plant.substeps sub-steps per period)"
+        }
+        None => "nothing: mannhil needs Co-Simulation or Model Exchange",
+    }
 }
 
 /// One row of the variables table.

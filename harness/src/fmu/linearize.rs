@@ -24,10 +24,10 @@ mod start;
 use nalgebra::{DMatrix, DVector};
 
 use super::FmuError;
-use super::describe::{FmiVersion, Fmu};
-use super::instance::{Failure, FmuInstance, SavedState, last_log, report_warning};
+use super::describe::{FmiVersion, Fmu, Interface};
+use super::instance::{Failure, last_log, report_warning};
 use super::mapping::{FmuMapping, Resolved};
-use super::plant::{SETTING_X0, input_vrs, output_vrs, start_instance};
+use super::plant::{SETTING_X0, Saved, Stepper, input_vrs, output_vrs, start_instance};
 
 /// Held-step lengths, in periods, of the excitation that moves x off the operating point.
 const HOLDS: [usize; 3] = [1, 10, 100];
@@ -134,6 +134,8 @@ struct Probe<'a> {
     fmu: &'a Fmu,
     r: Resolved,
     h: f64,
+    /// RK4 sub-steps per period of a Model Exchange FMU.
+    substeps: usize,
     /// `u`, then `s`.
     n_in: usize,
     /// What the FMU lacks for start values, for messages.
@@ -150,12 +152,18 @@ impl Probe<'_> {
         }
     }
 
+    /// Instantiates and initialises the FMU at `x0` with `inputs` (`u`, then `s`).
+    fn start(&self, x0: Option<&[f64]>, inputs: &[f64]) -> Result<Stepper, FmuError> {
+        start_instance(self.fmu, &self.r, x0, inputs, self.substeps)
+    }
+
     /// Reads the state `x`.
-    fn read_x(&self, inst: &mut FmuInstance) -> Result<DVector<f64>, FmuError> {
+    fn read_x(&self, inst: &mut Stepper) -> Result<DVector<f64>, FmuError> {
         let vrs = output_vrs(&self.r);
         let mut out = vec![0.0; vrs.len()];
         report_warning(
-            inst.get_reals(&vrs, &mut out)
+            (inst.inst)
+                .get_reals(&vrs, &mut out)
                 .map_err(|f| self.fail("reading x", f))?,
         );
         Ok(DVector::from_iterator(
@@ -165,30 +173,26 @@ impl Probe<'_> {
     }
 
     /// Sets `inputs` (`u`, then `s`), steps `[t, t + h]` and reads `x`.
-    fn step(
-        &self,
-        inst: &mut FmuInstance,
-        t: f64,
-        inputs: &[f64],
-    ) -> Result<DVector<f64>, FmuError> {
+    fn step(&self, inst: &mut Stepper, t: f64, inputs: &[f64]) -> Result<DVector<f64>, FmuError> {
         let (vrs, _) = input_vrs(&self.r);
         report_warning(
-            inst.set_reals(&vrs, inputs)
+            (inst.inst)
+                .set_reals(&vrs, inputs)
                 .map_err(|f| self.fail("setting u and s", f))?,
         );
         report_warning(
-            inst.do_step(t, self.h)
-                .map_err(|f| self.fail("doStep", f))?,
+            inst.step(t, self.h)
+                .map_err(|e| self.fail(e.call, e.failure))?,
         );
         self.read_x(inst)
     }
 
-    fn save(&self, inst: &mut FmuInstance) -> Result<SavedState, FmuError> {
+    fn save(&self, inst: &mut Stepper) -> Result<Saved, FmuError> {
         inst.save_state()
             .map_err(|f| self.fail("fmi2GetFMUstate", f))
     }
 
-    fn restore(&self, inst: &mut FmuInstance, state: &SavedState) -> Result<(), FmuError> {
+    fn restore(&self, inst: &mut Stepper, state: &Saved) -> Result<(), FmuError> {
         report_warning(
             inst.restore_state(state)
                 .map_err(|f| self.fail("fmi2SetFMUstate", f))?,
@@ -250,12 +254,13 @@ impl Probe<'_> {
 }
 
 /// Linearises `fmu` under `mapping` at `x0` (`plant.x0`, else 0 or where the
-/// FMU starts) with `u = 0`, `s = 0`, over one period `h`, perturbing by `delta`.
+/// FMU starts) with `u = 0`, `s = 0`, over one period `h` (Model Exchange:
+/// `substeps` RK4 steps), perturbing by `delta`.
 pub fn linearize(
     fmu: &Fmu,
     mapping: &FmuMapping,
     x0: Option<&[f64]>,
-    h: f64,
+    (h, substeps): (f64, usize),
     delta: f64,
 ) -> Result<Linearization, FmuError> {
     let r = mapping.resolve(&fmu.description)?;
@@ -265,6 +270,7 @@ pub fn linearize(
         n_in: in_vrs.len(),
         r,
         h,
+        substeps,
         lacks: String::new(),
     };
     let (method, reason) = choose(&mut probe, x0)?;
@@ -298,8 +304,8 @@ fn choose(probe: &mut Probe, x0: Option<&[f64]>) -> Result<(Method, String), Fmu
         "its states have no settable start value (initial=\"calculated\" or no start)".into();
     if r.states_settable {
         let x_op = x0.map_or_else(|| vec![0.0; r.states.len()], <[f64]>::to_vec);
-        match start_instance(fmu, r, Some(&x_op), &vec![0.0; probe.n_in]) {
-            Ok(_) => return Ok((Method::StartValues, "the states take start values".into())),
+        match probe.start(Some(&x_op), &vec![0.0; probe.n_in]) {
+            Ok(_) => return Ok((Method::StartValues, start_values_reason(fmu))),
             Err(FmuError::Setup {
                 during, message, ..
             }) if during == SETTING_X0 => {
@@ -328,6 +334,18 @@ fn choose(probe: &mut Probe, x0: Option<&[f64]>) -> Result<(Method, String), Fmu
             format!("{}; it does not declare canGetAndSetFMUstate", probe.lacks),
         ),
     })
+}
+
+/// Why start values: the states take them; for Model Exchange, also how it is stepped.
+fn start_values_reason(fmu: &Fmu) -> String {
+    let mut reason = "the states take start values".to_string();
+    if fmu.interface() == Some(Interface::ModelExchange) {
+        // setContinuousStates is not used: the mapped x need not be the FMU's continuous states.
+        reason += " (Model Exchange: each run is integrated by mannhil's RK4 over one \
+                   period, plant.substeps sub-steps; the states are set as start values, \
+                   not by setContinuousStates)";
+    }
+    reason
 }
 
 /// With states that cannot be set, `plant.x0` must be where the FMU starts.

@@ -1,7 +1,8 @@
-//! Any FMU as the plant (`plant.model = "fmu"`): FMI 2.0 and 3.0
-//! Co-Simulation FMUs, unpacked into a per-run temporary directory (removed
-//! when the plant is dropped), stepped once per control period by the
-//! built-in plant process or `simulate`. mannhil reads the model description
+//! Any FMU as the plant (`plant.model = "fmu"`): FMI 2.0 and 3.0 FMUs,
+//! unpacked into a per-run temporary directory (removed when the plant is
+//! dropped), advanced once per control period by the built-in plant process or
+//! `simulate`: Co-Simulation by one `doStep`, Model Exchange by mannhil's own
+//! RK4 with event handling (me.rs). mannhil reads the model description
 //! itself, tolerantly (`roxmltree`); the `fmi` crate loads and calls the binary.
 //!
 //! [`Fmu`] opens and describes an archive, [`FmuMapping`] says which variables
@@ -15,6 +16,7 @@ mod instance;
 mod linearize;
 mod log_capture;
 mod mapping;
+mod me;
 mod plant;
 
 use std::path::PathBuf;
@@ -48,8 +50,8 @@ impl std::fmt::Display for FmuOrigin {
 #[derive(Debug, thiserror::Error)]
 pub enum FmuError {
     /// The archive itself: missing, not a zip, a malformed model description
-    /// (naming element, attribute and value), wrong FMI version, no
-    /// Co-Simulation interface, no binary for this platform.
+    /// (naming element, attribute and value), wrong FMI version, neither a
+    /// Co-Simulation nor a Model Exchange interface, no binary for this platform.
     #[error("{origin} {path}: {message}")]
     File {
         /// Where the path was given.

@@ -1,14 +1,18 @@
-//! [`FmuPlant`]: an FMU stepped once per control period with `u` and `s`
-//! held over the step, its state read back after each step. After setup,
+//! [`FmuPlant`]: an FMU advanced once per control period with `u` and `s`
+//! held over the period (Co-Simulation: one `doStep`; Model Exchange: mannhil's
+//! RK4, fmu/me.rs), its state read back after each period. After setup,
 //! [`FmuPlant::advance`] allocates nothing: value references and values live
 //! in buffers sized once.
 
 use plant::LinearModel;
 
 use super::FmuError;
-use super::describe::Fmu;
-use super::instance::{Failure, FmuInstance, StepCode, last_log, report_warning, with_log};
+use super::describe::{FmiVersion, Fmu};
+use super::instance::{
+    Failure, FmuInstance, SavedState, StepCode, last_log, report_warning, with_log,
+};
 use super::mapping::{FmuMapping, Resolved};
+use super::me::{CallFailure, MeIntegrator};
 
 /// A `doStep` (or the get/set around it) that ended the run.
 #[derive(Debug, Clone, thiserror::Error)]
@@ -18,9 +22,9 @@ pub struct StepFailure {
     pub tick: u64,
     /// Its time, s.
     pub t: f64,
-    /// The FMI call, e.g. `doStep`.
+    /// The FMI call, e.g. `doStep` or `fmi3UpdateDiscreteStates`.
     pub call: &'static str,
-    /// `Discard`, `Error`, `Fatal` or `terminateSimulation`.
+    /// `Discard`, `Error`, `Fatal`, `terminateSimulation`, or that events did not settle.
     pub status: &'static str,
     /// The FMU's last log message.
     pub message: String,
@@ -29,14 +33,56 @@ pub struct StepFailure {
 /// The `during` of the setup error when the FMU refuses the states' start values.
 pub(crate) const SETTING_X0: &str = "setting plant.x0 as start values";
 
+/// A saved FMU state and the time event a Model Exchange FMU had announced.
+pub(crate) type Saved = (SavedState, Option<f64>);
+
+/// An initialised instance and how it advances one period.
+pub(crate) struct Stepper {
+    /// The instance, for getting and setting variables.
+    pub inst: FmuInstance,
+    /// The integrator of a Model Exchange instance.
+    me: Option<MeIntegrator>,
+}
+
+impl Stepper {
+    /// Advances `[t, t + h]` with the inputs set: `doStep`, or mannhil's RK4.
+    #[inline]
+    pub fn step(&mut self, t: f64, h: f64) -> Result<StepCode, CallFailure> {
+        match &mut self.me {
+            Some(me) => me.period(&mut self.inst, t, h),
+            None => (self.inst.do_step(t, h)).map_err(|failure| CallFailure {
+                call: "doStep",
+                failure,
+            }),
+        }
+    }
+
+    /// Saves the FMU state, with the time event a Model Exchange FMU announced.
+    pub fn save_state(&mut self) -> Result<Saved, Failure> {
+        let next = self.me.as_ref().and_then(MeIntegrator::next_event);
+        Ok((self.inst.save_state()?, next))
+    }
+
+    /// Restores a state [`Stepper::save_state`] saved.
+    pub fn restore_state(&mut self, saved: &Saved) -> Result<StepCode, Failure> {
+        if let Some(me) = &mut self.me {
+            me.set_next_event(saved.1);
+        }
+        self.inst.restore_state(&saved.0)
+    }
+}
+
 /// Instantiates and initialises one instance: parameters, then (when given)
 /// the initial state as the state variables' start values, then inputs.
+/// A Model Exchange instance then settles its events and integrates with
+/// `substeps` RK4 steps per period.
 pub(crate) fn start_instance(
     fmu: &Fmu,
     r: &Resolved,
     x0: Option<&[f64]>,
     inputs: &[f64],
-) -> Result<FmuInstance, FmuError> {
+    substeps: usize,
+) -> Result<Stepper, FmuError> {
     let mut inst = FmuInstance::new(fmu, "mannhil-plant")?;
     let setup = |during: &str, f: Failure| FmuError::Setup {
         origin: fmu.origin,
@@ -79,7 +125,31 @@ pub(crate) fn start_instance(
         inst.exit_initialization()
             .map_err(|f| setup("leaving initialisation mode", f))?,
     );
-    Ok(inst)
+    if matches!(inst, FmuInstance::Cs2(_) | FmuInstance::Cs3(_)) {
+        return Ok(Stepper { inst, me: None });
+    }
+    start_integrator(fmu, inst, substeps)
+}
+
+/// A Model Exchange instance just initialised: its events settled, in
+/// Continuous-Time Mode, with the integrator that advances it.
+fn start_integrator(
+    fmu: &Fmu,
+    mut inst: FmuInstance,
+    substeps: usize,
+) -> Result<Stepper, FmuError> {
+    let d = &fmu.description;
+    let v3 = d.version == FmiVersion::V3;
+    let (n, nz) = (d.continuous_states, d.event_indicators);
+    let started = MeIntegrator::start(&mut inst, v3, n, nz, substeps);
+    let (me, code) = started.map_err(|e| FmuError::Setup {
+        origin: fmu.origin,
+        path: fmu.path.clone(),
+        during: format!("{} after initialisation", e.call),
+        message: with_log(e.failure.name()),
+    })?;
+    report_warning(code);
+    Ok(Stepper { inst, me: Some(me) })
 }
 
 /// The value references written every step: `u`, then `s` when mapped.
@@ -99,7 +169,7 @@ pub(crate) fn output_vrs(r: &Resolved) -> Vec<u32> {
 
 /// An FMU as the plant of a closed loop.
 pub struct FmuPlant {
-    instance: FmuInstance,
+    instance: Stepper,
     fmu: Fmu,
     nominal: LinearModel,
     change_times: Vec<f64>,
@@ -119,12 +189,14 @@ impl FmuPlant {
     /// Opens nothing itself: takes an opened `fmu`, checks `mapping` against
     /// it and `nominal` (the controller's model) against the mapping, and
     /// initialises one instance at `x0` (the FMU's own start values when absent).
+    /// A Model Exchange FMU is integrated with `substeps` RK4 steps per period `h`.
     pub fn new(
         fmu: Fmu,
         mapping: &FmuMapping,
         nominal: LinearModel,
         x0: Option<&[f64]>,
         h: f64,
+        substeps: usize,
     ) -> Result<FmuPlant, FmuError> {
         let r = mapping.resolve(&fmu.description)?;
         let (n, m) = (r.states.len(), r.inputs.len());
@@ -138,7 +210,7 @@ impl FmuPlant {
         }
         let (write_vrs, _) = input_vrs(&r);
         let write = vec![0.0; write_vrs.len()];
-        let instance = start_instance(&fmu, &r, x0, &write)?;
+        let instance = start_instance(&fmu, &r, x0, &write, substeps)?;
         let read_vrs = output_vrs(&r);
         let mut plant = FmuPlant {
             instance,
@@ -167,6 +239,7 @@ impl FmuPlant {
         Ok(plant)
     }
 
+    /// The step failure of `call`, at the current tick.
     fn fail(&self, call: &'static str, f: Failure) -> StepFailure {
         StepFailure {
             tick: self.tick,
@@ -185,7 +258,7 @@ impl FmuPlant {
     }
 
     fn read_outputs(&mut self, call: &'static str) -> Result<(), StepFailure> {
-        let code = (self.instance)
+        let code = (self.instance.inst)
             .get_reals(&self.read_vrs, &mut self.read)
             .map_err(|f| self.fail(call, f))?;
         self.count(code);
@@ -198,15 +271,15 @@ impl FmuPlant {
         if let Some(slot) = self.write.get_mut(self.m) {
             *slot = s;
         }
-        let code = (self.instance)
+        let code = (self.instance.inst)
             .set_reals(&self.write_vrs, &self.write)
             .map_err(|f| self.fail("setting u and s", f))?;
         self.count(code);
         let code = (self.instance)
-            .do_step(self.time(), self.h)
-            .map_err(|f| self.fail("doStep", f))?;
+            .step(self.time(), self.h)
+            .map_err(|e| self.fail(e.call, e.failure))?;
         self.count(code);
-        self.read_outputs("reading x after doStep")?;
+        self.read_outputs("reading x after the step")?;
         self.tick += 1;
         Ok(())
     }

@@ -82,9 +82,9 @@ pub(super) fn unpack(path: &Path, d: &FmuDescription) -> Result<Import, String> 
     })
 }
 
-/// The FMI 2 description the loader needs: version, name, guid, Co-Simulation identifier.
+/// The FMI 2 description the loader needs: version, name, guid, interface identifiers.
 fn loader_description2(d: &FmuDescription) -> fmi::schema::fmi2::Fmi2ModelDescription {
-    use fmi::schema::fmi2::{CoSimulation, Fmi2ModelDescription};
+    use fmi::schema::fmi2::{CoSimulation, Fmi2ModelDescription, ModelExchange};
     Fmi2ModelDescription {
         fmi_version: d.fmi_version.clone(),
         model_name: d.model_name.clone(),
@@ -96,13 +96,20 @@ fn loader_description2(d: &FmuDescription) -> fmi::schema::fmi2::Fmi2ModelDescri
                 model_identifier,
                 ..Default::default()
             }),
+        model_exchange: d
+            .me_identifier
+            .clone()
+            .map(|model_identifier| ModelExchange {
+                model_identifier,
+                ..Default::default()
+            }),
         ..Default::default()
     }
 }
 
-/// The FMI 3 description the loader needs: version, name, token, Co-Simulation identifier.
+/// The FMI 3 description the loader needs: version, name, token, interface identifiers.
 fn loader_description3(d: &FmuDescription) -> fmi::schema::fmi3::Fmi3ModelDescription {
-    use fmi::schema::fmi3::{Fmi3CoSimulation, Fmi3ModelDescription};
+    use fmi::schema::fmi3::{Fmi3CoSimulation, Fmi3ModelDescription, Fmi3ModelExchange};
     Fmi3ModelDescription {
         fmi_version: d.fmi_version.clone(),
         model_name: d.model_name.clone(),
@@ -111,6 +118,13 @@ fn loader_description3(d: &FmuDescription) -> fmi::schema::fmi3::Fmi3ModelDescri
             .cs_identifier
             .clone()
             .map(|model_identifier| Fmi3CoSimulation {
+                model_identifier,
+                ..Default::default()
+            }),
+        model_exchange: d
+            .me_identifier
+            .clone()
+            .map(|model_identifier| Fmi3ModelExchange {
                 model_identifier,
                 ..Default::default()
             }),

@@ -93,7 +93,14 @@ pub(super) fn parse(xml: &str) -> Result<FmuDescription, String> {
         FmiVersion::V3 => "instantiationToken",
     };
     let cs = child(root, "CoSimulation");
-    let flag = |key: &str| cs.map(|c| boolean(c, key)).transpose().map(Option::flatten);
+    let me = child(root, "ModelExchange");
+    // The flags are those of the interface mannhil uses: Co-Simulation when offered.
+    let used = cs.or(me);
+    let flag = |key: &str| {
+        used.map(|c| boolean(c, key))
+            .transpose()
+            .map(Option::flatten)
+    };
     // The two versions spell these flags differently (FMI 2 `FMUstate`, FMI 3 `FMUState`).
     let (state_key, directional_key) = match version {
         FmiVersion::V2 => ("canGetAndSetFMUstate", "providesDirectionalDerivative"),
@@ -108,11 +115,23 @@ pub(super) fn parse(xml: &str) -> Result<FmuDescription, String> {
         cs_identifier: cs
             .map(|c| required(c, "modelIdentifier").map(str::to_string))
             .transpose()?,
-        model_exchange: child(root, "ModelExchange").is_some(),
+        me_identifier: me
+            .map(|c| required(c, "modelIdentifier").map(str::to_string))
+            .transpose()?,
+        continuous_states: structure_count(
+            root,
+            version,
+            "Derivatives",
+            "ContinuousStateDerivative",
+        ),
+        event_indicators: event_indicators(root, version)?,
         scheduled_execution: child(root, "ScheduledExecution").is_some(),
         can_get_set_state: flag(state_key)?.unwrap_or(false),
         directional_derivatives: flag(directional_key)?.unwrap_or(false),
-        variable_step: flag("canHandleVariableCommunicationStepSize")?,
+        variable_step: cs
+            .map(|c| boolean(c, "canHandleVariableCommunicationStepSize"))
+            .transpose()?
+            .flatten(),
         fixed_internal_step: cs
             .map(|c| parsed(c, "fixedInternalStepSize", "a number"))
             .transpose()?
@@ -122,5 +141,34 @@ pub(super) fn parse(xml: &str) -> Result<FmuDescription, String> {
             .transpose()?
             .flatten(),
         variables: variables::read(root, version)?,
+    })
+}
+
+/// How many entries the model structure lists: FMI 2 `<fmi2>`'s `<Unknown>`
+/// children, FMI 3 `<fmi3>` elements.
+fn structure_count(root: Node, version: FmiVersion, fmi2: &str, fmi3: &str) -> usize {
+    let Some(structure) = child(root, "ModelStructure") else {
+        return 0;
+    };
+    match version {
+        FmiVersion::V2 => child(structure, fmi2).map_or(0, |list| {
+            list.children()
+                .filter(|c| c.has_tag_name("Unknown"))
+                .count()
+        }),
+        FmiVersion::V3 => structure
+            .children()
+            .filter(|c| c.has_tag_name(fmi3))
+            .count(),
+    }
+}
+
+/// The number of event indicators: FMI 2 `numberOfEventIndicators`, FMI 3 `<EventIndicator>`s.
+fn event_indicators(root: Node, version: FmiVersion) -> Result<usize, String> {
+    Ok(match version {
+        FmiVersion::V2 => {
+            parsed(root, "numberOfEventIndicators", "a non-negative integer")?.unwrap_or(0)
+        }
+        FmiVersion::V3 => structure_count(root, version, "", "EventIndicator"),
     })
 }

@@ -10,7 +10,6 @@ use nalgebra::DMatrix;
 
 use super::{HOLDS, Maps, Probe};
 use crate::fmu::FmuError;
-use crate::fmu::plant::start_instance;
 
 /// The excitation: `(input index, amplitude)` per period.
 fn excitation(n_in: usize, delta: f64) -> Vec<Option<(usize, f64)>> {
@@ -28,7 +27,7 @@ fn excitation(n_in: usize, delta: f64) -> Vec<Option<(usize, f64)>> {
 /// `Φ − I` and `Γ` fitted to one excited run.
 pub(super) fn maps(p: &Probe, delta: f64) -> Result<Maps, FmuError> {
     let zeros = vec![0.0; p.n_in];
-    let mut inst = start_instance(p.fmu, &p.r, None, &zeros)?;
+    let mut inst = p.start(None, &zeros)?;
     let x_op = p.read_x(&mut inst)?;
     let n = x_op.len();
     let seq = excitation(p.n_in, delta);

@@ -9,15 +9,14 @@ use nalgebra::{DMatrix, DVector};
 
 use super::{HOLDS, Maps, Probe};
 use crate::fmu::FmuError;
-use crate::fmu::instance::{FmuInstance, SavedState};
-use crate::fmu::plant::start_instance;
+use crate::fmu::plant::{Saved, Stepper};
 
 /// From `op` (at t = 0): input `j` at `amplitude` for `hold` periods, then
 /// one period at zero. Returns x after the hold and after that period.
 fn excursion(
     p: &Probe,
-    inst: &mut FmuInstance,
-    op: &SavedState,
+    inst: &mut Stepper,
+    op: &Saved,
     j: usize,
     amplitude: f64,
     hold: usize,
@@ -34,7 +33,7 @@ fn excursion(
 
 /// `Φ − I` by a fit over the excursions, `Γ` from the one-period holds.
 pub(super) fn maps(p: &Probe, delta: f64) -> Result<Maps, FmuError> {
-    let mut inst = start_instance(p.fmu, &p.r, None, &vec![0.0; p.n_in])?;
+    let mut inst = p.start(None, &vec![0.0; p.n_in])?;
     let x_op = p.read_x(&mut inst)?;
     let op = p.save(&mut inst)?;
     let n = x_op.len();

@@ -6,11 +6,10 @@ use nalgebra::{DMatrix, DVector};
 
 use super::{Maps, Probe};
 use crate::fmu::FmuError;
-use crate::fmu::plant::start_instance;
 
 /// One step from `x0` with inputs `inputs` (`u`, then `s`): `x(h)`.
 fn step(p: &Probe, x0: &[f64], inputs: &[f64]) -> Result<DVector<f64>, FmuError> {
-    let mut inst = start_instance(p.fmu, &p.r, Some(x0), inputs)?;
+    let mut inst = p.start(Some(x0), inputs)?;
     p.step(&mut inst, 0.0, inputs)
 }
 
