@@ -69,7 +69,7 @@ fn the_me_fmus_pass_fmpy_and_inspect_says_model_exchange() {
         for want in [
             "co-simulation: no, model exchange: yes (b747)",
             "runs as             Model Exchange (mannhil integrates it",
-            "continuous states   3   event indicators: 0",
+            "continuous states   3   event indicators: 1",
             "der(alpha)",
         ] {
             assert!(stdout.contains(want), "expected {want:?} in:\n{stdout}");
@@ -261,6 +261,55 @@ fn an_fmu_asking_to_terminate_ends_the_run_as_a_plant_failure() {
         assert!(
             stderr.contains("tick 1499") && stderr.contains(call),
             "{stderr}"
+        );
+    }
+}
+
+#[test]
+fn a_state_event_is_handled_at_the_end_of_the_sub_step_where_its_indicator_changed_sign() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = config("fmu_b747_mann.toml");
+    let (level, dt) = (0.02, 1e-4); // reset_at_alpha; h / plant.substeps
+    for version in [2, 3] {
+        let key = fmu_key(&me_fmu(dir.path(), version));
+        let extra = with_fmu(
+            &key,
+            &[
+                "--set",
+                "run.duration_s=3",
+                "--set",
+                "plant.mapping.parameters.reset_at_alpha=0.02",
+            ],
+        );
+        let csv = simulate(&cfg, &dir.path().join(format!("sim{version}")), &extra);
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (t, e_i, alpha, cmd) = (col("t"), col("x_0"), col("x_1"), col("s"));
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+            .collect();
+        let k = rows.iter().position(|r| r[alpha] > level).unwrap();
+        let (before, after) = (&rows[k - 1], &rows[k]);
+        // alpha crossed the level inside [t_{k-1}, t_k]: linearly interpolated.
+        let crossed = before[t]
+            + (level - before[alpha]) / (after[alpha] - before[alpha]) * (after[t] - before[t]);
+        // e_I was reset to 0 and then grew at alpha - s for what was left of the period.
+        assert!(before[e_i] < -0.05, "e_I before the event: {}", before[e_i]);
+        let rate = 0.5 * (before[alpha] + after[alpha]) - after[cmd];
+        let reset_at = after[t] - after[e_i] / rate;
+        let substeps_in = (reset_at - before[t]) / dt;
+        eprintln!(
+            "FMI {version}: alpha crossed {level} at {crossed:.6} s; e_I reset at \
+             {reset_at:.6} s ({substeps_in:.4} sub-steps into the period)"
+        );
+        assert!(
+            (substeps_in - substeps_in.round()).abs() < 0.02,
+            "the reset is at a sub-step end"
+        );
+        assert!(
+            reset_at >= crossed && reset_at < crossed + dt,
+            "handled at the first sub-step end after the crossing"
         );
     }
 }

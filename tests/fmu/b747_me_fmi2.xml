@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Written for the mannhil tests; scripts/build-test-fmu.sh replaces the markers. Model Exchange only (fmi2_me.c). -->
-<fmiModelDescription fmiVersion="2.0" modelName="b747" guid="@GUID@" description="Boeing-747 longitudinal model with example 1 uncertainty, Model Exchange (mannhil test FMU)" generationTool="mannhil scripts/build-test-fmu.sh" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="b747" guid="@GUID@" description="Boeing-747 longitudinal model with example 1 uncertainty, Model Exchange (mannhil test FMU)" generationTool="mannhil scripts/build-test-fmu.sh" variableNamingConvention="structured" numberOfEventIndicators="1">
   <ModelExchange modelIdentifier="b747" canNotUseMemoryManagementFunctions="true"/>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
   <ModelVariables>
@@ -19,6 +19,8 @@
     <ScalarVariable name="fail_at_step" valueReference="41" description="completedIntegratorStep returns Error at this integrator step (-1 never)" causality="parameter" variability="fixed" initial="exact"><Integer start="-1"/></ScalarVariable>
     <ScalarVariable name="warn_at_step" valueReference="42" description="completedIntegratorStep returns Warning at this integrator step (-1 never)" causality="parameter" variability="fixed" initial="exact"><Integer start="-1"/></ScalarVariable>
     <ScalarVariable name="terminate_at_s" valueReference="43" description="the FMU asks to terminate at this time, a time event (-1 never)" causality="parameter" variability="fixed" initial="exact"><Real start="-1"/></ScalarVariable>
+    <ScalarVariable name="reset_at_alpha" valueReference="44" description="when alpha rises above this, a state event resets e_I to 0" causality="parameter" variability="fixed" initial="exact"><Real start="1e9"/></ScalarVariable>
+    <ScalarVariable name="z_reset" valueReference="60" description="the event indicator reset_at_alpha - alpha" causality="local" variability="continuous"><Real/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

@@ -19,6 +19,8 @@
     <Int32 name="fail_at_step" valueReference="41" description="completedIntegratorStep returns Error at this integrator step (-1 never)" causality="parameter" variability="fixed" start="-1"/>
     <Int32 name="warn_at_step" valueReference="42" description="completedIntegratorStep returns Warning at this integrator step (-1 never)" causality="parameter" variability="fixed" start="-1"/>
     <Float64 name="terminate_at_s" valueReference="43" description="the FMU asks to terminate at this time, a time event (-1 never)" causality="parameter" variability="fixed" start="-1"/>
+    <Float64 name="reset_at_alpha" valueReference="44" description="when alpha rises above this, a state event resets e_I to 0" causality="parameter" variability="fixed" start="1e9"/>
+    <Float64 name="z_reset" valueReference="60" description="the event indicator reset_at_alpha - alpha" causality="local" variability="continuous"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="1"/>
@@ -32,5 +34,6 @@
     <InitialUnknown valueReference="50"/>
     <InitialUnknown valueReference="51"/>
     <InitialUnknown valueReference="52"/>
+    <EventIndicator valueReference="60"/>
   </ModelStructure>
 </fmiModelDescription>

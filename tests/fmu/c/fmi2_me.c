@@ -116,7 +116,7 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     info->newDiscreteStatesNeeded = fmi2False;
     info->terminateSimulation = e.terminate ? fmi2True : fmi2False;
     info->nominalsOfContinuousStatesChanged = fmi2False;
-    info->valuesOfContinuousStatesChanged = fmi2False;
+    info->valuesOfContinuousStatesChanged = e.values_changed ? fmi2True : fmi2False;
     info->nextEventTimeDefined = e.next_defined ? fmi2True : fmi2False;
     info->nextEventTime = e.next_time;
     return fmi2OK;
@@ -163,8 +163,9 @@ fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t n) {
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t n) {
-    (void)c; (void)z;
-    return n == 0 ? fmi2OK : fmi2Error;
+    if (n != 1) return fmi2Error;
+    z[0] = me_indicator(&((Inst *)c)->me);
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real nominals[], size_t n) {

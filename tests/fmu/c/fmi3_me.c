@@ -105,7 +105,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *need_update,
     *need_update = fmi3False;
     *terminate = e.terminate ? fmi3True : fmi3False;
     *nominals_changed = fmi3False;
-    *values_changed = fmi3False;
+    *values_changed = e.values_changed ? fmi3True : fmi3False;
     *next_defined = e.next_defined ? fmi3True : fmi3False;
     *next_time = e.next_time;
     return fmi3OK;
@@ -150,8 +150,9 @@ fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance c, fmi3Float64 dx[], s
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance c, fmi3Float64 z[], size_t n) {
-    (void)c; (void)z;
-    return n == 0 ? fmi3OK : fmi3Error;
+    if (n != 1) return fmi3Error;
+    z[0] = me_indicator(&((Inst *)c)->me);
+    return fmi3OK;
 }
 
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance c, fmi3Float64 nominals[], size_t n) {
@@ -162,7 +163,7 @@ fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance c, fmi3Float64 nominal
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance c, size_t *n) {
     (void)c;
-    *n = 0;
+    *n = 1;
     return fmi3OK;
 }
 

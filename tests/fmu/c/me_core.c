@@ -7,6 +7,8 @@ void me_init(MeCore *m) {
     core_init(&m->core);
     m->phase = 0;
     m->terminate_at = -1.0;
+    m->reset_at = 1e9;
+    m->above = -1;
     m->completed = 0;
 }
 
@@ -20,17 +22,26 @@ int me_get_real(const MeCore *m, unsigned vr, double *v) {
     }
     if (vr == VR_F) { *v = MODEL.uncertainty(c->p, m->phase, c->x); return 0; }
     if (vr == VR_TERMINATE_AT) { *v = m->terminate_at; return 0; }
+    if (vr == VR_RESET_AT) { *v = m->reset_at; return 0; }
+    if (vr == VR_Z) { *v = me_indicator(m); return 0; }
     return core_get_real(c, vr, v);
 }
 
 int me_set_real(MeCore *m, unsigned vr, double v) {
     if (vr == VR_TERMINATE_AT) { m->terminate_at = v; return 0; }
+    if (vr == VR_RESET_AT) { m->reset_at = v; return 0; }
     return core_set_real(&m->core, vr, v);
 }
+
+double me_indicator(const MeCore *m) { return m->reset_at - m->core.x[1]; }
 
 void me_update(MeCore *m, MeEvent *e, char *msg, size_t n) {
     double t = m->core.t;
     while (m->phase < MODEL.n_changes && t >= MODEL.change_t[m->phase]) m->phase++;
+    int above = me_indicator(m) < 0.0;
+    e->values_changed = m->above == 0 && above;
+    if (e->values_changed) m->core.x[0] = 0.0;
+    m->above = above;
     e->terminate = m->terminate_at >= 0.0 && t >= m->terminate_at;
     if (e->terminate) snprintf(msg, n, "terminate_at_s = %g s reached at t = %g s", m->terminate_at, t);
     e->next_defined = 0;

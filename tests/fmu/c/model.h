@@ -8,8 +8,10 @@
  *   0 time; 1..nx the states x; 10..10+nu-1 the inputs u; 19 the command s;
  *   20 the true uncertainty f (output); 30+i the real parameters;
  *   40 substeps, 41 fail_at_step, 42 warn_at_step (integers; -1 = never).
- * Model Exchange (fmi2_me.c, fmi3_me.c) adds 50..50+nx-1 the derivatives
- * and 43 terminate_at_s (real; the FMU asks to terminate at that time, -1 = never).
+ * Model Exchange (fmi2_me.c, fmi3_me.c) adds 50..50+nx-1 the derivatives,
+ * 43 terminate_at_s (real; the FMU asks to terminate at that time, -1 = never),
+ * 44 reset_at_x1 (real; when x[1] rises above it, a state event resets x[0]
+ * to 0) and 60 its event indicator z = reset_at_x1 - x[1].
  * Built with -DLOCKED_STATES, setting a state returns an error (as many
  * FMUs' computed states do). Written for the mannhil tests, independently of mannhil's plant crate. */
 #ifndef MANNHIL_TEST_MODEL_H
@@ -31,6 +33,8 @@
 #define VR_FAIL_AT 41
 #define VR_WARN_AT 42
 #define VR_TERMINATE_AT 43
+#define VR_RESET_AT 44
+#define VR_Z 60
 #define VR_DX0 50
 
 typedef struct {
