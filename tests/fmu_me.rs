@@ -212,56 +212,56 @@ fn linearize_of_the_me_fmu_reproduces_the_nominal_model() {
     }
 }
 
+/// The terminating run's overrides: `terminate_at_s = at`, 3 s.
+fn terminating<'a>(key: &'a str, at: &'a str) -> Vec<&'a str> {
+    with_fmu(key, &["--set", "run.duration_s=3", "--set", at])
+}
+
 #[test]
 fn an_fmu_asking_to_terminate_ends_the_run_as_a_plant_failure() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = config("fmu_b747_mann.toml");
+    // At a period end, the event ends tick 1499; inside a sub-step, the sub-step
+    // is split there and the FMU sees the event's own time.
+    let cases = [
+        ("1.5", 1499, "reached at t = 1.5 s"),
+        ("1.50035", 1500, "reached at t = 1.50035 s"),
+    ];
     for version in [2, 3] {
         let key = fmu_key(&me_fmu(dir.path(), version));
-        let extra = with_fmu(
-            &key,
-            &[
-                "--set",
-                "run.duration_s=3",
-                "--set",
-                "plant.mapping.parameters.terminate_at_s=1.5",
-            ],
-        );
-        let out = dir.path().join(format!("run{version}"));
-        let mut args = vec!["run", s(&cfg), "--out", s(&out)];
-        args.extend_from_slice(&extra);
-        args.extend(["--set", "run.clock=lockstep"]);
-        let output = run(&args, LIMIT);
-        let (_, stderr) = text(&output);
-        assert_eq!(output.status.code(), Some(1), "{stderr}");
-        let report = read_json(&out.join("report.json"));
-        assert_eq!(report["ending"]["plant"], "plant_failed", "{report}");
-        // The time event at 1.5 s ends the period [1.499, 1.5] s, tick 1499.
-        assert_eq!(report["plant"]["ticks"], 1499, "{report}");
-        let call = if version == 2 {
-            "fmi2NewDiscreteStates"
-        } else {
-            "fmi3UpdateDiscreteStates"
-        };
-        let errors = report["errors"].to_string();
-        for want in [
-            call,
-            "terminateSimulation",
-            "terminate_at_s = 1.5 s reached",
-        ] {
-            assert!(errors.contains(want), "expected {want:?} in {errors}");
+        for (at, tick, reached) in cases {
+            let set = format!("plant.mapping.parameters.terminate_at_s={at}");
+            let extra = terminating(&key, &set);
+            let out = dir.path().join(format!("run{version}_{at}"));
+            let mut args = vec!["run", s(&cfg), "--out", s(&out)];
+            args.extend_from_slice(&extra);
+            args.extend(["--set", "run.clock=lockstep"]);
+            let output = run(&args, LIMIT);
+            let (_, stderr) = text(&output);
+            assert_eq!(output.status.code(), Some(1), "{stderr}");
+            let report = read_json(&out.join("report.json"));
+            assert_eq!(report["ending"]["plant"], "plant_failed", "{report}");
+            assert_eq!(report["plant"]["ticks"], tick, "{report}");
+            let call = if version == 2 {
+                "fmi2NewDiscreteStates"
+            } else {
+                "fmi3UpdateDiscreteStates"
+            };
+            let errors = report["errors"].to_string();
+            for want in [call, "terminateSimulation", reached] {
+                assert!(errors.contains(want), "expected {want:?} in {errors}");
+            }
+            let sim_out = dir.path().join(format!("sim{version}_{at}"));
+            let mut args = vec!["simulate", s(&cfg), "--out", s(&sim_out)];
+            args.extend_from_slice(&extra);
+            let output = run(&args, LIMIT);
+            let (_, stderr) = text(&output);
+            assert_eq!(output.status.code(), Some(1), "{stderr}");
+            assert!(
+                stderr.contains(&format!("tick {tick}")) && stderr.contains(reached),
+                "{stderr}"
+            );
         }
-        let mut args = vec!["simulate", s(&cfg), "--out"];
-        let sim_out = dir.path().join(format!("sim{version}"));
-        args.push(s(&sim_out));
-        args.extend_from_slice(&extra);
-        let output = run(&args, LIMIT);
-        let (_, stderr) = text(&output);
-        assert_eq!(output.status.code(), Some(1), "{stderr}");
-        assert!(
-            stderr.contains("tick 1499") && stderr.contains(call),
-            "{stderr}"
-        );
     }
 }
 
