@@ -24,7 +24,9 @@ impl PlantSim {
         let fmu = Fmu::open(path, FmuOrigin::Config)?;
         let mapping = p.mapping.clone().unwrap_or_default();
         let x0 = p.x0.as_deref();
-        let plant = FmuPlant::new(fmu, &mapping, nominal, x0, config.period(), p.substeps)?;
+        let integrates = config.controller.options.integrate_error;
+        let timing = (config.period(), p.substeps);
+        let plant = FmuPlant::new(fmu, &mapping, nominal, x0, timing, integrates)?;
         Ok(PlantSim::Fmu(plant))
     }
 

@@ -1,6 +1,6 @@
 """Checks a mannhil test FMU with fmpy, an importer mannhil did not write.
 
-    python check_with_fmpy.py FMU b747|pendulum
+    python check_with_fmpy.py FMU b747|b747_airframe|pendulum
 
 fmpy validates the model description, then simulates 2 s of Co-Simulation
 at 1 ms steps (a Model-Exchange-only FMU: with fmpy's CVode at a relative
@@ -38,6 +38,11 @@ def main():
         names = ["e_I", "alpha", "q"]
         a = np.array([[0.0, 1.0, 0.0], [0.0, -0.32, 0.86], [0.0, -0.93, -0.43]])
         x0 = np.array([0.0, 0.05, 0.01])
+        start = {"C_f0": 0.0}
+    elif model == "b747_airframe":
+        names = ["alpha", "q"]
+        a = np.array([[-0.32, 0.86], [-0.93, -0.43]])
+        x0 = np.array([0.05, 0.01])
         start = {"C_f0": 0.0}
     elif model == "pendulum":
         names = ["e_I", "theta", "omega"]

@@ -190,24 +190,29 @@ impl FmuPlant {
     /// it and `nominal` (the controller's model) against the mapping, and
     /// initialises one instance at `x0` (the FMU's own start values when absent).
     /// A Model Exchange FMU is integrated with `substeps` RK4 steps per period `h`.
+    /// When the controller `integrates` e_I, the mapping may leave out the
+    /// model's state 0 (a physical plant has none): `x0[0]` is then e_I's.
     pub fn new(
         fmu: Fmu,
         mapping: &FmuMapping,
         nominal: LinearModel,
         x0: Option<&[f64]>,
-        h: f64,
-        substeps: usize,
+        (h, substeps): (f64, usize),
+        integrates: bool,
     ) -> Result<FmuPlant, FmuError> {
         let r = mapping.resolve(&fmu.description)?;
         let (n, m) = (r.states.len(), r.inputs.len());
-        check_dims(&nominal, n, m)?;
-        if let Some(x0) = x0.filter(|x0| x0.len() != n) {
+        // The controller integrating e_I, the FMU may leave state 0 out.
+        let integrated = usize::from(integrates && nominal.n() == n + 1);
+        check_dims(&nominal, n + integrated, m)?;
+        if let Some(x0) = x0.filter(|x0| x0.len() != n + integrated) {
             return Err(FmuError::Dimension {
                 key: "plant.x0",
-                expected: format!("{n} entries"),
+                expected: format!("{} entries", n + integrated),
                 got: format!("{} entries", x0.len()),
             });
         }
+        let x0 = x0.map(|x0| &x0[integrated..]);
         let (write_vrs, _) = input_vrs(&r);
         let write = vec![0.0; write_vrs.len()];
         let instance = start_instance(&fmu, &r, x0, &write, substeps)?;
