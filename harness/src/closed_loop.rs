@@ -5,7 +5,7 @@
 use controller::AdaptiveControl;
 
 use crate::fmu::StepFailure;
-use crate::record::{Metrics, MetricsAccumulator, TickRow};
+use crate::record::{Metrics, TickRow};
 use crate::scenario::Scenario;
 use crate::transport::wire::{MAX_STATE, StateMsg};
 
@@ -54,16 +54,13 @@ pub fn run_linked<E: From<StepFailure>>(
     link: &mut impl ControlLink,
     mut on_tick: impl FnMut(&TickRow<'_>) -> Result<(), E>,
 ) -> (Metrics, Result<(), E>) {
+    let mut metrics = scenario.metrics(output_index);
     let Scenario {
         plant,
         controller,
-        command,
-        u_ad_limit,
         view,
+        ..
     } = scenario;
-    let h = plant.period();
-    let mut metrics = MetricsAccumulator::for_run(output_index, plant.change_times(), command, h)
-        .with_u_ad_limit(*u_ad_limit);
     let n = controller.n();
     let mut x_ref = vec![0.0; n];
     let mut applied = vec![0.0; controller.m()];

@@ -1,6 +1,7 @@
 //! A scenario built from its config: the plant, the command and the controller,
 //! ready to step. Shared by `simulate`, `paper` and the real-time processes.
 
+use crate::record::MetricsAccumulator;
 use crate::run::PlantView;
 use std::path::PathBuf;
 
@@ -95,6 +96,14 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The docs/model.md §3 metrics of a run of this scenario whose tracked
+    /// state is `output_index`, before its first tick.
+    pub fn metrics(&self, output_index: usize) -> MetricsAccumulator {
+        let (changes, h) = (self.plant.change_times(), self.plant.period());
+        MetricsAccumulator::for_run(output_index, changes, &self.command, h)
+            .with_u_ad_limit(self.u_ad_limit)
+    }
+
     /// Builds the plant, command and controller a config describes.
     pub fn build(config: &ScenarioConfig) -> Result<Scenario, ScenarioError> {
         Scenario::build_with(config, false)

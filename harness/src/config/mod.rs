@@ -298,8 +298,13 @@ mod tests {
             assert!(weights.is_absolute(), "{}", weights.display());
             if let Some(fmu) = back.plant.fmu {
                 assert!(fmu.is_absolute(), "{}", fmu.display());
+                let name = path.file_name().unwrap().to_str().unwrap();
+                let file = match name {
+                    "fmu_airframe_mann.toml" => "b747_airframe_fmi3.fmu",
+                    _ => "b747_fmi3.fmu",
+                };
                 assert!(
-                    fmu.ends_with("target/fmus/b747_fmi3.fmu"),
+                    fmu.ends_with(Path::new("target/fmus").join(file)),
                     "{}",
                     fmu.display()
                 );

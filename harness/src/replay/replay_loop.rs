@@ -9,7 +9,7 @@ use controller::AdaptiveControl;
 use super::cost::{CostAccumulator, WindowCost};
 use super::timeline::{TickFate, Timeline};
 use crate::fmu::StepFailure;
-use crate::record::{Metrics, MetricsAccumulator, TickRow};
+use crate::record::{Metrics, TickRow};
 use crate::scenario::Scenario;
 use crate::transport::wire::{MAX_INPUT, MAX_STATE, StateMsg};
 
@@ -42,20 +42,19 @@ pub fn replay<E: From<StepFailure>>(
     timeline: &Timeline,
     mut on_row: impl FnMut(&TickRow<'_>) -> Result<(), E>,
 ) -> Result<Replayed, E> {
+    let mut metrics = scenario.metrics(output_index);
     let Scenario {
         plant,
         controller,
         command,
-        u_ad_limit,
         view,
+        ..
     } = scenario;
     let (n, m, h) = (controller.n(), controller.m(), plant.period());
     let (changes, commanded) = match plant.change_times() {
         [] => (command.change_times(2), true),
         c => (c.to_vec(), false),
     };
-    let mut metrics = MetricsAccumulator::for_run(output_index, plant.change_times(), command, h)
-        .with_u_ad_limit(*u_ad_limit);
     let mut costs = CostAccumulator::new(&changes, timeline.ticks() as f64 * h, h, commanded);
     // The plant sends its outputs; the view may prepend the controller's e_I.
     let from = view.outputs_from(plant.state());

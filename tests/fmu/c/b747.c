@@ -4,27 +4,18 @@
  * and example 1's matched uncertainty f = C_f x'x, C_f = C_f0 (0.1) scaled by
  * 50 from t = 5 s and by 2 more from t = 25 s (applied from the first period
  * whose start t_k >= t_change - h/2). Parameter 0 (vr 30) is C_f0. */
+#include "example1.h"
 #include "model.h"
 
 static const double A[3][3] = {{0.0, 1.0, 0.0}, {0.0, -0.32, 0.86}, {0.0, -0.93, -0.43}};
 static const double B[3] = {0.0, -0.02, -1.16};
 static const double BR[3] = {-1.0, 0.0, 0.0};
-static const double CHANGE_T[2] = {5.0, 25.0};
-static const double CHANGE_FACTOR[2] = {50.0, 2.0};
 static const double P_DEFAULT[1] = {0.1};
-
-static int phase(double t_k, double h) {
-    int p = 0;
-    while (p < 2 && t_k >= CHANGE_T[p] - 0.5 * h) p++;
-    return p;
-}
 
 static double uncertainty(const double *p, int ph, const double *x) {
     double xtx = 0.0;
     for (int i = 0; i < 3; i++) xtx += x[i] * x[i];
-    double c_f = p[0];
-    for (int i = 0; i < ph; i++) c_f = c_f * CHANGE_FACTOR[i];
-    return c_f * xtx;
+    return c_f_in(p[0], ph) * xtx;
 }
 
 static void deriv(const double *p, int ph, const double *x, const double *u, double s,
