@@ -75,3 +75,47 @@ fn paper_reproduces_the_spec_reference_medians_and_mann_wins_every_seed() {
         assert!(median(example, "nn_ii") < median(example, "nn_i"));
     }
 }
+
+/// `scripts/jsbsim-compare`'s linear half: the paper's configs through
+/// `mannhil simulate`, its per-window metrics recomputed from trajectory.csv
+/// (the script stops if they disagree with metrics.json), the four
+/// controllers of `mannhil paper`, and the memory's lower peak after each change.
+#[test]
+fn jsbsim_compare_tabulates_the_paper_controllers_on_the_linear_plant() {
+    let out = tempfile::tempdir().unwrap();
+    let output = std::process::Command::new("python3")
+        .arg(mannhil_e2e::repo().join("scripts/jsbsim-compare"))
+        .args(["--plants", "linear", "--seeds", "1", "--examples", "1,2"])
+        .arg("--mannhil")
+        .arg(mannhil_e2e::mannhil())
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .expect("python3 runs");
+    let (stdout, stderr) = text(&output);
+    assert!(output.status.success(), "{stdout}\n{stderr}");
+    let report = read_json(&out.path().join("compare.json"));
+    let runs = report["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 8, "2 examples × 4 controllers × 1 seed");
+    let peak = |example: u64, controller: &str, window: usize| {
+        let r = runs
+            .iter()
+            .find(|r| r["example"] == example && r["controller"] == controller)
+            .unwrap();
+        assert_eq!(r["diverged"], false, "{r}");
+        r["windows"][window]["peak_deg"].as_f64().unwrap()
+    };
+    for (example, n) in [(1, 4), (2, 5)] {
+        let nn_ii = runs
+            .iter()
+            .find(|r| r["example"] == example && r["controller"] == "nn_ii")
+            .unwrap();
+        assert_eq!(nn_ii["N"], n + 1);
+        for window in 0..2 {
+            assert!(peak(example, "mann", window) < peak(example, "nn_ii", window));
+            assert!(peak(example, "mann_spm", window) < peak(example, "mann", window));
+        }
+    }
+    assert!(stdout.contains("| 2 | MANN σ+M_r | 5 |"), "{stdout}");
+    assert!(out.path().join("alpha_linear.svg").is_file());
+}
