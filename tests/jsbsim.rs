@@ -208,7 +208,7 @@ fn the_papers_example_1_on_the_elevator_jumps_c_f_at_the_given_times() {
 
 #[test]
 #[file_serial(rt)]
-fn a_bad_uncertainty_option_makes_the_plant_exit_2_naming_it() {
+fn a_bad_uncertainty_option_makes_the_plant_and_the_run_exit_2_naming_it() {
     let cases = [
         (
             "--uncertainty 7",
@@ -228,9 +228,10 @@ fn a_bad_uncertainty_option_makes_the_plant_exit_2_naming_it() {
     let id = "plant.id=\"jsbsim-B747 mach=0.8 h=19685ft autothrottle=0 ex=1\"";
     for (flags, expected) in cases {
         let (output, out) = fly(&["run.duration_s=10", id], flags);
+        // The plant refused its input: `mannhil run` exits 2 as it does.
         assert_eq!(
             output.status.code(),
-            Some(1),
+            Some(2),
             "{flags}: {:?}",
             text(&output)
         );
